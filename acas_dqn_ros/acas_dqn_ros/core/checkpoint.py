@@ -1,0 +1,118 @@
+"""The self-describing weights file: save, load with weights_only=True, and validate.
+
+A weights file carries everything needed to use it without the code that made it:
+architecture, normalization, state layout, action order, the encounter model (dt among
+it), the training config and seed, and the code version. Loading checks each of those
+against this code and says exactly what does not match.
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from .actions import ACTION_BANK_DEG, ACTION_NAMES, STATE_NAMES, STATE_UNITS, action_table
+from .config import EncounterModelConfig
+from .network import QNetwork
+
+FORMAT_NAME = "acas-dqn-weights"
+FORMAT_VERSION = 1
+
+
+class WeightsFileError(ValueError):
+    """A weights file that is missing, unreadable, or does not match this code."""
+
+
+def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **extra: Any) -> dict:
+    meta = {
+        "format": FORMAT_NAME,
+        "format_version": FORMAT_VERSION,
+        "state_names": list(STATE_NAMES),
+        "state_units": list(STATE_UNITS),
+        "actions": action_table(),
+        "architecture": {"type": "mlp_relu", "hidden_sizes": list(network.hidden_sizes)},
+        "normalization": {
+            "mean": [float(v) for v in network.state_mean],
+            "range": [float(v) for v in network.state_range],
+        },
+        "dt_s": float(model_config.dt_s),
+        "model_config": model_config.to_dict(),
+    }
+    meta.update(extra)
+    return meta
+
+
+def save_weights(path: str | os.PathLike, network: QNetwork, model_config: EncounterModelConfig,
+                 **extra: Any) -> Path:
+    """Write the weights file atomically (temp file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = weights_metadata(network, model_config, **extra)
+    payload["state_dict"] = {k: v.detach().cpu().clone() for k, v in network.state_dict().items()}
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def _read(path: Path) -> dict:
+    if not path.exists():
+        raise WeightsFileError(f"weights file not found: {path}")
+    if not path.is_file():
+        raise WeightsFileError(f"weights path is not a file: {path}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except (RuntimeError, EOFError, zipfile.BadZipFile, pickle.UnpicklingError, OSError, ValueError) as exc:
+        size = path.stat().st_size
+        raise WeightsFileError(
+            f"weights file {path} ({size} bytes) is truncated or not a torch weights file: {exc}") from exc
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT_NAME:
+        raise WeightsFileError(f"{path} is not an {FORMAT_NAME} file (no '{FORMAT_NAME}' format tag)")
+    return payload
+
+
+def validate_metadata(payload: dict, source: str = "weights file") -> None:
+    """Raise WeightsFileError unless the file's layout matches this code."""
+    version = payload.get("format_version")
+    if version != FORMAT_VERSION:
+        raise WeightsFileError(f"{source}: format version {version}, this code reads {FORMAT_VERSION}")
+    names = [a.get("name") for a in payload.get("actions", [])]
+    banks = [a.get("bank_deg") for a in payload.get("actions", [])]
+    if names != list(ACTION_NAMES) or banks != list(ACTION_BANK_DEG):
+        raise WeightsFileError(
+            f"{source}: action order {names} (banks {banks}) does not match this code's "
+            f"{list(ACTION_NAMES)} (banks {list(ACTION_BANK_DEG)})")
+    if list(payload.get("state_names", [])) != list(STATE_NAMES):
+        raise WeightsFileError(
+            f"{source}: state layout {payload.get('state_names')} does not match this code's {list(STATE_NAMES)}")
+    arch = payload.get("architecture", {})
+    if arch.get("type") != "mlp_relu":
+        raise WeightsFileError(f"{source}: unknown architecture {arch.get('type')!r}")
+    try:
+        EncounterModelConfig.from_dict(payload.get("model_config", {}))
+    except (TypeError, ValueError) as exc:
+        raise WeightsFileError(f"{source}: bad model_config: {exc}") from exc
+
+
+def load_weights(path: str | os.PathLike) -> tuple[QNetwork, dict]:
+    """Load a weights file into a QNetwork in eval mode; returns (network, metadata)."""
+    path = Path(path)
+    payload = _read(path)
+    validate_metadata(payload, str(path))
+    meta = {k: v for k, v in payload.items() if k != "state_dict"}
+    norm = payload["normalization"]
+    try:
+        network = QNetwork(payload["architecture"]["hidden_sizes"], norm["mean"], norm["range"])
+        network.load_state_dict(payload["state_dict"])
+    except (KeyError, RuntimeError, ValueError, TypeError) as exc:
+        raise WeightsFileError(f"{path}: tensors do not fit the declared architecture: {exc}") from exc
+    network.eval()
+    return network, meta
+
+
+def model_config_of(meta: dict) -> EncounterModelConfig:
+    return EncounterModelConfig.from_dict(meta["model_config"])

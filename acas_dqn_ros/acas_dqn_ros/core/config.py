@@ -1,0 +1,68 @@
+"""Encounter model configuration: every constant of the paper's MDP, in one place.
+
+A trade study on the reward or the dynamics changes these fields (in YAML or on the
+command line), never the code.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class EncounterModelConfig:
+    """The MDP of section II: states, reward and stochastic dynamics."""
+
+    dt_s: float = 5.0
+    """Advisory period: each advisory and its sampled true bank are held this long (s)."""
+    gravity_mps2: float = 9.81
+    """Gravitational acceleration used by the coordinated-turn equation (5) (m/s^2)."""
+    range_max_m: float = 3000.0
+    """Largest range of the state space; an intruder past it ends the encounter (m)."""
+    speed_min_mps: float = 10.0
+    """Lowest ownship and intruder ground speed; the speed random walk is clipped here (m/s)."""
+    speed_max_mps: float = 20.0
+    """Highest ownship and intruder ground speed (m/s)."""
+    bank_noise_deg: float = 4.0
+    """Standard deviation of the true bank around an advised bank (deg)."""
+    coc_bank_noise_deg: float = 10.0
+    """Standard deviation of the true bank around 0 under clear-of-conflict (deg)."""
+    speed_noise_mps: float = 2.0
+    """Standard deviation of each aircraft's speed change per advisory period (m/s)."""
+    r_min_m: float = 500.0
+    """Minimum allowable separation: the centre of the sigmoid separation penalty R1 (m)."""
+    smoothing_c_m: float = 100.0
+    """Smoothing C of the sigmoid separation penalty R1 (m)."""
+    separation_weight: float = 1.0
+    """Scale of R1; the paper's penalty peaks at about -1."""
+    bank_penalty_per_deg2: float = 0.0002
+    """R2 = -bank_penalty_per_deg2 * phi^2, phi the advised bank in degrees."""
+    alert_penalty: float = 0.03
+    """R3: penalty for any advisory other than clear-of-conflict, per advisory period."""
+    nmac_m: float = 152.4
+    """Near mid-air collision threshold used by the evaluator and the monitor (500 ft, m)."""
+
+    def __post_init__(self) -> None:
+        problems = []
+        for name in ("dt_s", "gravity_mps2", "range_max_m", "speed_min_mps", "smoothing_c_m", "nmac_m"):
+            if not getattr(self, name) > 0:
+                problems.append(f"{name} must be > 0 (got {getattr(self, name)})")
+        if not self.speed_max_mps > self.speed_min_mps:
+            problems.append("speed_max_mps must be greater than speed_min_mps")
+        for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "r_min_m",
+                     "bank_penalty_per_deg2", "alert_penalty", "separation_weight"):
+            if getattr(self, name) < 0:
+                problems.append(f"{name} must be >= 0 (got {getattr(self, name)})")
+        if problems:
+            raise ValueError("invalid encounter model config: " + "; ".join(problems))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "EncounterModelConfig":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown encounter model field(s): {', '.join(unknown)}")
+        return cls(**{k: float(v) for k, v in values.items()})

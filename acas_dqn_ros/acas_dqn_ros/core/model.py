@@ -1,0 +1,149 @@
+"""The encounter model of section II: reward, stochastic 5-second dynamics, normalization.
+
+Everything is vectorized over leading axes with numpy. The transition is split into a
+deterministic function of standard-normal noise (`transition`) and samplers that draw
+that noise, so the evaluator can replay identical noise for every policy it compares.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .actions import BANK_MEAN_DEG, IS_ALERT, PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
+from .config import EncounterModelConfig
+
+
+def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:
+    """Wrap angles into [-pi, pi)."""
+    return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def segment_min_distance(x0, y0, dx, dy) -> np.ndarray:
+    """Smallest distance from the origin to the segment (x0, y0) -> (x0 + dx, y0 + dy)."""
+    length2 = dx * dx + dy * dy
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(length2 > 0.0, -(x0 * dx + y0 * dy) / np.where(length2 > 0.0, length2, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.hypot(x0 + t * dx, y0 + t * dy)
+
+
+class EncounterModel:
+    """The MDP: `state = [range_m, theta_rad, psi_rad, v_own_mps, v_int_mps]`."""
+
+    def __init__(self, config: EncounterModelConfig | None = None):
+        self.config = config or EncounterModelConfig()
+        c = self.config
+        lo = np.array([0.0, -np.pi, -np.pi, c.speed_min_mps, c.speed_min_mps])
+        hi = np.array([c.range_max_m, np.pi, np.pi, c.speed_max_mps, c.speed_max_mps])
+        self.state_low = lo
+        self.state_high = hi
+        # Section III: inputs normalized to mean 0 and range 1.
+        self.state_mean = (lo + hi) / 2.0
+        self.state_range = hi - lo
+
+    # ----------------------------------------------------------------- reward
+    def separation_reward(self, r_sep_m: np.ndarray) -> np.ndarray:
+        """R1 = -w / (1 + exp((r_sep - r_min) / C))."""
+        c = self.config
+        z = np.clip((np.asarray(r_sep_m, dtype=np.float64) - c.r_min_m) / c.smoothing_c_m, -500.0, 500.0)
+        return -c.separation_weight / (1.0 + np.exp(z))
+
+    def action_reward(self, actions: np.ndarray) -> np.ndarray:
+        """R2 + R3: bank penalty on the advised bank and the alert penalty."""
+        c = self.config
+        actions = np.asarray(actions)
+        bank = BANK_MEAN_DEG[actions]
+        return -c.bank_penalty_per_deg2 * bank * bank - c.alert_penalty * IS_ALERT[actions]
+
+    def reward(self, r_sep_m: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        return self.separation_reward(r_sep_m) + self.action_reward(actions)
+
+    # --------------------------------------------------------------- dynamics
+    def true_bank_deg(self, actions: np.ndarray, z_bank: np.ndarray) -> np.ndarray:
+        """Pilot model: N(advised, bank_noise) under an advisory, N(0, coc_noise) under COC."""
+        c = self.config
+        actions = np.asarray(actions)
+        sigma = np.where(IS_ALERT[actions], c.bank_noise_deg, c.coc_bank_noise_deg)
+        return BANK_MEAN_DEG[actions] + sigma * z_bank
+
+    def heading_change_rad(self, bank_deg: np.ndarray, speed_mps: np.ndarray) -> np.ndarray:
+        """Ownship heading change over one period at a held bank (left turn positive).
+
+        In the paper's model the aircraft flies straight through the period and the turn
+        is applied at its end (equations 3-8); the ownship node moves the same way.
+        """
+        c = self.config
+        return c.gravity_mps2 * np.tan(np.deg2rad(bank_deg)) / speed_mps * c.dt_s
+
+    def clip_speed(self, speed_mps: np.ndarray) -> np.ndarray:
+        return np.clip(speed_mps, self.config.speed_min_mps, self.config.speed_max_mps)
+
+    def transition(self, states: np.ndarray, actions: np.ndarray, z_bank: np.ndarray,
+                   z_v_own: np.ndarray, z_v_int: np.ndarray):
+        """Advance states one advisory period with given standard-normal noise.
+
+        `states` has shape (..., 5); `actions` and the noise arrays broadcast against
+        `states[..., 0]`. Returns (next_states, rewards, r_sep_m, terminal), where r_sep_m
+        is the smallest separation during the period and terminal marks an intruder past
+        range_max_m. Equations (3)-(8) of the paper, with atan2 for the bearing.
+        """
+        c = self.config
+        states = np.asarray(states, dtype=np.float64)
+        r, theta, psi = states[..., RANGE], states[..., THETA], states[..., PSI]
+        v_own, v_int = states[..., V_OWN], states[..., V_INT]
+        shape = np.broadcast_shapes(r.shape, np.shape(actions), np.shape(z_bank))
+        x0 = r * np.cos(theta)
+        y0 = r * np.sin(theta)
+        dx = (v_int * np.cos(psi) - v_own) * c.dt_s  # (3)
+        dy = v_int * np.sin(psi) * c.dt_s  # (4)
+        x1 = x0 + dx
+        y1 = y0 + dy
+        r_sep = segment_min_distance(x0, y0, dx, dy)
+        dpsi = -self.heading_change_rad(self.true_bank_deg(actions, z_bank), v_own)  # (5)
+        nxt = np.empty(shape + (STATE_DIM,), dtype=np.float64)
+        nxt[..., RANGE] = np.hypot(x1, y1)  # (6)
+        nxt[..., THETA] = wrap_angle(np.arctan2(y1, x1) + dpsi)  # (7)
+        nxt[..., PSI] = wrap_angle(psi + dpsi)  # (8)
+        nxt[..., V_OWN] = self.clip_speed(v_own + c.speed_noise_mps * z_v_own)
+        nxt[..., V_INT] = self.clip_speed(v_int + c.speed_noise_mps * z_v_int)
+        r_sep = np.broadcast_to(r_sep, shape)
+        rewards = self.reward(r_sep, np.broadcast_to(actions, shape))
+        terminal = nxt[..., RANGE] > c.range_max_m
+        return nxt, rewards, r_sep, terminal
+
+    def sample_successors(self, states: np.ndarray, actions: np.ndarray, n_successors: int,
+                          rng: np.random.Generator):
+        """G.nextStates: K sampled successors of each state.
+
+        states (N, 5), actions (N,) -> next_states (N, K, 5), rewards (N, K),
+        terminal (N, K).
+        """
+        states = np.asarray(states, dtype=np.float64)
+        n = states.shape[0]
+        z = rng.standard_normal((3, n, n_successors))
+        nxt, rewards, _, terminal = self.transition(
+            states[:, None, :], np.asarray(actions)[:, None], z[0], z[1], z[2])
+        return nxt, rewards, terminal
+
+    def random_states(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """G.randomState: states drawn uniformly over the state box."""
+        return rng.uniform(self.state_low, self.state_high, size=(n, STATE_DIM))
+
+    # ---------------------------------------------------------- normalization
+    def normalize(self, states: np.ndarray) -> np.ndarray:
+        return (np.asarray(states) - self.state_mean) / self.state_range
+
+
+def relative_state(own_xy_m, own_heading_rad, own_speed_mps, int_xy_m, int_heading_rad, int_speed_mps):
+    """World-frame positions (ENU, metres) and headings (REP 103, rad) to the MDP state.
+
+    Broadcasts over leading axes; the last axis of the xy arguments is (east, north).
+    """
+    own_xy_m = np.asarray(own_xy_m, dtype=np.float64)
+    int_xy_m = np.asarray(int_xy_m, dtype=np.float64)
+    d = int_xy_m - own_xy_m
+    own_heading_rad = np.asarray(own_heading_rad, dtype=np.float64)
+    rng_m = np.hypot(d[..., 0], d[..., 1])
+    theta = wrap_angle(np.arctan2(d[..., 1], d[..., 0]) - own_heading_rad)
+    psi = wrap_angle(np.asarray(int_heading_rad) - own_heading_rad)
+    return np.stack(np.broadcast_arrays(rng_m, theta, psi, np.asarray(own_speed_mps, dtype=np.float64),
+                                        np.asarray(int_speed_mps, dtype=np.float64)), axis=-1)

@@ -1,0 +1,41 @@
+"""The Q-network: a fully connected ReLU network with the state normalization inside.
+
+It takes raw SI states in the order of `actions.STATE_NAMES` and returns one Q-value per
+action in the paper's order. Keeping the normalization in the module means the weights
+file, the ONNX graph and every caller agree on it by construction.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import torch
+from torch import nn
+
+from .actions import NUM_ACTIONS, STATE_DIM
+
+
+class QNetwork(nn.Module):
+    def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],
+                 state_range: Sequence[float]):
+        super().__init__()
+        self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
+        if not self.hidden_sizes or min(self.hidden_sizes) < 1:
+            raise ValueError(f"hidden_sizes must be a non-empty list of positive ints, got {hidden_sizes}")
+        self.register_buffer("state_mean", torch.as_tensor(state_mean, dtype=torch.float32).reshape(STATE_DIM))
+        self.register_buffer("state_range", torch.as_tensor(state_range, dtype=torch.float32).reshape(STATE_DIM))
+        layers: list[nn.Module] = []
+        width = STATE_DIM
+        for h in self.hidden_sizes:
+            layers += [nn.Linear(width, h), nn.ReLU()]
+            width = h
+        layers.append(nn.Linear(width, NUM_ACTIONS))
+        self.layers = nn.Sequential(*layers)
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        return self.layers((state - self.state_mean) / self.state_range)
+
+    def linear_layers(self) -> list[nn.Linear]:
+        return [m for m in self.layers if isinstance(m, nn.Linear)]
+
+    def num_parameters(self) -> int:
+        return sum(p.numel() for p in self.parameters())

@@ -1,0 +1,85 @@
+"""Policies over the MDP state: the Q-network, the clear-of-conflict reference, and fusion
+of pairwise Q-values for several intruders.
+
+Every policy maps states (N, 5) in raw SI units to Q-values (N, 6) in the paper's action
+order, highest best. `advise` turns Q-values into advisory codes and issues COC outside
+the state space the policy was made for.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .actions import COC, NUM_ACTIONS, RANGE
+from .checkpoint import load_weights, model_config_of
+from .config import EncounterModelConfig
+from .network import QNetwork
+
+FUSION_MODES = ("max_sum", "max_min")
+
+
+class QNetworkPolicy:
+    """A trained Q-network used as a policy (CPU, float32, no autograd)."""
+
+    def __init__(self, network: QNetwork, model_config: EncounterModelConfig, name: str = "dqn",
+                 metadata: dict | None = None):
+        self.network = network.eval()
+        self.model_config = model_config
+        self.name = name
+        self.metadata = metadata or {}
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike, name: str | None = None) -> "QNetworkPolicy":
+        network, meta = load_weights(path)
+        return cls(network, model_config_of(meta), name or Path(path).stem, meta)
+
+    def q_values(self, states: np.ndarray) -> np.ndarray:
+        with torch.inference_mode():
+            x = torch.as_tensor(np.asarray(states, dtype=np.float32).reshape(-1, 5))
+            return self.network(x).numpy().astype(np.float64)
+
+
+class CocPolicy:
+    """Unequipped reference: clear-of-conflict throughout."""
+
+    name = "COC"
+
+    def __init__(self, model_config: EncounterModelConfig | None = None):
+        self.model_config = model_config or EncounterModelConfig()
+
+    def q_values(self, states: np.ndarray) -> np.ndarray:
+        q = np.zeros((np.asarray(states).reshape(-1, 5).shape[0], NUM_ACTIONS))
+        q[:, COC] = 1.0
+        return q
+
+
+def advise(q_values: np.ndarray, states: np.ndarray, range_max_m: float) -> np.ndarray:
+    """Greedy advisory codes; COC where the intruder is beyond the modelled range."""
+    actions = np.argmax(q_values, axis=-1)
+    outside = ~(np.asarray(states)[..., RANGE] <= range_max_m)
+    return np.where(outside, COC, actions)
+
+
+def fuse_q_values(pairwise_q: np.ndarray, mode: str) -> np.ndarray:
+    """Fuse Q-values of pairwise encounters (n_intruders, 6) into one row (6,).
+
+    max_sum: utilities add, the advisory maximizes their sum (Ong and Kochenderfer).
+    max_min: the advisory maximizes the worst pairwise utility.
+    """
+    pairwise_q = np.asarray(pairwise_q, dtype=np.float64).reshape(-1, NUM_ACTIONS)
+    if mode == "max_sum":
+        return pairwise_q.sum(axis=0)
+    if mode == "max_min":
+        return pairwise_q.min(axis=0)
+    raise ValueError(f"unknown fusion mode {mode!r}; expected one of {FUSION_MODES}")
+
+
+SHIPPED_WEIGHTS_NAME = "acas_dqn_fast.pt"
+
+
+def default_weights_path() -> Path:
+    """The shipped weights, trained by `acas-train --config config/train/fast.yaml`."""
+    return Path(__file__).resolve().parent.parent / "weights" / SHIPPED_WEIGHTS_NAME

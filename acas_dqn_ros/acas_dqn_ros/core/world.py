@@ -1,0 +1,118 @@
+"""World-frame motion of the encounter model, for the ROS nodes and scenario runs.
+
+The relative-state transition of `model.EncounterModel` is the paper's equations (3)-(8).
+Seen in a local ENU frame it says: during an advisory period every aircraft flies
+straight at its heading and speed; at the period's end the ownship's heading changes by
+the turn of its true bank, and both speeds take their random-walk step. This module moves
+aircraft that way, so the ROS graph, the scenario runner and the trainer share one
+dynamics; `tests/core/test_world.py` checks it against `EncounterModel.transition`.
+
+Noise comes from per-aircraft streams seeded by (scenario seed, aircraft index), so a
+scenario flown in the ROS graph and the same scenario flown here see the same draws.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .actions import BANK_MEAN_DEG, COC, IS_ALERT
+from .model import EncounterModel, relative_state, wrap_angle
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Position (ENU, m), heading (REP 103, rad), ground speed (m/s) at time t_s."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    heading_rad: float
+    speed_mps: float
+
+    def at(self, t_s: float) -> "Kinematics":
+        """Straight-line position at another time inside the same period."""
+        dt = t_s - self.t_s
+        return replace(self, t_s=t_s, x_m=self.x_m + self.speed_mps * np.cos(self.heading_rad) * dt,
+                       y_m=self.y_m + self.speed_mps * np.sin(self.heading_rad) * dt)
+
+
+def noise_stream(seed: int, aircraft_index: int) -> np.random.Generator:
+    """The noise generator of one aircraft in a seeded scenario (index 0: the ownship)."""
+    return np.random.default_rng([int(seed), int(aircraft_index)])
+
+
+class OwnshipPilot:
+    """The paper's pilot model over advisory periods, in the world frame.
+
+    `begin_period(code)` draws the true bank for the advisory in force; `end_period()`
+    moves the aircraft to the end of the period, turns it and steps its speed. Each period
+    draws two standard normals in a fixed order (bank, then speed).
+    """
+
+    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator):
+        self.model = model
+        self.state = start
+        self.rng = rng
+        self.true_bank_deg = 0.0
+        self.advisory = COC
+        self._z_bank = 0.0
+        self._z_speed = 0.0
+
+    def begin_period(self, code: int) -> float:
+        """Start a period under the advisory known now; draws this period's noise."""
+        self._z_bank, self._z_speed = (float(v) for v in self.rng.standard_normal(2))
+        self.set_advisory(code)
+        return self.true_bank_deg
+
+    def set_advisory(self, code: int) -> None:
+        """Change the advisory in force for the current period, keeping its noise draw: the
+        bank only acts at the period's end, so an advisory that arrives a little after the
+        period began moves the aircraft exactly as one that arrived on time."""
+        self.advisory = int(code)
+        self.true_bank_deg = float(self.model.true_bank_deg(np.array(self.advisory), self._z_bank))
+
+    def end_period(self) -> Kinematics:
+        c = self.model.config
+        s = self.state.at(self.state.t_s + c.dt_s)
+        turn = float(self.model.heading_change_rad(self.true_bank_deg, s.speed_mps))
+        speed = float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * self._z_speed))
+        self.state = replace(s, heading_rad=float(wrap_angle(s.heading_rad + turn)), speed_mps=speed)
+        return self.state
+
+
+class StraightFlyer:
+    """An intruder: straight flight, one speed random-walk step per period."""
+
+    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator):
+        self.model = model
+        self.state = start
+        self.rng = rng
+
+    def end_period(self) -> Kinematics:
+        c = self.model.config
+        s = self.state.at(self.state.t_s + c.dt_s)
+        z = float(self.rng.standard_normal())
+        self.state = replace(s, speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)))
+        return self.state
+
+
+def relative_to(own: Kinematics, intruder: Kinematics) -> np.ndarray:
+    """MDP state of an intruder seen from the ownship (both at the same time)."""
+    return relative_state([own.x_m, own.y_m], own.heading_rad, own.speed_mps,
+                          [intruder.x_m, intruder.y_m], intruder.heading_rad, intruder.speed_mps)
+
+
+def period_min_separation(own: Kinematics, intruder: Kinematics, dt_s: float) -> float:
+    """Smallest separation while both fly straight for dt_s from the same time."""
+    from .model import segment_min_distance
+
+    p0 = np.array([intruder.x_m - own.x_m, intruder.y_m - own.y_m])
+    v = np.array([intruder.speed_mps * np.cos(intruder.heading_rad) - own.speed_mps * np.cos(own.heading_rad),
+                  intruder.speed_mps * np.sin(intruder.heading_rad) - own.speed_mps * np.sin(own.heading_rad)])
+    return float(segment_min_distance(p0[0], p0[1], v[0] * dt_s, v[1] * dt_s))
+
+
+def alert_bank(code: int) -> float:
+    """Commanded bank of an advisory in degrees; NaN under COC."""
+    return float(BANK_MEAN_DEG[code]) if IS_ALERT[code] else float("nan")

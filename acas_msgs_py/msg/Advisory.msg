@@ -1,0 +1,19 @@
+# A collision-avoidance advisory. Codes follow the paper's action order; positive bank is
+# a left turn. An advisory with valid == false must not be followed: reason says why.
+uint8 RIGHT_20 = 0
+uint8 RIGHT_10 = 1
+uint8 STRAIGHT = 2
+uint8 LEFT_10 = 3
+uint8 LEFT_20 = 4
+uint8 COC = 5                     # clear of conflict: no manoeuvre required
+uint8 NUM_ADVISORIES = 6
+
+std_msgs/Header header
+uint8 code                        # one of the constants above
+float64 commanded_bank_deg        # advised bank in degrees; NaN under COC or when invalid
+float32[6] q_values               # fused Q-value of every advisory, by code; highest is best
+string[] intruder_ids             # the intruder(s) this advisory answers
+bool valid
+string reason                     # why the advisory is not valid; empty when valid
+string policy                     # the weights or table that produced it
+string fusion                     # multi-intruder fusion: max_sum or max_min

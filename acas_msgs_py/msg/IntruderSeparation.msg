@@ -1,0 +1,8 @@
+# Separation from one intruder, as seen by the encounter monitor.
+string intruder_id
+float64 range_m                   # current horizontal separation, m
+float64 min_range_m               # smallest separation so far in the encounter, m
+float64 time_to_cpa_s             # straight-line time to closest approach (<= 0: diverging)
+float64 cpa_distance_m            # straight-line distance at closest approach, m
+bool loss_of_separation           # range_m below 500 m (the paper's r_min)
+bool nmac                         # range_m below 152.4 m (500 ft)

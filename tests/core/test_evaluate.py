@@ -1,0 +1,96 @@
+"""Encounter sets, closed-loop simulation and the alert metrics on known inputs."""
+import numpy as np
+import pytest
+
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC
+from acas_dqn_ros.core.config import EncounterModelConfig
+from acas_dqn_ros.core.evaluate import (EncounterSetConfig, alert_statistics, evaluate_policies,
+                                        make_encounter_set, simulate, world_tracks)
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import CocPolicy
+
+A = {n: i for i, n in enumerate(ACTION_NAMES)}
+
+
+class ConstantPolicy:
+    def __init__(self, action, name):
+        self.action, self.name = action, name
+        self.model_config = EncounterModelConfig()
+
+    def q_values(self, states):
+        q = np.zeros((len(states), 6))
+        q[:, self.action] = 1.0
+        return q
+
+
+def straight_line_cpa(states):
+    r, th, psi, vo, vi = states.T
+    p = np.stack([r * np.cos(th), r * np.sin(th)], 1)
+    v = np.stack([vi * np.cos(psi) - vo, vi * np.sin(psi)], 1)
+    t = -(p * v).sum(1) / (v * v).sum(1)
+    return t, np.linalg.norm(p + v * t[:, None], axis=1)
+
+
+def test_conflict_geometry_matches_its_config():
+    model = EncounterModel()
+    cfg = EncounterSetConfig("c", 2000, 1, t_cpa_min_s=40, t_cpa_max_s=80, miss_min_m=0, miss_max_m=150)
+    enc = make_encounter_set(cfg, model)
+    t, miss = straight_line_cpa(enc.initial_states)
+    np.testing.assert_allclose(t, enc.t_cpa_s, rtol=1e-9)
+    np.testing.assert_allclose(miss, enc.miss_m, atol=1e-6)
+    assert t.min() >= 40 and t.max() <= 80 and miss.max() <= 150
+    assert enc.initial_states[:, 0].max() <= 3000
+    assert enc.n_steps == 24  # (80 + 40) / 5
+
+
+def test_sets_are_reproducible_from_their_seed():
+    model = EncounterModel()
+    a = make_encounter_set(EncounterSetConfig("c", 100, 9), model)
+    b = make_encounter_set(EncounterSetConfig("c", 100, 9), model)
+    np.testing.assert_array_equal(a.initial_states, b.initial_states)
+    np.testing.assert_array_equal(a.noise, b.noise)
+
+
+def test_noise_free_straight_flight_meets_the_straight_line_cpa():
+    model = EncounterModel(EncounterModelConfig(bank_noise_deg=0, speed_noise_mps=0))
+    enc = make_encounter_set(EncounterSetConfig("c", 500, 2), model)
+    roll = simulate(ConstantPolicy(A["STRAIGHT"], "straight"), model, enc.initial_states, enc.noise)
+    np.testing.assert_allclose(roll.min_separation_m, enc.miss_m, atol=1e-6)
+
+
+def test_alert_statistics_on_known_sequences():
+    R20, R10, S, L10, L20 = (A[n] for n in ("RIGHT_20", "RIGHT_10", "STRAIGHT", "LEFT_10", "LEFT_20"))
+    seqs = np.array([
+        [COC, COC, COC, COC, COC, COC],  # no alert
+        [COC, L10, L20, COC, L10, COC],  # two onsets, no reversal
+        [COC, L10, COC, R20, COC, COC],  # left then right: reversal
+        [R10, S, S, R20, S, COC],  # one onset, straight is not a reversal
+    ]).T
+    stats = alert_statistics(seqs)
+    np.testing.assert_array_equal(stats["alerted"], [False, True, True, True])
+    np.testing.assert_array_equal(stats["onsets"], [0, 2, 2, 1])
+    np.testing.assert_array_equal(stats["reversal"], [False, False, True, False])
+
+
+def test_same_noise_for_every_policy_and_coc_reference():
+    model = EncounterModel()
+    sets = [EncounterSetConfig("conflict", 3000, 5), EncounterSetConfig("benign", 1000, 6, miss_min_m=1500,
+                                                                          miss_max_m=3000, start_inside_range=False)]
+    report = evaluate_policies([ConstantPolicy(COC, "coc_again")], model, sets)
+    coc, again = report["policies"]["COC"], report["policies"]["coc_again"]
+    assert again["conflict"]["p_nmac"] == coc["conflict"]["p_nmac"]  # same encounters, same noise
+    assert coc["conflict"]["nmac_risk_ratio"] == pytest.approx(1.0)
+    assert coc["conflict"]["p_nmac"] > 0.05
+    assert coc["benign"]["false_alert_rate"] == 0.0
+
+
+def test_world_tracks_keep_the_relative_geometry():
+    model = EncounterModel()
+    enc = make_encounter_set(EncounterSetConfig("c", 50, 3), model)
+    roll = simulate(CocPolicy(), model, enc.initial_states, enc.noise, record=True)
+    own, intr = world_tracks(roll.states, model.config.dt_s)
+    np.testing.assert_allclose(np.linalg.norm(intr - own, axis=2), roll.states[:, :, 0], rtol=1e-9)
+    # The intruder flies straight in the world: its heading never changes between steps.
+    d = np.diff(intr, axis=0)
+    heading = np.arctan2(d[..., 1], d[..., 0])
+    np.testing.assert_allclose(np.cos(heading - heading[0]), 1.0, atol=1e-9)

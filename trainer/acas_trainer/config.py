@@ -1,0 +1,204 @@
+"""Training configuration: a dataclass whose field docstrings are the `--help`.
+
+Presets live as YAML under `config/train/`. Any field can be overridden on the command
+line (`--batch_size 256`, `--model.r_min_m 400`, `--hidden_sizes 64,64`).
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import inspect
+import textwrap
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from acas_dqn_ros.core.config import EncounterModelConfig
+
+
+@dataclass
+class TrainConfig:
+    """DQN training run (paper section III-V, Table 1)."""
+
+    seed: int = 0
+    """Seed of every random generator of the run (numpy, torch); one seed, one result."""
+    total_updates: int = 60_000
+    """Gradient updates to run; the run ends there."""
+    hidden_sizes: list = field(default_factory=lambda: [128, 128, 128])
+    """Widths of the hidden ReLU layers, input to output."""
+    replay_initial_samples: int = 50_000
+    """D_Initial_Size: samples generated with random actions before training starts."""
+    replay_capacity: int = 500_000
+    """D_Max_Size: replay memory capacity; the oldest samples go first."""
+    samples_per_update: int = 20
+    """Train_Freq: new samples generated between two updates (one per parallel trajectory)."""
+    batch_size: int = 512
+    """Batch_Size: samples per gradient update."""
+    n_successors: int = 16
+    """Num_Traj: sampled successors per sample for the expected loss, equation (10)."""
+    target_update_every: int = 1_500
+    """Target_Freq: gradient updates between copies of the online network to the target."""
+    gamma: float = 0.97
+    """Discount factor."""
+    epsilon_start: float = 1.0
+    """Exploration rate when epsilon-greedy action choice starts."""
+    epsilon_final: float = 0.1
+    """Final_Epsilon: exploration rate after the annealing."""
+    epsilon_decay_samples: int = 800_000
+    """Final_Exploration: generated samples (counted from the first) over which epsilon anneals linearly."""
+    optimizer: str = "adamax"
+    """Optimizer: adamax (paper), adam or sgd."""
+    learning_rate: float = 0.002
+    """Optimizer learning rate (Keras' AdaMax default is 0.002)."""
+    loss: str = "mse"
+    """Loss on the Bellman residual: mse (paper, equation 10) or huber."""
+    max_grad_norm: float = 0.0
+    """Clip the gradient norm to this value; 0 disables clipping."""
+    device: str = "auto"
+    """Torch device: auto (CUDA when present, else CPU), cpu or cuda."""
+    torch_threads: int = 0
+    """CPU threads for torch; 0 uses all cores."""
+    checkpoint_every_s: float = 120.0
+    """Seconds between resumable checkpoints."""
+    checkpoint_every_updates: int = 0
+    """Also checkpoint every this many updates (0: off); makes kill-and-resume tests exact."""
+    save_replay: bool = True
+    """Save the replay memory with each checkpoint; when false a resumed run refills it with random-action samples."""
+    log_every_updates: int = 250
+    """Updates between logged scalars (CSV, TensorBoard)."""
+    eval_encounters: int = 20_000
+    """Conflict and benign encounters of the closed-loop evaluation at the end of the run (0: skip)."""
+    model: EncounterModelConfig = field(default_factory=EncounterModelConfig)
+    """Encounter model (reward and dynamics); override fields as --model.NAME."""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.model, dict):
+            self.model = EncounterModelConfig.from_dict(self.model)
+        self.hidden_sizes = [int(h) for h in self.hidden_sizes]
+        problems = []
+        positive = ("total_updates", "replay_capacity", "samples_per_update", "batch_size",
+                    "n_successors", "target_update_every", "log_every_updates")
+        for name in positive:
+            if getattr(self, name) < 1:
+                problems.append(f"{name} must be >= 1")
+        if not 0 < self.gamma <= 1:
+            problems.append("gamma must be in (0, 1]")
+        if not 0 <= self.epsilon_final <= self.epsilon_start <= 1:
+            problems.append("need 0 <= epsilon_final <= epsilon_start <= 1")
+        if self.replay_initial_samples > self.replay_capacity:
+            problems.append("replay_initial_samples cannot exceed replay_capacity")
+        if self.replay_initial_samples < self.batch_size:
+            problems.append("replay_initial_samples must be at least batch_size")
+        if self.optimizer not in ("adamax", "adam", "sgd"):
+            problems.append(f"optimizer must be adamax, adam or sgd (got {self.optimizer!r})")
+        if self.loss not in ("mse", "huber"):
+            problems.append(f"loss must be mse or huber (got {self.loss!r})")
+        if self.device not in ("auto", "cpu", "cuda"):
+            problems.append(f"device must be auto, cpu or cuda (got {self.device!r})")
+        if not self.hidden_sizes or min(self.hidden_sizes) < 1:
+            problems.append("hidden_sizes must be positive widths")
+        if problems:
+            raise ValueError("invalid training config: " + "; ".join(problems))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "TrainConfig":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown training config field(s): {', '.join(unknown)}")
+        return cls(**values)
+
+
+def field_docs(cls) -> dict[str, str]:
+    """Attribute docstrings (the string literal under each field) of a dataclass."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    body = tree.body[0].body
+    docs: dict[str, str] = {}
+    for node, nxt in zip(body, body[1:]):
+        if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name) \
+                and isinstance(nxt, ast.Expr) and isinstance(getattr(nxt, "value", None), ast.Constant) \
+                and isinstance(nxt.value.value, str):
+            docs[node.target.id] = " ".join(nxt.value.value.split())
+    return docs
+
+
+def _parse_bool(text: str) -> bool:
+    lowered = text.strip().lower()
+    if lowered in ("1", "true", "yes", "on"):
+        return True
+    if lowered in ("0", "false", "no", "off"):
+        return False
+    raise argparse.ArgumentTypeError(f"expected a boolean, got {text!r}")
+
+
+def _parse_int_list(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.replace("[", "").replace("]", "").split(",") if v.strip()]
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from exc
+
+
+def _type_of(cls, name: str):
+    hints = typing.get_type_hints(cls)
+    t = hints[name]
+    if t is bool:
+        return _parse_bool
+    if t in (int, float, str):
+        return t
+    if t is list:
+        return _parse_int_list
+    raise TypeError(f"no command-line parser for {cls.__name__}.{name}: {t}")
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """One --NAME option per TrainConfig field and --model.NAME per model field; default
+    None so only what the user gives overrides the YAML."""
+    group = parser.add_argument_group("training config (overrides the --config YAML)")
+    defaults = TrainConfig()
+    for f in dataclasses.fields(TrainConfig):
+        if f.name == "model":
+            continue
+        group.add_argument(f"--{f.name}", type=_type_of(TrainConfig, f.name), default=None,
+                           metavar=f.name.upper(),
+                           help=f"{field_docs(TrainConfig).get(f.name, '')} (default: {getattr(defaults, f.name)})")
+    mgroup = parser.add_argument_group("encounter model (overrides the YAML's model: section)")
+    model_defaults = EncounterModelConfig()
+    for f in dataclasses.fields(EncounterModelConfig):
+        mgroup.add_argument(f"--model.{f.name}", dest=f"model.{f.name}", type=float, default=None,
+                            metavar=f.name.upper(),
+                            help=f"{field_docs(EncounterModelConfig).get(f.name, '')} "
+                                 f"(default: {getattr(model_defaults, f.name)})")
+
+
+def load_yaml(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"config file not found: {path}")
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a mapping of config fields")
+    return data
+
+
+def merge_overrides(base: dict, args: argparse.Namespace) -> dict:
+    merged = dict(base)
+    model = dict(merged.get("model") or {})
+    for key, value in vars(args).items():
+        if value is None:
+            continue
+        if key.startswith("model."):
+            model[key.split(".", 1)[1]] = value
+        elif key in {f.name for f in dataclasses.fields(TrainConfig)}:
+            merged[key] = value
+    merged["model"] = model
+    return merged
+
+
+def dump_yaml(config: TrainConfig, path: Path) -> None:
+    path.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))

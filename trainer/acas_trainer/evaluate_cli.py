@@ -1,0 +1,84 @@
+"""acas-eval: closed-loop Monte Carlo comparison of policies on the same encounters."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from acas_dqn_ros.core.checkpoint import WeightsFileError
+from acas_dqn_ros.core.evaluate import EncounterSetConfig, default_sets, evaluate_policies, format_report
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import QNetworkPolicy
+
+
+def load_policy(path: Path):
+    """A DQN weights file, or (when the baseline package is present) a score table."""
+    if path.suffix == ".npz":
+        from .table import TablePolicy
+        return TablePolicy.from_file(path)
+    return QNetworkPolicy.from_file(path, name=_policy_name(path))
+
+
+def _policy_name(path: Path) -> str:
+    return path.parent.name if path.stem == "weights" else path.stem
+
+
+def evaluate_run(weights: Path, out_json: Path, n_encounters: int, seed: int = 12345) -> dict:
+    policy = load_policy(weights)
+    model = EncounterModel(policy.model_config)
+    report = evaluate_policies([policy], model, default_sets(n_encounters, seed))
+    out_json.write_text(json.dumps(report, indent=2))
+    print(format_report(report))
+    return report
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="acas-eval", description="Closed-loop Monte Carlo evaluation of policies in the core encounter "
+        "model. Every policy flies the same encounters with the same noise; COC (unequipped) is the reference.")
+    parser.add_argument("weights", nargs="+", type=Path, help="weights files (.pt) or score tables (.npz)")
+    parser.add_argument("--encounters", type=int, default=100_000, help="encounters per set")
+    parser.add_argument("--seed", type=int, default=12345, help="seed of the encounter sets and their noise")
+    parser.add_argument("--t-cpa", type=float, nargs=2, default=(40.0, 80.0), metavar=("MIN_S", "MAX_S"),
+                        help="window of the straight-line closest approach (conflict and benign sets)")
+    parser.add_argument("--conflict-miss", type=float, nargs=2, default=(0.0, 150.0), metavar=("MIN_M", "MAX_M"),
+                        help="straight-line miss distance of conflicts")
+    parser.add_argument("--benign-miss", type=float, nargs=2, default=(1500.0, 3000.0), metavar=("MIN_M", "MAX_M"),
+                        help="straight-line miss distance of benign encounters")
+    parser.add_argument("--json", type=Path, default=None, help="write the report here")
+    args = parser.parse_args(argv)
+    try:
+        policies = [load_policy(p) for p in args.weights]
+    except (WeightsFileError, ValueError, OSError) as exc:
+        print(f"acas-eval: error: {exc}", file=sys.stderr)
+        return 2
+    configs = {tuple(sorted(p.model_config.to_dict().items())) for p in policies}
+    if len(configs) > 1:
+        print("acas-eval: warning: the policies were made for different encounter models; "
+              "evaluating in the first one's", file=sys.stderr)
+    model = EncounterModel(policies[0].model_config)
+    t_lo, t_hi = args.t_cpa
+    sets = [
+        EncounterSetConfig("conflict", args.encounters, args.seed, t_lo, t_hi, *args.conflict_miss),
+        EncounterSetConfig("benign", args.encounters, args.seed + 1, t_lo, t_hi, *args.benign_miss,
+                           start_inside_range=False),
+    ]
+    start = time.perf_counter()
+    report = evaluate_policies(policies, model, sets)
+    elapsed = time.perf_counter() - start
+    n_flown = 2 * args.encounters * len(report["policies"])
+    report["timing"] = {"wall_s": round(elapsed, 2), "encounters_flown": n_flown,
+                        "encounters_per_s": round(n_flown / elapsed, 1)}
+    print(format_report(report))
+    print(f"\n{n_flown:,} encounters flown in {elapsed:.1f} s ({n_flown / elapsed:,.0f}/s)")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(report, indent=2))
+        print(f"report: {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

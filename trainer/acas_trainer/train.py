@@ -1,0 +1,260 @@
+"""acas-train: the DQN training loop (Algorithm 1), resumable from its last checkpoint."""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from acas_dqn_ros.core import __version__
+from acas_dqn_ros.core.checkpoint import save_weights
+from acas_dqn_ros.core.model import EncounterModel
+
+from .config import TrainConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .dqn import QLearner, SampleGenerator, epsilon_at
+from .replay import ReplayMemory
+
+LOG_COLUMNS = ("update", "samples", "wall_s", "train/loss", "train/q_mean", "train/target_mean",
+               "train/epsilon", "perf/updates_per_s", "replay/size")
+
+
+def code_version() -> str:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                                cwd=Path(__file__).resolve().parent, timeout=5).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return f"acas-dqn {__version__}" + (f" ({commit})" if commit else "")
+
+
+def seed_everything(seed: int) -> np.random.Generator:
+    """The one place the run is seeded: numpy's generator for the model and replay, torch
+    for the network initialization."""
+    torch.manual_seed(seed)
+    return np.random.default_rng(seed)
+
+
+def pick_device(name: str) -> torch.device:
+    if name == "cuda" and not torch.cuda.is_available():
+        raise RuntimeError("device cuda requested but torch sees no CUDA device")
+    if name == "auto":
+        name = "cuda" if torch.cuda.is_available() else "cpu"
+    return torch.device(name)
+
+
+class RunLogger:
+    """Namespaced scalars to CSV (always) and TensorBoard (when installed)."""
+
+    def __init__(self, out_dir: Path, resume: bool):
+        self.csv_path = out_dir / "train_log.csv"
+        fresh = not (resume and self.csv_path.exists())
+        self._file = open(self.csv_path, "w" if fresh else "a", newline="")
+        self._csv = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
+        if fresh:
+            self._csv.writeheader()
+        try:
+            from torch.utils.tensorboard import SummaryWriter
+            self._tb = SummaryWriter(str(out_dir / "tensorboard"))
+        except ImportError:
+            self._tb = None
+
+    def log(self, row: dict) -> None:
+        self._csv.writerow(row)
+        self._file.flush()
+        if self._tb is not None:
+            for key, value in row.items():
+                if "/" in key:
+                    self._tb.add_scalar(key, value, row["update"])
+
+    def truncate_after(self, update: int) -> None:
+        """Drop rows logged after the checkpoint a resumed run restarts from."""
+        self._file.close()
+        with open(self.csv_path, newline="") as f:
+            rows = [r for r in csv.DictReader(f) if int(r["update"]) <= update]
+        with open(self.csv_path, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+        self._file = open(self.csv_path, "a", newline="")
+        self._csv = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
+
+    def close(self) -> None:
+        self._file.close()
+        if self._tb is not None:
+            self._tb.close()
+
+
+def _save_checkpoint(out_dir: Path, learner: QLearner, generator: SampleGenerator, replay: ReplayMemory,
+                     rng: np.random.Generator, wall_s: float, config: TrainConfig) -> None:
+    if config.save_replay:
+        replay.save(out_dir / "replay.npz")
+    state = {
+        "learner": learner.state_dict(),
+        "trajectory_states": torch.from_numpy(generator.states.copy()),
+        "numpy_rng": rng.bit_generator.state,
+        "torch_rng": torch.get_rng_state(),
+        "wall_s": wall_s,
+        "replay_saved": config.save_replay,
+        "config": config.to_dict(),
+    }
+    tmp = out_dir / "checkpoint.pt.tmp"
+    torch.save(state, tmp)
+    os.replace(tmp, out_dir / "checkpoint.pt")
+
+
+def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bool = True,
+          export: bool = True) -> Path:
+    """Run (or resume) training; returns the path of the final weights file."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if config.torch_threads > 0:
+        torch.set_num_threads(config.torch_threads)
+    rng = seed_everything(config.seed)
+    device = pick_device(config.device)
+    model = EncounterModel(config.model)
+    learner = QLearner(config, model, device)
+    replay = ReplayMemory(config.replay_capacity, config.n_successors)
+    generator = SampleGenerator(model, config.samples_per_update, config.n_successors, rng)
+    logger = RunLogger(out_dir, resume)
+    wall_before = 0.0
+    if resume:
+        state = torch.load(out_dir / "checkpoint.pt", map_location=device, weights_only=True)
+        learner.load_state_dict(state["learner"])
+        generator.states = state["trajectory_states"].numpy().copy()
+        rng.bit_generator.state = state["numpy_rng"]
+        torch.set_rng_state(state["torch_rng"])
+        wall_before = float(state["wall_s"])
+        if state["replay_saved"] and (out_dir / "replay.npz").exists():
+            replay.load(out_dir / "replay.npz")
+        logger.truncate_after(learner.updates)
+        print(f"resumed {out_dir} at update {learner.updates:,} ({learner.samples:,} samples, "
+              f"replay {'restored' if len(replay) else 'to be refilled'})", file=sys.stderr)
+    dump_yaml(config, out_dir / "config.yaml")
+
+    start = time.monotonic()
+    # Algorithm 2 draws random actions for the first replay_initial_samples; a resumed run
+    # without a saved memory refills with random actions without advancing the counter.
+    refill = resume and len(replay) == 0
+    with tqdm(total=config.replay_initial_samples, desc="replay fill", unit="sample", disable=not progress,
+              initial=min(len(replay), config.replay_initial_samples), leave=False) as bar:
+        while len(replay) < config.replay_initial_samples:
+            replay.store(*generator.generate(learner, rng, random_actions=refill))
+            bar.update(config.samples_per_update)
+
+    last_ckpt = time.monotonic()
+    window_start, window_updates = time.monotonic(), 0
+    acc = {"loss": 0.0, "q_mean": 0.0, "target_mean": 0.0}
+    acc_n = 0
+    bar = tqdm(total=config.total_updates, initial=learner.updates, desc="train", unit="upd",
+               disable=not progress, dynamic_ncols=True)
+    try:
+        while learner.updates < config.total_updates:
+            replay.store(*generator.generate(learner, rng))
+            batch = replay.batch(replay.sample_indices(config.batch_size, rng))
+            stats = learner.train_step(*batch)
+            for key in acc:
+                acc[key] += float(stats[key])
+            acc_n += 1
+            window_updates += 1
+            bar.update(1)
+            if learner.updates % config.log_every_updates == 0:
+                now = time.monotonic()
+                rate = window_updates / max(now - window_start, 1e-9)
+                row = {"update": learner.updates, "samples": learner.samples,
+                       "wall_s": round(wall_before + now - start, 2),
+                       "train/loss": acc["loss"] / acc_n, "train/q_mean": acc["q_mean"] / acc_n,
+                       "train/target_mean": acc["target_mean"] / acc_n,
+                       "train/epsilon": float(epsilon_at(learner.samples, config)),
+                       "perf/updates_per_s": rate, "replay/size": len(replay)}
+                logger.log(row)
+                bar.set_postfix(loss=f"{row['train/loss']:.2e}", eps=f"{row['train/epsilon']:.2f}")
+                acc = dict.fromkeys(acc, 0.0)
+                acc_n = 0
+                window_start, window_updates = now, 0
+            due_time = time.monotonic() - last_ckpt >= config.checkpoint_every_s
+            due_count = config.checkpoint_every_updates and learner.updates % config.checkpoint_every_updates == 0
+            if due_time or due_count:
+                _save_checkpoint(out_dir, learner, generator, replay, rng,
+                                 wall_before + time.monotonic() - start, config)
+                last_ckpt = time.monotonic()
+    finally:
+        bar.close()
+        logger.close()
+    wall_s = wall_before + time.monotonic() - start
+    _save_checkpoint(out_dir, learner, generator, replay, rng, wall_s, config)
+    weights = save_weights(
+        out_dir / "weights.pt", learner.online.cpu(), config.model,
+        train_config=config.to_dict(), seed=config.seed, code_version=code_version(),
+        training={"updates": learner.updates, "samples": learner.samples, "wall_s": round(wall_s, 1),
+                  "target_updates": learner.updates // config.target_update_every,
+                  "device": str(device), "torch": str(torch.__version__)})
+    if export:
+        export_all(weights)
+    (out_dir / "summary.json").write_text(json.dumps(
+        {"updates": learner.updates, "samples": learner.samples, "train_wall_s": round(wall_s, 1),
+         "parameters": learner.online.num_parameters(),
+         "weights_bytes": weights.stat().st_size}, indent=2))
+    return weights
+
+
+def export_all(weights: Path) -> tuple[Path, Path]:
+    """Write the ONNX and NNet exports next to a weights file."""
+    from acas_dqn_ros.core.checkpoint import load_weights, model_config_of
+    from acas_dqn_ros.core.export import export_nnet, export_onnx
+
+    network, meta = load_weights(weights)
+    model = EncounterModel(model_config_of(meta))
+    onnx_path = export_onnx(network, weights.with_suffix(".onnx"), {
+        "dt_s": meta["dt_s"], "seed": meta.get("seed"), "code_version": meta.get("code_version", ""),
+        "model_config": meta["model_config"]})
+    nnet_path = export_nnet(network, weights.with_suffix(".nnet"), model.state_low, model.state_high,
+                            comment=f"dt_s={meta['dt_s']} seed={meta.get('seed')} {meta.get('code_version', '')}")
+    return onnx_path, nnet_path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="acas-train", description="Train the ACAS DQN (offline, ROS-free) and write its weights.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--config", type=Path, help="YAML preset, e.g. config/train/fast.yaml")
+    parser.add_argument("--out", type=Path, help="run folder to create (runs/NAME)")
+    parser.add_argument("--resume", type=Path, metavar="RUN",
+                        help="continue the run in this folder from its last checkpoint")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--no-eval", action="store_true", help="skip the closed-loop evaluation at the end")
+    add_config_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        if args.resume:
+            out_dir = args.resume
+            if not (out_dir / "checkpoint.pt").exists():
+                parser.error(f"{out_dir} has no checkpoint.pt to resume from")
+            base = load_yaml(out_dir / "config.yaml")
+        else:
+            if args.out is None:
+                parser.error("--out RUN_FOLDER is required (or --resume RUN_FOLDER)")
+            out_dir = args.out
+            if (out_dir / "checkpoint.pt").exists():
+                parser.error(f"{out_dir} already holds a run; use --resume {out_dir} or another --out")
+            base = load_yaml(args.config) if args.config else {}
+        config = TrainConfig.from_dict(merge_overrides(base, args))
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"acas-train: error: {exc}", file=sys.stderr)
+        return 2
+    weights = train(config, out_dir, resume=bool(args.resume), progress=not args.no_progress)
+    print(f"weights: {weights}")
+    if config.eval_encounters > 0 and not args.no_eval:
+        from .evaluate_cli import evaluate_run
+        evaluate_run(weights, out_dir / "eval.json", config.eval_encounters)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
