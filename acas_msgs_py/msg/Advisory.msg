@@ -7,6 +7,7 @@ uint8 LEFT_10 = 3
 uint8 LEFT_20 = 4
 uint8 COC = 5                     # clear of conflict: no manoeuvre required
 uint8 NUM_ADVISORIES = 6
+uint8 INVALID = 255               # code of an advisory with valid == false
 
 std_msgs/Header header
 uint8 code                        # one of the constants above

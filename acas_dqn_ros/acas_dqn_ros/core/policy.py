@@ -83,3 +83,17 @@ SHIPPED_WEIGHTS_NAME = "acas_dqn_fast.pt"
 def default_weights_path() -> Path:
     """The shipped weights, trained by `acas-train --config config/train/fast.yaml`."""
     return Path(__file__).resolve().parent.parent / "weights" / SHIPPED_WEIGHTS_NAME
+
+
+def fused_advisory(pairwise_q: np.ndarray, states: np.ndarray, range_max_m: float, mode: str):
+    """One advisory against several intruders: fuse the Q-values of those inside the
+    modelled range (an intruder beyond it is no threat and outside the policy's domain).
+
+    Returns (code, fused_q); fused_q is None when no intruder is inside the range (COC).
+    """
+    states = np.asarray(states).reshape(-1, 5)
+    inside = states[:, RANGE] <= range_max_m
+    if not inside.any():
+        return COC, None
+    fused = fuse_q_values(np.asarray(pairwise_q).reshape(-1, NUM_ACTIONS)[inside], mode)
+    return int(np.argmax(fused)), fused

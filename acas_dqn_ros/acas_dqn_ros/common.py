@@ -1,0 +1,128 @@
+"""Shared ROS glue: parameter declaration with descriptors, message conversion, process
+lifecycle. Thin on purpose: the encounter model lives in `core`."""
+from __future__ import annotations
+
+import math
+import signal
+import sys
+from typing import Any, Callable
+
+import rclpy
+import rclpy.executors
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from .core.world import Kinematics
+
+TOPIC_OWNSHIP_STATE = "ownship/state"
+TOPIC_INTRUDER_STATES = "intruders/state"
+TOPIC_ADVISORY = "advisory"
+TOPIC_STATUS = "encounter/status"
+TOPIC_MARKERS = "encounter/markers"
+
+
+def declare(node: Node, name: str, default: Any, description: str, *, read_only: bool = False,
+            min_value: float | None = None, max_value: float | None = None,
+            choices: tuple[str, ...] | None = None) -> Any:
+    """Declare a parameter with a descriptor (range, read-only) and return its value,
+    checked against the range or choices; a bad value raises ValueError at start."""
+    desc = ParameterDescriptor(description=description, read_only=read_only)
+    if choices:
+        desc.additional_constraints = f"one of: {', '.join(choices)}"
+    if min_value is not None and max_value is not None:
+        if isinstance(default, bool):
+            pass
+        elif isinstance(default, int):
+            desc.integer_range = [IntegerRange(from_value=int(min_value), to_value=int(max_value), step=0)]
+        elif isinstance(default, float):
+            desc.floating_point_range = [FloatingPointRange(from_value=float(min_value), to_value=float(max_value),
+                                                            step=0.0)]
+    try:
+        value = node.declare_parameter(name, default, desc).value
+    except Exception as exc:  # rclpy raises several types for out-of-range or mistyped overrides
+        raise ValueError(f"parameter {name}: {exc}") from exc
+    if choices and value not in choices:
+        raise ValueError(f"parameter {name} = {value!r}: must be one of {', '.join(choices)}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"parameter {name} must be finite, got {value}")
+    return value
+
+
+def reject_runtime_changes(node: Node, allowed: tuple[str, ...] = ()) -> None:
+    """Parameters not in `allowed` are fixed after start (use_sim_time excepted)."""
+    def check(params) -> SetParametersResult:
+        for p in params:
+            if p.name not in allowed and p.name != "use_sim_time":
+                return SetParametersResult(successful=False, reason=f"{p.name} cannot change at run time")
+        return SetParametersResult(successful=True)
+    node.add_on_set_parameters_callback(check)
+
+
+def stamp_to_s(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def s_to_stamp(t_s: float, stamp) -> None:
+    sec = math.floor(t_s)
+    stamp.sec = int(sec)
+    stamp.nanosec = min(int(round((t_s - sec) * 1e9)), 999_999_999)
+
+
+def fill_state_msg(msg, kin: Kinematics, aircraft_id: str, frame_id: str, bank_deg: float = 0.0):
+    s_to_stamp(kin.t_s, msg.header.stamp)
+    msg.header.frame_id = frame_id
+    msg.aircraft_id = aircraft_id
+    msg.position.x = float(kin.x_m)
+    msg.position.y = float(kin.y_m)
+    msg.position.z = 0.0
+    msg.heading_rad = float(kin.heading_rad)
+    msg.ground_speed_mps = float(kin.speed_mps)
+    msg.bank_deg = float(bank_deg)
+    return msg
+
+
+def now_s(node: Node) -> float:
+    return node.get_clock().now().nanoseconds * 1e-9
+
+
+def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[Node], None] | None = None) -> int:
+    """Init, spin, and tear down a node; SIGINT and SIGTERM end it through `finally:`, where
+    `on_shutdown` can still publish (the context is shut down only after it)."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+
+    def terminate(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
+    signal.signal(signal.SIGINT, terminate)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        executor = rclpy.executors.SingleThreadedExecutor()
+        executor.add_node(node)
+        # A bounded wait returns to Python often, so signals are handled even when the
+        # sim clock has stopped and no timer fires.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:
+        pass
+    except StartupError as exc:
+        print(f"[FATAL] {exc}", file=sys.stderr, flush=True)
+        code = 1
+    finally:
+        if node is not None:
+            if on_shutdown is not None:
+                try:
+                    on_shutdown(node)
+                except Exception as exc:  # teardown must not mask the exit
+                    print(f"[WARN] shutdown hook failed: {exc}", file=sys.stderr)
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code
+
+
+class StartupError(RuntimeError):
+    """A node cannot start: bad parameter, missing or mismatched weights, bad scenario."""

@@ -1,0 +1,158 @@
+"""Encounter scenarios (config/scenarios/*.yaml) and their reference run in the core model.
+
+A scenario places the ownship and one or more intruders in a local ENU frame. The ROS
+graph flies it with the nodes; `fly_scenario` flies it here with the same world-frame
+dynamics and the same seeded noise streams, which is what the graph is checked against.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .actions import COC
+from .evaluate import EncounterSetConfig, make_encounter_set
+from .model import EncounterModel
+from .policy import fused_advisory
+from .world import Kinematics, OwnshipPilot, StraightFlyer, noise_stream, period_min_separation, relative_to
+
+
+@dataclass(frozen=True)
+class AircraftSpec:
+    aircraft_id: str
+    x_m: float
+    y_m: float
+    heading_deg: float
+    speed_mps: float
+
+    def kinematics(self, t_s: float) -> Kinematics:
+        return Kinematics(t_s, float(self.x_m), float(self.y_m), float(np.deg2rad(self.heading_deg)),
+                          float(self.speed_mps))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    ownship: AircraftSpec
+    intruders: tuple[AircraftSpec, ...]
+    duration_s: float = 120.0
+    seed: int = 0
+    description: str = ""
+    source: str = field(default="", compare=False)
+
+
+def config_dir() -> Path:
+    """The project's config folder: $ACAS_DQN_CONFIG, the installed share folder, or the
+    source checkout's `config/`."""
+    candidates = []
+    if os.environ.get("ACAS_DQN_CONFIG"):
+        candidates.append(Path(os.environ["ACAS_DQN_CONFIG"]))
+    candidates.append(Path(__file__).resolve().parents[3] / "config")
+    candidates.append(Path(sys.prefix) / "share" / "acas_dqn_ros" / "config")
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        if prefix:
+            candidates.append(Path(prefix) / "share" / "acas_dqn_ros" / "config")
+    for c in candidates:
+        if (c / "scenarios").is_dir():
+            return c
+    raise FileNotFoundError("acas-dqn config folder not found; set ACAS_DQN_CONFIG to the repository's config/")
+
+
+def scenario_names() -> list[str]:
+    return sorted(p.stem for p in (config_dir() / "scenarios").glob("*.yaml"))
+
+
+def _aircraft(spec: dict, where: str) -> AircraftSpec:
+    try:
+        return AircraftSpec(str(spec["id"]), float(spec["x_m"]), float(spec["y_m"]), float(spec["heading_deg"]),
+                            float(spec["speed_mps"]))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: needs id, x_m, y_m, heading_deg, speed_mps ({exc})") from exc
+
+
+def random_conflict(seed: int, model: EncounterModel, t_cpa_s=(40.0, 80.0), miss_m=(0.0, 150.0)):
+    """One conflict drawn like the evaluator's, ownship at the origin heading east."""
+    enc = make_encounter_set(EncounterSetConfig("random", 1, int(seed), float(t_cpa_s[0]), float(t_cpa_s[1]),
+                                                float(miss_m[0]), float(miss_m[1])), model)
+    r, theta, psi, v_own, v_int = enc.initial_states[0]
+    own = AircraftSpec("ownship", 0.0, 0.0, 0.0, float(v_own))
+    intruder = AircraftSpec("intruder_1", float(r * np.cos(theta)), float(r * np.sin(theta)),
+                            float(np.rad2deg(psi)), float(v_int))
+    return own, intruder, float(enc.t_cpa_s[0])
+
+
+def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Scenario:
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = config_dir() / "scenarios" / f"{name_or_path}.yaml"
+    if not path.is_file():
+        names = ", ".join(scenario_names()) if path.parent.is_dir() else "?"
+        raise FileNotFoundError(f"scenario {name_or_path!r} not found ({path}); known: {names}")
+    data = yaml.safe_load(path.read_text()) or {}
+    name = str(data.get("name", path.stem))
+    if "random_conflict" in data:
+        rc = data["random_conflict"] or {}
+        own, intruder, t_cpa = random_conflict(int(rc.get("seed", 0)), model or EncounterModel(),
+                                               rc.get("t_cpa_s", (40.0, 80.0)), rc.get("miss_m", (0.0, 150.0)))
+        intruders = (intruder,)
+        duration = float(data.get("duration_s", t_cpa + 40.0))
+    else:
+        own = _aircraft(data.get("ownship", {}), f"{path}: ownship")
+        raw = data.get("intruders") or []
+        if not raw:
+            raise ValueError(f"{path}: a scenario needs at least one intruder")
+        intruders = tuple(_aircraft(s, f"{path}: intruder {i}") for i, s in enumerate(raw))
+        duration = float(data.get("duration_s", 120.0))
+    ids = [own.aircraft_id] + [i.aircraft_id for i in intruders]
+    if len(set(ids)) != len(ids):
+        raise ValueError(f"{path}: aircraft ids must be unique, got {ids}")
+    return Scenario(name, own, intruders, duration, int(data.get("seed", 0)), str(data.get("description", "")),
+                    str(path))
+
+
+@dataclass
+class ScenarioResult:
+    min_separation_m: dict[str, float]
+    advisories: list[int]
+    times_s: list[float]
+    ownship_track: list[tuple[float, float]]
+
+    @property
+    def overall_min_separation_m(self) -> float:
+        return min(self.min_separation_m.values())
+
+
+def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion: str = "max_sum",
+                 start_time_s: float = 0.0) -> ScenarioResult:
+    """Fly a scenario closed loop in the world frame; policy None is unequipped (COC).
+
+    Advisory k is chosen from the state at the start of period k and held for the period,
+    as the ROS graph does; noise comes from the scenario seed's per-aircraft streams.
+    """
+    c = model.config
+    own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0))
+    intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1))
+                 for i, spec in enumerate(scenario.intruders)]
+    n_periods = int(np.ceil(scenario.duration_s / c.dt_s - 1e-9))
+    min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
+    advisories, times, track = [], [], [(own.state.x_m, own.state.y_m)]
+    for k in range(n_periods):
+        code = COC
+        if policy is not None:
+            states = np.stack([relative_to(own.state, i.state) for i in intruders])
+            code, _ = fused_advisory(policy.q_values(states), states, c.range_max_m, fusion)
+        own.begin_period(code)
+        for spec, intr in zip(scenario.intruders, intruders):
+            sep = period_min_separation(own.state, intr.state, c.dt_s)
+            min_sep[spec.aircraft_id] = min(min_sep[spec.aircraft_id], sep)
+        advisories.append(code)
+        times.append(own.state.t_s)
+        own.end_period()
+        for intr in intruders:
+            intr.end_period()
+        track.append((own.state.x_m, own.state.y_m))
+    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, times, track)

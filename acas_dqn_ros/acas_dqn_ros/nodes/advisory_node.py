@@ -1,0 +1,271 @@
+"""advisory_node: the trained policy as a ROS node.
+
+Every advisory period it forms the relative state of each intruder from the latest
+ownship and intruder states (extrapolated to the cycle time), evaluates the policy, fuses
+the pairwise Q-values, and publishes an Advisory. A cycle is computed as soon as the
+states that complete it have arrived (every state stamped at or after the cycle time), or
+at the cycle time plus max_wait_s with whatever there is. Any bad, stale or missing input
+makes that cycle's advisory invalid, with the reason; the node never dies on a message.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from rclpy.node import Node
+
+from acas_msgs_py.msg import Advisory, AircraftState
+
+from ..common import (TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_OWNSHIP_STATE, StartupError, declare,
+                      now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
+from ..core.actions import ACTION_NAMES, COC, NUM_ACTIONS
+from ..core.checkpoint import WeightsFileError
+from ..core.policy import FUSION_MODES, QNetworkPolicy, default_weights_path, fused_advisory
+from ..core.world import Kinematics, alert_bank, relative_to
+from ..qos import ADVISORY_QOS, STATE_QOS
+
+INVALID_CODE = Advisory.INVALID
+
+
+def load_policy(policy_type: str, path: str):
+    if policy_type == "table":
+        from ..core.table import TablePolicy  # the score-table baseline
+        return TablePolicy.from_file(path)
+    return QNetworkPolicy.from_file(path)
+
+
+def check_state(msg: AircraftState, frame_id: str, speed_range: tuple[float, float], max_position_m: float):
+    """Reason a state message cannot be used, or None."""
+    if msg.header.frame_id != frame_id:
+        return f"unknown frame {msg.header.frame_id!r} (expected {frame_id!r})"
+    for name, value in (("position.x", msg.position.x), ("position.y", msg.position.y),
+                        ("heading_rad", msg.heading_rad), ("ground_speed_mps", msg.ground_speed_mps)):
+        if not math.isfinite(value):
+            return f"non-finite {name} ({value})"
+    if abs(msg.position.x) > max_position_m or abs(msg.position.y) > max_position_m:
+        return f"position ({msg.position.x:.6g}, {msg.position.y:.6g}) m beyond +-{max_position_m:.0f} m"
+    lo, hi = speed_range
+    if not lo <= msg.ground_speed_mps <= hi:
+        return f"ground speed {msg.ground_speed_mps:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s"
+    return None
+
+
+class AdvisoryNode(Node):
+    def __init__(self):
+        super().__init__("advisory_node")
+        try:
+            self._declare_parameters()
+        except ValueError as exc:
+            raise StartupError(f"advisory_node: {exc}") from exc
+        path = self.weights_path or str(default_weights_path())
+        try:
+            self.policy = load_policy(self.policy_type, path)
+        except (WeightsFileError, OSError, ValueError, KeyError) as exc:
+            raise StartupError(f"advisory_node: cannot use {self.policy_type} weights_path {path!r}: {exc}") from exc
+        mc = self.policy.model_config
+        if self.period_s <= 0.0:
+            self.period_s = mc.dt_s
+        elif abs(self.period_s - mc.dt_s) > 1e-9:
+            self.get_logger().warn(f"advisory_period_s {self.period_s} s differs from the policy's dt "
+                                   f"{mc.dt_s} s: the policy was trained for {mc.dt_s} s periods")
+        self.range_max_m = mc.range_max_m
+        self.model_speed = (mc.speed_min_mps, mc.speed_max_mps)
+        self.accept_speed = (max(0.0, mc.speed_min_mps - self.speed_tol), mc.speed_max_mps + self.speed_tol)
+        self.policy_name = f"{self.policy_type}:{path.rsplit('/', 1)[-1]}"
+        self.ownship: Kinematics | None = None
+        self.intruders: dict[str, Kinematics] = {}
+        self.last_stamp: dict[str, float] = {}
+        self.rejected: list[str] = []
+        self.intruder_ever = False
+        self.next_cycle_s: float | None = None
+        self.last_code: int | None = None
+        self.cycles = 0
+        self.latency_s: list[float] = []
+        self.pub = self.create_publisher(Advisory, TOPIC_ADVISORY, ADVISORY_QOS)
+        self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_ownship, STATE_QOS)
+        self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
+        self.create_timer(min(self.period_s / 50.0, 0.05), self._on_timer)
+        self.get_logger().info(f"advisory node ready: {self.policy_name}, period {self.period_s} s, "
+                               f"fusion {self.fusion}, frame {self.frame_id!r}")
+
+    def _declare_parameters(self) -> None:
+        self.weights_path = declare(self, "weights_path", "", "policy file; empty: the shipped weights",
+                                    read_only=True)
+        self.policy_type = declare(self, "policy_type", "dqn", "dqn (network weights .pt) or table (score table .npz)",
+                                   read_only=True, choices=("dqn", "table"))
+        self.fusion = declare(self, "fusion_mode", "max_sum", "multi-intruder fusion of pairwise Q-values",
+                              choices=FUSION_MODES)
+        self.period_s = declare(self, "advisory_period_s", 0.0, "advisory period in s; 0: the policy's dt",
+                                read_only=True, min_value=0.0, max_value=60.0)
+        self.frame_id = declare(self, "frame_id", "map", "the local ENU frame states must be in", read_only=True)
+        self.max_age_s = declare(self, "max_state_age_s", 1.0, "oldest usable state at a cycle, s",
+                                 min_value=0.0, max_value=60.0)
+        self.max_wait_s = declare(self, "max_wait_s", 0.5, "how long a cycle waits for its completing states, s",
+                                  min_value=0.0, max_value=10.0)
+        self.intruder_timeout_s = declare(self, "intruder_timeout_s", 15.0,
+                                          "an intruder unheard for this long has left and is dropped, s",
+                                          min_value=0.1, max_value=600.0)
+        self.speed_tol = declare(self, "speed_tolerance_mps", 2.0,
+                                 "speeds this far outside the model's range are clipped into it; beyond, invalid",
+                                 min_value=0.0, max_value=50.0)
+        self.max_position_m = declare(self, "max_position_m", 1.0e6, "largest usable |x| or |y| in m",
+                                      min_value=1.0, max_value=1.0e9)
+        self.max_future_s = declare(self, "max_future_s", 0.5, "a stamp this far ahead of the clock is rejected, s",
+                                    min_value=0.0, max_value=60.0)
+        reject_runtime_changes(self, allowed=("fusion_mode", "max_state_age_s", "max_wait_s", "intruder_timeout_s"))
+        self.add_on_set_parameters_callback(self._on_params)
+
+    def _on_params(self, params):
+        from rcl_interfaces.msg import SetParametersResult
+        for p in params:
+            if p.name == "fusion_mode":
+                if p.value not in FUSION_MODES:
+                    return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
+                self.fusion = p.value
+            elif p.name == "max_state_age_s":
+                self.max_age_s = float(p.value)
+            elif p.name == "max_wait_s":
+                self.max_wait_s = float(p.value)
+            elif p.name == "intruder_timeout_s":
+                self.intruder_timeout_s = float(p.value)
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ input
+    def _accept(self, msg: AircraftState, role: str) -> tuple[str, Kinematics] | None:
+        try:
+            who = role if role == "ownship" else (msg.aircraft_id or "")
+            if role != "ownship" and not who:
+                self.rejected.append("intruder state with an empty aircraft_id")
+                return None
+            reason = check_state(msg, self.frame_id, self.accept_speed, self.max_position_m)
+            t = stamp_to_s(msg.header.stamp)
+            if reason is None:
+                last = self.last_stamp.get(who)
+                if last is not None and t < last:
+                    reason = f"out-of-order stamp {t:.3f} s (latest {last:.3f} s)"
+                elif now_s(self) > 0.0 and t > now_s(self) + self.max_future_s:  # 0: clock not yet received
+                    reason = f"stamp {t:.3f} s ahead of the clock ({now_s(self):.3f} s)"
+            if reason is not None:
+                self.rejected.append(f"{who}: {reason}")
+                return None
+            self.last_stamp[who] = t
+            speed = float(np.clip(msg.ground_speed_mps, *self.model_speed))
+            return who, Kinematics(t, msg.position.x, msg.position.y, msg.heading_rad, speed)
+        except Exception as exc:  # a malformed message must never take the node down
+            self.rejected.append(f"{role}: unreadable state ({exc})")
+            return None
+
+    def _on_ownship(self, msg: AircraftState) -> None:
+        got = self._accept(msg, "ownship")
+        if got is not None:
+            self.ownship = got[1]
+        self._try_cycle()
+
+    def _on_intruder(self, msg: AircraftState) -> None:
+        got = self._accept(msg, "intruder")
+        if got is not None:
+            self.intruders[got[0]] = got[1]
+            self.intruder_ever = True
+        self._try_cycle()
+
+    # ------------------------------------------------------------------ cycle
+    def _on_timer(self) -> None:
+        self._try_cycle()
+
+    def _try_cycle(self) -> None:
+        try:
+            now = now_s(self)
+            if now <= 0.0:
+                return  # sim time not started
+            if self.next_cycle_s is None:
+                self.next_cycle_s = math.ceil(now / self.period_s - 1e-9) * self.period_s
+            t_c = self.next_cycle_s
+            if now < t_c:
+                return
+            complete = self.ownship is not None and self.ownship.t_s >= t_c - 1e-9 and bool(self.intruders) and all(
+                k.t_s >= t_c - 1e-9 for k in self.intruders.values() if t_c - k.t_s < self.intruder_timeout_s)
+            if not complete and now < t_c + self.max_wait_s:
+                return
+            self._run_cycle(t_c)
+            self.next_cycle_s = t_c + self.period_s
+            if now >= self.next_cycle_s + self.period_s:  # fell behind (paused clock, jump): skip ahead
+                self.next_cycle_s = math.ceil(now / self.period_s - 1e-9) * self.period_s
+        except Exception as exc:
+            self.get_logger().error(f"advisory cycle failed: {exc!r}")
+            self._publish_invalid(self.next_cycle_s or now_s(self), f"internal error: {exc!r}", [])
+            if self.next_cycle_s is not None:
+                self.next_cycle_s += self.period_s
+
+    def _run_cycle(self, t_c: float) -> None:
+        start = time.perf_counter()
+        reasons = list(dict.fromkeys(self.rejected))
+        self.rejected.clear()
+        for who in [k for k, v in self.intruders.items() if t_c - v.t_s >= self.intruder_timeout_s]:
+            del self.intruders[who]
+        ids = sorted(self.intruders)
+        if self.ownship is None:
+            reasons.append("no ownship state received")
+        elif t_c - self.ownship.t_s > self.max_age_s:
+            reasons.append(f"ownship state {t_c - self.ownship.t_s:.2f} s old (max {self.max_age_s} s)")
+        if not ids and not self.intruder_ever:
+            reasons.append(f"no intruder state received on {TOPIC_INTRUDER_STATES}")
+        for who in ids:
+            age = t_c - self.intruders[who].t_s
+            if age > self.max_age_s:
+                reasons.append(f"{who}: state {age:.2f} s old (max {self.max_age_s} s)")
+        if reasons:
+            self._publish_invalid(t_c, "; ".join(reasons), ids)
+            return
+        own = self.ownship.at(t_c)
+        msg = Advisory()
+        s_to_stamp(t_c, msg.header.stamp)
+        msg.header.frame_id = self.frame_id
+        msg.intruder_ids = ids
+        msg.policy = self.policy_name
+        msg.fusion = self.fusion
+        msg.valid = True
+        if ids:
+            states = np.stack([relative_to(own, self.intruders[i].at(t_c)) for i in ids])
+            q = self.policy.q_values(states)
+            code, fused = fused_advisory(q, states, self.range_max_m, self.fusion)
+        else:
+            code, fused = COC, None
+        msg.code = int(code)
+        msg.commanded_bank_deg = alert_bank(code)
+        msg.q_values = (np.full(NUM_ACTIONS, np.nan) if fused is None else fused).astype(np.float32)
+        self.pub.publish(msg)
+        self.latency_s.append(time.perf_counter() - start)
+        self.cycles += 1
+        if code != self.last_code:
+            self.get_logger().info(f"t={t_c:.1f} s advisory {ACTION_NAMES[code]} against {', '.join(ids) or 'none'}")
+        self.last_code = code
+
+    def _publish_invalid(self, t_s: float, reason: str, ids: list[str]) -> None:
+        msg = Advisory()
+        s_to_stamp(max(t_s, 0.0), msg.header.stamp)
+        msg.header.frame_id = self.frame_id
+        msg.code = INVALID_CODE
+        msg.commanded_bank_deg = float("nan")
+        msg.q_values = np.full(NUM_ACTIONS, np.nan, dtype=np.float32)
+        msg.intruder_ids = list(ids)
+        msg.valid = False
+        msg.reason = reason
+        msg.policy = getattr(self, "policy_name", "")
+        msg.fusion = getattr(self, "fusion", "")
+        self.pub.publish(msg)
+        if self.last_code != INVALID_CODE:
+            self.get_logger().warn(f"t={t_s:.1f} s advisory INVALID: {reason}")
+        self.last_code = INVALID_CODE
+
+    def publish_shutdown(self) -> None:
+        self._publish_invalid(now_s(self), "advisory node shutting down", sorted(self.intruders))
+        time.sleep(0.3)  # let the reliable, transient-local last message leave
+
+
+def main(args=None) -> int:
+    return run_node(AdvisoryNode, args, on_shutdown=lambda node: node.publish_shutdown())
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

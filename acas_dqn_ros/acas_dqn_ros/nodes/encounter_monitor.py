@@ -1,0 +1,218 @@
+"""encounter_monitor: separation, closest approach, loss-of-separation and NMAC flags,
+RViz markers, and a JSON summary when the encounter ends."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from geometry_msgs.msg import Point
+from rclpy.node import Node
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from acas_msgs_py.msg import Advisory, AircraftState, EncounterStatus, IntruderSeparation
+
+from ..common import (TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_MARKERS, TOPIC_OWNSHIP_STATE, TOPIC_STATUS,
+                      StartupError, declare, now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
+from ..core.actions import ACTION_NAMES, IS_ALERT, NUM_ACTIONS, TURN_SENSE
+from ..core.config import EncounterModelConfig
+from ..core.model import segment_min_distance
+from ..core.world import Kinematics
+from ..qos import ADVISORY_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
+
+ADVISORY_RGB = {0: (0.1, 0.5, 0.23), 1: (0.56, 0.82, 0.56), 2: (0.95, 0.95, 0.95), 3: (0.56, 0.72, 0.91),
+                4: (0.35, 0.35, 0.55), 5: (0.95, 0.85, 0.3)}
+
+
+def closest_approach(own: Kinematics, intr: Kinematics) -> tuple[float, float]:
+    """Straight-line time (s) and distance (m) of closest approach from now."""
+    px, py = intr.x_m - own.x_m, intr.y_m - own.y_m
+    vx = intr.speed_mps * math.cos(intr.heading_rad) - own.speed_mps * math.cos(own.heading_rad)
+    vy = intr.speed_mps * math.sin(intr.heading_rad) - own.speed_mps * math.sin(own.heading_rad)
+    v2 = vx * vx + vy * vy
+    t = 0.0 if v2 < 1e-12 else -(px * vx + py * vy) / v2
+    return t, math.hypot(px + vx * max(t, 0.0), py + vy * max(t, 0.0))
+
+
+class EncounterMonitor(Node):
+    def __init__(self):
+        super().__init__("encounter_monitor")
+        defaults = EncounterModelConfig()
+        try:
+            self.frame_id = declare(self, "frame_id", "map", "frame of the states and markers", read_only=True)
+            self.r_min_m = declare(self, "los_threshold_m", defaults.r_min_m, "loss of separation below this, m",
+                                   read_only=True, min_value=0.0, max_value=1e5)
+            self.nmac_m = declare(self, "nmac_threshold_m", defaults.nmac_m, "NMAC below this, m",
+                                  read_only=True, min_value=0.0, max_value=1e5)
+            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
+                                   read_only=True, min_value=0.0, max_value=1e10)
+            self.duration_s = declare(self, "duration_s", 0.0, "encounter length, s; 0: until shutdown",
+                                      read_only=True, min_value=0.0, max_value=1e6)
+            self.summary_path = declare(self, "summary_path", "", "write the encounter summary JSON here",
+                                        read_only=True)
+            self.scenario = declare(self, "scenario_name", "", "scenario name recorded in the summary",
+                                    read_only=True)
+            self.marker_period_s = declare(self, "marker_period_s", 0.5, "simulated seconds between marker updates",
+                                           read_only=True, min_value=0.01, max_value=60.0)
+        except ValueError as exc:
+            raise StartupError(f"encounter_monitor: {exc}") from exc
+        reject_runtime_changes(self)
+        self.own: Kinematics | None = None
+        self.own_id = "ownship"
+        self.intruders: dict[str, Kinematics] = {}
+        self.prev_rel: dict[str, tuple[float, float, float]] = {}
+        self.min_sep: dict[str, float] = {}
+        self.tracks: dict[str, list[tuple[float, float]]] = {"ownship": []}
+        self.advisories: list[dict] = []
+        self.finished = False
+        self.last_marker_s = -math.inf
+        self.pub_status = self.create_publisher(EncounterStatus, TOPIC_STATUS, STATUS_QOS)
+        self.pub_markers = self.create_publisher(MarkerArray, TOPIC_MARKERS, MARKER_QOS)
+        self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_own, STATE_QOS)
+        self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
+        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_QOS)
+        self.create_timer(0.1, self._on_timer)
+
+    @staticmethod
+    def _kin(msg: AircraftState) -> Kinematics | None:
+        vals = (msg.position.x, msg.position.y, msg.heading_rad, msg.ground_speed_mps)
+        if not all(math.isfinite(v) for v in vals):
+            return None
+        return Kinematics(stamp_to_s(msg.header.stamp), *vals)
+
+    def _on_intruder(self, msg: AircraftState) -> None:
+        kin = self._kin(msg)
+        if kin is not None and msg.aircraft_id and not self.finished:
+            self.intruders[msg.aircraft_id] = kin
+
+    def _on_advisory(self, msg: Advisory) -> None:
+        t = stamp_to_s(msg.header.stamp)
+        if self.finished or t < self.start_s or (self.advisories and self.advisories[-1]["t_s"] == t):
+            return
+        code = int(msg.code)
+        self.advisories.append({"t_s": round(t, 3), "code": code, "valid": bool(msg.valid),
+                                "advisory": ACTION_NAMES[code] if code < NUM_ACTIONS else "INVALID",
+                                "reason": msg.reason})
+
+    def _on_own(self, msg: AircraftState) -> None:
+        own = self._kin(msg)
+        if own is None or self.finished:
+            return
+        self.own, self.own_id = own, msg.aircraft_id or "ownship"
+        if own.t_s < self.start_s:
+            return
+        status = EncounterStatus()
+        s_to_stamp(own.t_s, status.header.stamp)
+        status.header.frame_id = self.frame_id
+        status.ownship_id = self.own_id
+        self.tracks["ownship"].append((own.x_m, own.y_m))
+        for iid, intr in sorted(self.intruders.items()):
+            at = intr.at(own.t_s)
+            rel = (at.x_m - own.x_m, at.y_m - own.y_m)
+            rng = math.hypot(*rel)
+            prev = self.prev_rel.get(iid)
+            sep = rng
+            if prev is not None and own.t_s > prev[2]:
+                # between samples both fly straight: the closest point of the relative segment
+                sep = float(segment_min_distance(prev[0], prev[1], rel[0] - prev[0], rel[1] - prev[1]))
+            self.prev_rel[iid] = (rel[0], rel[1], own.t_s)
+            self.min_sep[iid] = min(self.min_sep.get(iid, math.inf), sep)
+            self.tracks.setdefault(iid, []).append((at.x_m, at.y_m))
+            t_cpa, d_cpa = closest_approach(own, at)
+            item = IntruderSeparation(intruder_id=iid, range_m=rng, min_range_m=self.min_sep[iid],
+                                      time_to_cpa_s=t_cpa, cpa_distance_m=d_cpa,
+                                      loss_of_separation=rng < self.r_min_m, nmac=rng < self.nmac_m)
+            status.intruders.append(item)
+        overall = min(self.min_sep.values(), default=math.inf)
+        status.min_separation_m = overall
+        status.loss_of_separation = overall < self.r_min_m
+        status.nmac = overall < self.nmac_m
+        self.pub_status.publish(status)
+        if own.t_s - self.last_marker_s >= self.marker_period_s:
+            self.last_marker_s = own.t_s
+            self.pub_markers.publish(self._markers(own))
+
+    def _marker(self, ns: str, mid: int, mtype: int, rgb, scale: float, stamp) -> Marker:
+        m = Marker()
+        m.header.frame_id = self.frame_id
+        m.header.stamp = stamp
+        m.ns, m.id, m.type, m.action = ns, mid, mtype, Marker.ADD
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = m.scale.z = scale
+        m.color = ColorRGBA(r=float(rgb[0]), g=float(rgb[1]), b=float(rgb[2]), a=1.0)
+        return m
+
+    def _markers(self, own: Kinematics) -> MarkerArray:
+        arr = MarkerArray()
+        stamp = self.get_clock().now().to_msg()
+        s_to_stamp(own.t_s, stamp)
+        code = self.advisories[-1]["code"] if self.advisories else 5
+        valid = self.advisories[-1]["valid"] if self.advisories else True
+        aircraft = [(self.own_id, own, (0.1, 0.3, 0.9))] + [
+            (iid, k.at(own.t_s), (0.9, 0.15, 0.15)) for iid, k in sorted(self.intruders.items())]
+        for i, (name, kin, rgb) in enumerate(aircraft):
+            body = self._marker("aircraft", i, Marker.ARROW, rgb, 60.0, stamp)
+            body.scale.x, body.scale.y, body.scale.z = 120.0, 40.0, 40.0
+            body.pose.position.x, body.pose.position.y = kin.x_m, kin.y_m
+            body.pose.orientation.z = math.sin(kin.heading_rad / 2.0)
+            body.pose.orientation.w = math.cos(kin.heading_rad / 2.0)
+            arr.markers.append(body)
+            track = self._marker("tracks", i, Marker.LINE_STRIP, rgb, 8.0, stamp)
+            track.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in self.tracks.get(
+                "ownship" if i == 0 else name, [])[-600:]]
+            arr.markers.append(track)
+        text = self._marker("advisory", 0, Marker.TEXT_VIEW_FACING, ADVISORY_RGB.get(code, (1, 0, 0)), 80.0, stamp)
+        text.pose.position.x, text.pose.position.y, text.pose.position.z = own.x_m, own.y_m + 150.0, 50.0
+        text.text = (ACTION_NAMES[code] if valid and code < NUM_ACTIONS else "INVALID") + \
+            f"  sep {min(self.min_sep.values(), default=float('nan')):.0f} m"
+        arr.markers.append(text)
+        return arr
+
+    def _on_timer(self) -> None:
+        if not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s:
+            self.finish()
+
+    def summary(self) -> dict:
+        codes = [a["code"] for a in self.advisories if a["valid"]]
+        alert = [c < NUM_ACTIONS and bool(IS_ALERT[c]) for c in codes]
+        onsets = sum(1 for i, a in enumerate(alert) if a and (i == 0 or not alert[i - 1]))
+        senses = [int(TURN_SENSE[c]) for c in codes if TURN_SENSE[c] != 0]
+        reversals = sum(1 for a, b in zip(senses, senses[1:]) if a != b)
+        overall = min(self.min_sep.values(), default=math.inf)
+        return {
+            "scenario": self.scenario,
+            "min_separation_m": {k: round(v, 2) for k, v in self.min_sep.items()},
+            "overall_min_separation_m": round(overall, 2) if math.isfinite(overall) else None,
+            "loss_of_separation": overall < self.r_min_m,
+            "nmac": overall < self.nmac_m,
+            "advisories_issued": len(self.advisories),
+            "invalid_advisories": sum(1 for a in self.advisories if not a["valid"]),
+            "alert_onsets": onsets,
+            "alert_periods": int(sum(alert)),
+            "reversals": reversals,
+            "advisories": self.advisories,
+        }
+
+    def finish(self) -> None:
+        if self.finished:
+            return
+        self.finished = True
+        summary = self.summary()
+        if self.summary_path:
+            path = Path(self.summary_path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_text(json.dumps(summary, indent=2))
+            tmp.replace(path)
+        self.get_logger().info(f"encounter ended: min separation {summary['overall_min_separation_m']} m, "
+                               f"NMAC {summary['nmac']}, {summary['alert_onsets']} alert(s)")
+
+
+def main(args=None) -> int:
+    return run_node(EncounterMonitor, args, on_shutdown=lambda node: node.finish())
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

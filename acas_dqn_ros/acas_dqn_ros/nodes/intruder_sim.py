@@ -1,0 +1,59 @@
+"""intruder_sim: the scenario's intruders in straight flight with the paper's speed noise,
+published on intruders/state at publish_rate_hz (ROS clock)."""
+from __future__ import annotations
+
+from rclpy.node import Node
+
+from acas_msgs_py.msg import AircraftState
+
+from ..common import TOPIC_INTRUDER_STATES, StartupError, declare, fill_state_msg, now_s, reject_runtime_changes, run_node
+from ..core.model import EncounterModel
+from ..core.world import StraightFlyer, noise_stream
+from ..qos import STATE_QOS
+from ._model_params import declare_model, declare_scenario
+
+
+class IntruderSim(Node):
+    def __init__(self):
+        super().__init__("intruder_sim")
+        try:
+            self.model = EncounterModel(declare_model(self))
+            scenario = declare_scenario(self, self.model)
+            self.rate_hz = declare(self, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
+                                   read_only=True, min_value=0.1, max_value=1000.0)
+            self.frame_id = declare(self, "frame_id", "map", "local ENU frame of the published states", read_only=True)
+            seed = declare(self, "seed", -1, "speed-noise seed; -1: the scenario's", read_only=True,
+                           min_value=-1, max_value=2**31 - 1)
+            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
+                                   read_only=True, min_value=0.0, max_value=1.0e10)
+        except (ValueError, FileNotFoundError) as exc:
+            raise StartupError(f"intruder_sim: {exc}") from exc
+        reject_runtime_changes(self)
+        seed = scenario.seed if seed < 0 else seed
+        self.intruders = [(spec.aircraft_id, StraightFlyer(self.model, spec.kinematics(self.start_s),
+                                                           noise_stream(seed, i + 1)))
+                          for i, spec in enumerate(scenario.intruders)]
+        self.period_start_s = self.start_s
+        self.pub = self.create_publisher(AircraftState, TOPIC_INTRUDER_STATES, STATE_QOS)
+        self.create_timer(1.0 / self.rate_hz, self._on_timer)
+        self.get_logger().info(f"scenario {scenario.name}: {len(self.intruders)} intruder(s)")
+
+    def _on_timer(self) -> None:
+        now = now_s(self)
+        if now < self.start_s:
+            return
+        dt = self.model.config.dt_s
+        while now >= self.period_start_s + dt - 1e-9:
+            for _, flyer in self.intruders:
+                flyer.end_period()
+            self.period_start_s += dt
+        for aircraft_id, flyer in self.intruders:
+            self.pub.publish(fill_state_msg(AircraftState(), flyer.state.at(now), aircraft_id, self.frame_id))
+
+
+def main(args=None) -> int:
+    return run_node(IntruderSim, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

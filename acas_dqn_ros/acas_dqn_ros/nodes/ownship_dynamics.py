@@ -1,0 +1,87 @@
+"""ownship_dynamics: the ownship following the advisories with the paper's pilot model.
+
+Each advisory period the true bank is drawn around the advised bank (around 0 under COC or
+without a valid advisory); the aircraft flies straight through the period and turns at
+its end, exactly as the trainer's model (core.world). It publishes its state at
+publish_rate_hz on the ROS clock (sim time under acas-sim).
+"""
+from __future__ import annotations
+
+import numpy as np
+from rclpy.node import Node
+
+from acas_msgs_py.msg import Advisory, AircraftState
+
+from ..common import (TOPIC_ADVISORY, TOPIC_OWNSHIP_STATE, StartupError, declare, fill_state_msg, now_s,
+                      reject_runtime_changes, run_node, stamp_to_s)
+from ..core.actions import COC, NUM_ACTIONS
+from ..core.model import EncounterModel
+from ..core.world import OwnshipPilot, noise_stream
+from ..qos import ADVISORY_QOS, STATE_QOS
+from ._model_params import declare_model, declare_scenario
+
+
+class OwnshipDynamics(Node):
+    def __init__(self):
+        super().__init__("ownship_dynamics")
+        try:
+            self.model = EncounterModel(declare_model(self))
+            scenario = declare_scenario(self, self.model)
+            self.rate_hz = declare(self, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
+                                   read_only=True, min_value=0.1, max_value=1000.0)
+            self.frame_id = declare(self, "frame_id", "map", "local ENU frame of the published state", read_only=True)
+            seed = declare(self, "seed", -1, "pilot-model noise seed; -1: the scenario's", read_only=True,
+                           min_value=-1, max_value=2**31 - 1)
+            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
+                                   read_only=True, min_value=0.0, max_value=1.0e10)
+            self.follow = declare(self, "follow_advisories", True, "false: fly unequipped (COC throughout)",
+                                  read_only=True)
+        except (ValueError, FileNotFoundError) as exc:
+            raise StartupError(f"ownship_dynamics: {exc}") from exc
+        reject_runtime_changes(self)
+        self.aircraft_id = scenario.ownship.aircraft_id
+        rng = noise_stream(scenario.seed if seed < 0 else seed, 0)
+        self.pilot = OwnshipPilot(self.model, scenario.ownship.kinematics(self.start_s), rng)
+        self.period_start_s = self.start_s
+        self.code = COC
+        self.pilot.begin_period(self.code)
+        self.pub = self.create_publisher(AircraftState, TOPIC_OWNSHIP_STATE, STATE_QOS)
+        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_QOS)
+        self.create_timer(1.0 / self.rate_hz, self._on_timer)
+
+    def _advance_to(self, t_s: float) -> None:
+        dt = self.model.config.dt_s
+        while t_s >= self.period_start_s + dt - 1e-9:
+            self.pilot.end_period()
+            self.period_start_s += dt
+            self.pilot.begin_period(self.code)
+
+    def _on_advisory(self, msg: Advisory) -> None:
+        try:
+            code = int(msg.code) if (msg.valid and self.follow and 0 <= msg.code < NUM_ACTIONS) else COC
+            t = stamp_to_s(msg.header.stamp)
+            if not np.isfinite(t) or t < self.start_s:
+                return
+            self._advance_to(t)
+            self.code = code
+            if self.period_start_s - 1e-6 <= t < self.period_start_s + self.model.config.dt_s:
+                self.pilot.set_advisory(code)
+        except Exception as exc:  # never die on a message
+            self.get_logger().warn(f"ignored advisory: {exc!r}")
+
+    def _on_timer(self) -> None:
+        now = now_s(self)
+        if now < self.start_s:
+            return
+        self._advance_to(now)
+        kin = self.pilot.state.at(now)
+        self.pub.publish(fill_state_msg(AircraftState(), kin, self.aircraft_id, self.frame_id,
+                                        self.pilot.true_bank_deg))
+
+
+def main(args=None) -> int:
+    return run_node(OwnshipDynamics, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

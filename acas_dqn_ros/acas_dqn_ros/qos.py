@@ -1,0 +1,24 @@
+"""Named QoS profiles, one per kind of stream."""
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# Aircraft states: a stream where only the newest sample matters; reliable so a test or a
+# slow subscriber on loopback still sees every cycle-completing state.
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+
+# Advisories: reliable, and transient-local so a late joiner (an autopilot restarting, an
+# echo started later) gets the advisory in force, including the final invalid one.
+ADVISORY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# Encounter status and markers: monitoring streams, newest wins.
+STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+MARKER_QOS = STATUS_QOS
+
+# /clock: what rclpy's time source subscribes with.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       durability=DurabilityPolicy.VOLATILE)
+
+PROFILES = {"state": STATE_QOS, "advisory": ADVISORY_QOS, "status": STATUS_QOS, "markers": MARKER_QOS,
+            "clock": CLOCK_QOS}

@@ -1,0 +1,197 @@
+"""acas-sim: one closed-loop encounter as a ROS graph of separate processes over DDS.
+
+Starts intruder_sim, ownship_dynamics, advisory_node and encounter_monitor on sim time,
+then sim_clock; prints each advisory as it is issued and the monitor's summary at the
+end. What `ros2 launch acas_dqn_ros encounter.launch.py` does, for installs without
+`launch`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor")
+
+
+def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str) -> list[str]:
+    cmd = [sys.executable, "-m", f"acas_dqn_ros.nodes.{name}", "--ros-args"]
+    if params_file is not None:
+        cmd += ["--params-file", str(params_file)]
+    for key, value in overrides.items():
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        elif isinstance(value, str):
+            value = "'" + value.replace("'", "''") + "'"  # a YAML string, even when empty
+        cmd += ["-p", f"{key}:={value}"]
+    if namespace:
+        cmd += ["-r", f"__ns:={namespace}"]
+    return cmd
+
+
+def default_params_file() -> Path | None:
+    from ..core.scenario import config_dir
+    try:
+        path = config_dir() / "params.yaml"
+    except FileNotFoundError:
+        return None
+    return path if path.is_file() else None
+
+
+def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "", policy_type: str = "dqn",
+                  fusion: str = "max_sum", equipped: bool = True, seed: int = -1, namespace: str = "",
+                  params_file: Path | None = None, model_overrides: dict | None = None, echo=print,
+                  log_dir: Path | None = None, start_s: float = 10.0, timeout_s: float | None = None) -> dict:
+    """Fly one scenario in a ROS graph; returns the monitor's summary (plus timing)."""
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from acas_msgs_py.msg import Advisory
+
+    from ..core.actions import ACTION_NAMES, NUM_ACTIONS
+    from ..core.scenario import load_scenario
+    from ..qos import ADVISORY_QOS
+
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    spec = load_scenario(scenario)
+    params_file = params_file or default_params_file()
+    work = Path(tempfile.mkdtemp(prefix="acas_sim_"))
+    log_dir = log_dir or work
+    summary_path = work / "summary.json"
+    common = {"scenario": spec.source, "encounter_start_s": start_s, "use_sim_time": True}
+    model = {f"model.{k}": float(v) for k, v in (model_overrides or {}).items()}
+    per_node = {
+        "intruder_sim": {**common, **model, "seed": seed},
+        "ownship_dynamics": {**common, **model, "seed": seed, "follow_advisories": equipped},
+        "advisory_node": {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
+                          "fusion_mode": fusion},
+        "encounter_monitor": {"use_sim_time": True, "encounter_start_s": start_s, "duration_s": spec.duration_s,
+                              "summary_path": str(summary_path), "scenario_name": spec.name},
+    }
+    names = [n for n in NODES if equipped or n != "advisory_node"]
+    procs: dict[str, subprocess.Popen] = {}
+    logs = {}
+    rclpy.init()
+    node = rclpy.create_node("acas_sim", namespace=namespace or None,
+                             parameter_overrides=[Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+    issued = []
+
+    def on_advisory(msg: Advisory) -> None:
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_s
+        if issued and issued[-1][0] == t:
+            return
+        name = ACTION_NAMES[msg.code] if msg.valid and msg.code < NUM_ACTIONS else "INVALID"
+        issued.append((t, name))
+        bank = "" if math.isnan(msg.commanded_bank_deg) else f" bank {msg.commanded_bank_deg:+.0f} deg"
+        extra = "" if msg.valid else f" ({msg.reason})"
+        echo(f"t = {t:6.1f} s  {name:<8}{bank:<14} vs {', '.join(msg.intruder_ids)}{extra}")
+
+    node.create_subscription(Advisory, "advisory", on_advisory, ADVISORY_QOS)
+    wall_start = time.monotonic()
+    try:
+        for name in names:
+            logs[name] = open(log_dir / f"{name}.log", "w")
+            procs[name] = subprocess.Popen(node_command(name, params_file, per_node[name], namespace),
+                                           stdout=logs[name], stderr=subprocess.STDOUT, env=os.environ.copy())
+        # Start the clock only once every node is in the graph, so none misses the first period.
+        expected = set(names)
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+            for name, p in procs.items():
+                if p.poll() is not None:
+                    raise RuntimeError(f"{name} exited with {p.returncode} during start-up:\n"
+                                       + (log_dir / f"{name}.log").read_text()[-2000:])
+            if expected <= set(node.get_node_names()):
+                break
+        else:
+            raise RuntimeError(f"nodes did not appear in the graph: {sorted(expected - set(node.get_node_names()))}")
+        clock_overrides = {"time_scale": time_scale, "start_s": start_s, "use_sim_time": False,
+                           "end_s": start_s + spec.duration_s + 5.0, "hold_real_s": 1.0}
+        logs["sim_clock"] = open(log_dir / "sim_clock.log", "w")
+        procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace),
+                                              stdout=logs["sim_clock"], stderr=subprocess.STDOUT)
+        sim_start = time.monotonic()
+        limit = timeout_s or (spec.duration_s / time_scale * 4 + 60.0)
+        while not summary_path.exists():
+            rclpy.spin_once(node, timeout_sec=0.05)
+            if time.monotonic() - sim_start > limit:
+                raise RuntimeError(f"encounter did not finish within {limit:.0f} s")
+            for name, p in procs.items():
+                if p.poll() is not None:
+                    raise RuntimeError(f"{name} exited with {p.returncode}:\n"
+                                       + (log_dir / f"{name}.log").read_text()[-2000:])
+        encounter_wall_s = time.monotonic() - sim_start
+        summary = json.loads(summary_path.read_text())
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for name, p in procs.items():
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        for f in logs.values():
+            f.close()
+        node.destroy_node()
+        rclpy.shutdown()
+    bad = {n: p.returncode for n, p in procs.items() if p.returncode not in (0, -signal.SIGINT)}
+    summary["exit_codes"] = {n: p.returncode for n, p in procs.items()}
+    summary["clean_exit"] = not bad
+    summary["time_scale"] = time_scale
+    summary["encounter_wall_s"] = round(encounter_wall_s, 2)
+    summary["total_wall_s"] = round(time.monotonic() - wall_start, 2)
+    summary["equipped"] = equipped
+    summary["log_dir"] = str(log_dir)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..core.scenario import scenario_names
+
+    parser = argparse.ArgumentParser(prog="acas-sim", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", default="head_on", help=f"one of {', '.join(scenario_names())}, or a YAML path")
+    parser.add_argument("--time-scale", type=float, default=20.0, help="simulated seconds per real second")
+    parser.add_argument("--weights", default="", help="policy file (default: the shipped weights)")
+    parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"))
+    parser.add_argument("--fusion", default="max_sum", choices=("max_sum", "max_min"))
+    parser.add_argument("--unequipped", action="store_true", help="no advisory node: the ownship flies COC")
+    parser.add_argument("--seed", type=int, default=-1, help="noise seed (default: the scenario's)")
+    parser.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /uav1")
+    parser.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID for the graph")
+    parser.add_argument("--json", type=Path, default=None, help="write the summary here")
+    args = parser.parse_args(argv)
+    if args.domain_id is not None:
+        os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    print(f"acas-sim: scenario {args.scenario}, {'unequipped' if args.unequipped else 'equipped'}, "
+          f"time scale {args.time_scale}x, ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}", flush=True)
+    try:
+        summary = run_encounter(args.scenario, time_scale=args.time_scale, weights=args.weights,
+                                policy_type=args.policy_type, fusion=args.fusion, equipped=not args.unequipped,
+                                seed=args.seed, namespace=args.namespace,
+                                echo=lambda line: print(line, flush=True))
+    except (RuntimeError, FileNotFoundError, ValueError) as exc:
+        print(f"acas-sim: error: {exc}", file=sys.stderr)
+        return 1
+    seps = ", ".join(f"{k} {v:.0f} m" for k, v in summary["min_separation_m"].items())
+    print(f"\nsummary: scenario {summary['scenario']}: minimum separation {seps}; "
+          f"NMAC {'YES' if summary['nmac'] else 'no'}, loss of separation {'yes' if summary['loss_of_separation'] else 'no'}; "
+          f"{summary['alert_onsets']} alert(s) over {summary['alert_periods']} period(s), {summary['reversals']} reversal(s), "
+          f"{summary['invalid_advisories']} invalid; {summary['encounter_wall_s']} s wall at {summary['time_scale']}x")
+    if args.json:
+        args.json.write_text(json.dumps(summary, indent=2))
+    return 0 if summary["clean_exit"] else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

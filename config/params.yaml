@@ -1,0 +1,40 @@
+# ROS parameters of the acas-dqn nodes, keyed by node name (ros2 --params-file format).
+# acas-sim and encounter.launch.py load this file; scenario, seeds and time come on top.
+/**:
+  ros__parameters:
+    use_sim_time: true
+    frame_id: map
+    encounter_start_s: 10.0
+
+sim_clock:
+  ros__parameters:
+    use_sim_time: false
+    time_scale: 20.0
+    step_s: 0.05
+    start_s: 10.0
+
+advisory_node:
+  ros__parameters:
+    weights_path: ""          # empty: the shipped weights (acas_dqn_ros/weights/acas_dqn_fast.pt)
+    policy_type: dqn          # dqn or table
+    fusion_mode: max_sum      # max_sum or max_min
+    advisory_period_s: 0.0    # 0: the policy's dt (5 s)
+    max_state_age_s: 1.0
+    max_wait_s: 0.5
+    intruder_timeout_s: 15.0
+    speed_tolerance_mps: 2.0
+
+ownship_dynamics:
+  ros__parameters:
+    publish_rate_hz: 10.0
+    follow_advisories: true
+
+intruder_sim:
+  ros__parameters:
+    publish_rate_hz: 10.0
+
+encounter_monitor:
+  ros__parameters:
+    los_threshold_m: 500.0
+    nmac_threshold_m: 152.4
+    marker_period_s: 0.5

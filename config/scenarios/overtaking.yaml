@@ -1,0 +1,7 @@
+name: overtaking
+description: Ownship at 20 m/s overtaking a 10 m/s intruder 600 m ahead on the same course.
+duration_s: 100
+seed: 3
+ownship: {id: ownship, x_m: 0.0, y_m: 0.0, heading_deg: 0.0, speed_mps: 20.0}
+intruders:
+  - {id: intruder_1, x_m: 600.0, y_m: 20.0, heading_deg: 0.0, speed_mps: 10.0}

@@ -1,0 +1,80 @@
+"""The world-frame motion the ROS nodes use agrees with the trainer's relative model."""
+import math
+
+import numpy as np
+import pytest
+
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC
+from acas_dqn_ros.core.config import EncounterModelConfig
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.scenario import AircraftSpec, Scenario, fly_scenario, load_scenario, scenario_names
+from acas_dqn_ros.core.world import (Kinematics, OwnshipPilot, StraightFlyer, noise_stream,
+                                     period_min_separation, relative_to)
+
+
+class FixedNoise:
+    def __init__(self, values):
+        self.values = list(values)
+
+    def standard_normal(self, n=None):
+        if n is None:
+            return self.values.pop(0)
+        return np.array([self.values.pop(0) for _ in range(n)])
+
+
+@pytest.mark.parametrize("code", range(6))
+def test_world_period_equals_relative_transition(code):
+    model = EncounterModel()
+    rng = np.random.default_rng(code)
+    for _ in range(20):
+        own0 = Kinematics(0.0, *rng.uniform(-2000, 2000, 2), rng.uniform(-math.pi, math.pi), rng.uniform(10, 20))
+        intr0 = Kinematics(0.0, *rng.uniform(-2000, 2000, 2), rng.uniform(-math.pi, math.pi), rng.uniform(10, 20))
+        z_bank, z_own, z_int = rng.standard_normal(3)
+        pilot = OwnshipPilot(model, own0, FixedNoise([z_bank, z_own]))
+        pilot.begin_period(code)
+        flyer = StraightFlyer(model, intr0, FixedNoise([z_int]))
+        r_sep_world = period_min_separation(own0, intr0, model.config.dt_s)
+        own1, intr1 = pilot.end_period(), flyer.end_period()
+        s0 = relative_to(own0, intr0)
+        s1, reward, r_sep, _ = model.transition(s0, code, z_bank, z_own, z_int)
+        np.testing.assert_allclose(relative_to(own1, intr1), s1, rtol=1e-9, atol=1e-8)
+        assert r_sep_world == pytest.approx(float(r_sep), abs=1e-8)
+
+
+def test_late_advisory_in_a_period_moves_the_aircraft_the_same():
+    model = EncounterModel()
+    start = Kinematics(0.0, 0.0, 0.0, 0.3, 15.0)
+    on_time = OwnshipPilot(model, start, noise_stream(9, 0))
+    on_time.begin_period(ACTION_NAMES.index("LEFT_20"))
+    late = OwnshipPilot(model, start, noise_stream(9, 0))
+    late.begin_period(COC)
+    late.set_advisory(ACTION_NAMES.index("LEFT_20"))
+    assert on_time.end_period() == late.end_period()
+
+
+def test_every_shipped_scenario_loads():
+    names = scenario_names()
+    for needed in ("head_on", "crossing", "overtaking", "random_conflict", "two_intruders"):
+        assert needed in names
+    model = EncounterModel()
+    for name in names:
+        s = load_scenario(name, model)
+        assert s.intruders and s.duration_s > 0
+    assert len(load_scenario("two_intruders").intruders) == 2
+
+
+def test_bad_scenario_is_a_clear_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="known: "):
+        load_scenario("no_such_scenario")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("ownship: {id: o, x_m: 0}\nintruders: [{id: i, x_m: 1, y_m: 2, heading_deg: 0, speed_mps: 10}]\n")
+    with pytest.raises(ValueError, match="ownship"):
+        load_scenario(str(bad))
+
+
+def test_noise_free_head_on_reference_matches_straight_line_geometry():
+    model = EncounterModel(EncounterModelConfig(bank_noise_deg=0, coc_bank_noise_deg=0, speed_noise_mps=0))
+    s = Scenario("t", AircraftSpec("own", 0, 0, 0, 15), (AircraftSpec("i", 1800, 40, 180, 15),), 100.0, 0)
+    result = fly_scenario(s, model, policy=None)
+    assert result.min_separation_m["i"] == pytest.approx(40.0, abs=1e-6)
+    assert result.advisories == [COC] * 20
