@@ -1,0 +1,115 @@
+"""Fixtures for tests over real DDS: separate node processes, loopback discovery, a domain
+of the suite's own (tests/conftest.py), and an rclpy node in the test process."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.ros
+
+
+def ros_env(**extra) -> dict:
+    env = os.environ.copy()
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env.update({k: str(v) for k, v in extra.items()})
+    return env
+
+
+def yaml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return "'" + value + "'"
+    return str(value)
+
+
+class NodeProcess:
+    """One node as a separate process; stop() sends SIGINT and returns the exit code."""
+
+    def __init__(self, name: str, params: dict | None = None, log_dir: Path | None = None, module: str | None = None):
+        self.name = name
+        cmd = [sys.executable, "-m", module or f"acas_dqn_ros.nodes.{name}", "--ros-args"]
+        for key, value in (params or {}).items():
+            cmd += ["-p", f"{key}:={yaml_value(value)}"]
+        self.log_path = (log_dir or Path("/tmp")) / f"{name}-{os.getpid()}-{time.monotonic_ns()}.log"
+        self._log = open(self.log_path, "w")
+        self.proc = subprocess.Popen(cmd, stdout=self._log, stderr=subprocess.STDOUT, env=ros_env())
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def output(self) -> str:
+        self._log.flush()
+        return self.log_path.read_text()
+
+    def stop(self, timeout: float = 10.0) -> int:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+    def kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait()
+        self._log.close()
+
+
+@pytest.fixture
+def start_node(tmp_path):
+    started: list[NodeProcess] = []
+
+    def start(name, params=None, module=None):
+        proc = NodeProcess(name, params, tmp_path, module)
+        started.append(proc)
+        return proc
+
+    yield start
+    for p in started:
+        if p.proc.poll() is None:
+            p.stop()
+
+
+@pytest.fixture(scope="module")
+def rclpy_context():
+    import rclpy
+    from rclpy.context import Context
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.shutdown(context=ctx)
+
+
+@pytest.fixture
+def test_node(rclpy_context):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    node = rclpy.create_node(f"acas_test_{os.getpid()}_{time.monotonic_ns() % 100000}", context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+
+    def spin_until(predicate, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+            if predicate():
+                return True
+        return predicate()
+
+    node.spin_until = spin_until
+    yield node
+    executor.remove_node(node)
+    node.destroy_node()

@@ -1,0 +1,231 @@
+"""advisory_node over real DDS: fuzzed inputs, missing topics, weights errors, restart,
+and the safe last message."""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+import torch
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from acas_dqn_ros.core.policy import default_weights_path
+
+pytestmark = pytest.mark.ros
+
+PERIOD_S = 0.25
+
+
+class Rig:
+    """A running advisory node (wall time) fed good states by the test process at 20 Hz."""
+
+    def __init__(self, node, start_node, params=None, feed_ownship=True, feed_intruder=True):
+        from acas_msgs_py.msg import Advisory, AircraftState
+        from acas_dqn_ros.qos import ADVISORY_QOS, STATE_QOS
+
+        self.node = node
+        self.AircraftState = AircraftState
+        self.proc = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": PERIOD_S,
+                                                 "max_wait_s": 0.1, **(params or {})})
+        self.pub_own = node.create_publisher(AircraftState, "ownship/state", STATE_QOS)
+        self.pub_int = node.create_publisher(AircraftState, "intruders/state", STATE_QOS)
+        self.advisories: list[tuple[float, object]] = []
+        node.create_subscription(Advisory, "advisory", lambda m: self.advisories.append((time.monotonic(), m)),
+                                 ADVISORY_QOS)
+        self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
+        self.timer = node.create_timer(0.05, self.feed)
+        assert node.spin_until(lambda: len(self.advisories) >= 3, 30.0), self.proc.output()
+
+    def now_s(self) -> float:
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def state(self, aircraft_id="ownship", x=0.0, y=0.0, heading=0.0, speed=15.0, stamp_s=None, frame="map"):
+        msg = self.AircraftState()
+        t = self.now_s() if stamp_s is None else stamp_s
+        msg.header.stamp.sec = int(math.floor(t))
+        msg.header.stamp.nanosec = int((t - math.floor(t)) * 1e9)
+        msg.header.frame_id = frame
+        msg.aircraft_id = aircraft_id
+        msg.position.x, msg.position.y = float(x), float(y)
+        msg.heading_rad, msg.ground_speed_mps = float(heading), float(speed)
+        return msg
+
+    def feed(self) -> None:
+        if self.feed_ownship:
+            self.pub_own.publish(self.state("ownship", 0.0, 0.0, 0.0, 15.0))
+        if self.feed_intruder:
+            self.pub_int.publish(self.state("intruder_1", 1200.0, 100.0, math.pi, 15.0))
+
+    def next_advisories(self, n: int, timeout: float = 10.0):
+        start = len(self.advisories)
+        assert self.node.spin_until(lambda: len(self.advisories) >= start + n, timeout), self.proc.output()[-3000:]
+        return [m for _, m in self.advisories[start:start + n]]
+
+
+BAD_FLOAT = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf))
+HUGE = st.one_of(st.floats(min_value=2e6, max_value=1e300), st.floats(min_value=-1e300, max_value=-2e6))
+BAD_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=7.9), st.floats(min_value=22.1, max_value=1e9))
+
+CASES = st.one_of(
+    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.sampled_from(["x", "y", "heading", "speed"]),
+              BAD_FLOAT).map(lambda c: (c, "non-finite")),
+    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.sampled_from(["x", "y"]), HUGE).map(
+        lambda c: (c, "beyond")),
+    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("speed"), BAD_SPEED).map(
+        lambda c: (c, "outside")),
+    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("frame"),
+              st.text(min_size=0, max_size=12).filter(lambda s: s != "map")).map(lambda c: (c, "unknown frame")),
+    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("stamp_back"),
+              st.floats(min_value=0.2, max_value=1e6)).map(lambda c: (c, "out-of-order")),
+    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("stamp_ahead"),
+              st.floats(min_value=5.0, max_value=1e6)).map(lambda c: (c, "ahead of the clock")),
+    st.tuples(st.just("intruder_1"), st.just("empty_id"), st.just(0.0)).map(lambda c: (c, "empty aircraft_id")),
+)
+
+
+@pytest.fixture(scope="module")
+def fuzz_rig(rclpy_context, tmp_path_factory):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from .conftest import NodeProcess
+
+    node = rclpy.create_node("acas_fuzz", context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+
+    def spin_until(predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+            if predicate():
+                return True
+        return predicate()
+
+    node.spin_until = spin_until
+    procs = []
+
+    def start(name, params=None):
+        procs.append(NodeProcess(name, params, tmp_path_factory.mktemp("fuzz")))
+        return procs[-1]
+
+    rig = Rig(node, start, params={"max_state_age_s": 5.0})  # staleness has its own test
+    yield rig
+    code = rig.proc.stop()
+    assert code == 0, rig.proc.output()[-3000:]
+    executor.remove_node(node)
+    node.destroy_node()
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=CASES)
+def test_fuzzed_inputs_flag_the_cycle_and_never_kill_the_node(fuzz_rig, case):
+    (who, field, value), expected = case
+    rig = fuzz_rig
+    kwargs = {"x": 0.0, "y": 0.0, "heading": 0.0, "speed": 15.0} if who == "ownship" else \
+        {"x": 1200.0, "y": 100.0, "heading": math.pi, "speed": 15.0}
+    aircraft_id = who
+    stamp, frame = None, "map"
+    if field in ("x", "y", "heading", "speed"):
+        kwargs[field] = value
+    elif field == "frame":
+        frame = value
+    elif field == "stamp_back":
+        stamp = rig.now_s() - value
+    elif field == "stamp_ahead":
+        stamp = rig.now_s() + value
+    elif field == "empty_id":
+        aircraft_id = ""
+    msg = rig.state(aircraft_id, stamp_s=stamp, frame=frame, **kwargs)
+    (rig.pub_own if who == "ownship" else rig.pub_int).publish(msg)
+    got = rig.next_advisories(4)
+    flagged = [m for m in got if not m.valid and expected in m.reason]
+    assert flagged, [(m.valid, m.reason) for m in got]
+    assert all(m.code == m.INVALID and math.isnan(m.commanded_bank_deg) for m in flagged)
+    assert rig.proc.alive(), rig.proc.output()[-3000:]
+    # and the node recovers: good inputs give valid advisories again
+    assert any(m.valid for m in rig.next_advisories(3))
+
+
+def test_valid_advisory_content(test_node, start_node):
+    rig = Rig(test_node, start_node)
+    m = [m for m in rig.next_advisories(3) if m.valid][-1]
+    assert list(m.intruder_ids) == ["intruder_1"]
+    assert m.code < 6 and len(m.q_values) == 6 and np.isfinite(m.q_values).all()
+    assert m.code == int(np.argmax(m.q_values))
+    assert m.fusion == "max_sum" and m.policy.startswith("dqn:")
+    t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+    assert abs(round(t / PERIOD_S) * PERIOD_S - t) < 1e-3  # stamped with its cycle time
+
+
+def test_missing_topics_are_reported(test_node, start_node):
+    rig = Rig(test_node, start_node, feed_ownship=False, feed_intruder=False)
+    m = rig.next_advisories(1)[0]
+    assert not m.valid
+    assert "no ownship state received" in m.reason and "no intruder state received" in m.reason
+    rig.feed_ownship = rig.feed_intruder = True
+    assert any(a.valid for a in rig.next_advisories(4))
+    rig.feed_ownship = False  # the ownship topic goes silent
+    test_node.spin_until(lambda: False, 1.5)
+    m = rig.next_advisories(1)[0]
+    assert not m.valid and "ownship state" in m.reason and "old" in m.reason
+
+
+def test_shutdown_leaves_an_invalid_last_advisory(test_node, start_node):
+    rig = Rig(test_node, start_node)
+    code = rig.proc.stop()
+    assert code == 0, rig.proc.output()
+    test_node.spin_until(lambda: any("shutting down" in m.reason for _, m in rig.advisories), 5.0)
+    last = rig.advisories[-1][1]
+    assert not last.valid and "shutting down" in last.reason and last.code == last.INVALID
+
+
+def test_restart_mid_encounter_resumes_within_one_period(test_node, start_node):
+    period = 2.0
+    rig = Rig(test_node, start_node, params={"advisory_period_s": period, "max_wait_s": 0.1})
+    rig.proc.kill()
+    restarted = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": period, "max_wait_s": 0.1})
+    # up = its start-up log line (a killed node's name can linger in the graph for a while)
+    assert test_node.spin_until(lambda: "advisory node ready" in restarted.output(), 30.0), restarted.output()
+    t_up = time.monotonic()
+    n = len(rig.advisories)
+    assert test_node.spin_until(lambda: any(m.valid for _, m in rig.advisories[n:]), 10.0), restarted.output()
+    first_valid = next(t for t, m in rig.advisories[n:] if m.valid)
+    # one period, its wait, and discovery of the new DDS participant
+    assert first_valid - t_up <= period + 0.1 + 0.5
+
+
+def _start_expect_failure(start_node, weights_path):
+    proc = start_node("advisory_node", {"use_sim_time": False, "weights_path": str(weights_path)})
+    proc.proc.wait(timeout=60)
+    return proc.proc.returncode, proc.output()
+
+
+def test_missing_weights_stop_the_node(start_node, tmp_path):
+    code, out = _start_expect_failure(start_node, tmp_path / "missing.pt")
+    assert code != 0 and "weights file not found" in out
+
+
+def test_truncated_weights_stop_the_node(start_node, tmp_path):
+    data = default_weights_path().read_bytes()
+    bad = tmp_path / "truncated.pt"
+    bad.write_bytes(data[: len(data) // 3])
+    code, out = _start_expect_failure(start_node, bad)
+    assert code != 0 and "truncated" in out
+
+
+def test_wrong_action_order_stops_the_node(start_node, tmp_path):
+    payload = torch.load(default_weights_path(), weights_only=True)
+    payload["actions"] = payload["actions"][::-1]
+    bad = tmp_path / "reordered.pt"
+    torch.save(payload, bad)
+    code, out = _start_expect_failure(start_node, bad)
+    assert code != 0 and "action order" in out
+
+
+def test_bad_parameter_stops_the_node(start_node):
+    proc = start_node("advisory_node", {"use_sim_time": False, "fusion_mode": "average"})
+    proc.proc.wait(timeout=60)
+    assert proc.proc.returncode != 0 and "fusion_mode" in proc.output()
