@@ -40,6 +40,7 @@ setup(
         "console_scripts": [f"{exe} = {package_name}.nodes.{exe}:main" for exe in executables] + [
             "acas-sim = acas_dqn_ros.tools.sim:main",
             "acas-echo = acas_dqn_ros.tools.echo:main",
+            "acas-bench-ros = acas_dqn_ros.tools.bench_ros:main",
         ],
     },
 )

@@ -18,6 +18,7 @@ advisory_node:
     weights_path: ""          # empty: the shipped weights (acas_dqn_ros/weights/acas_dqn_fast.pt)
     policy_type: dqn          # dqn or table
     fusion_mode: max_sum      # max_sum or max_min
+    coc_margin: 0.08          # online cost favouring COC (0: the greedy DQN of the paper)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)
     max_state_age_s: 1.0
     max_wait_s: 0.5

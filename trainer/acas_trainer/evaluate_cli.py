@@ -10,15 +10,18 @@ from pathlib import Path
 from acas_dqn_ros.core.checkpoint import WeightsFileError
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, default_sets, evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import QNetworkPolicy
+from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy
 
 
-def load_policy(path: Path):
-    """A DQN weights file, or (when the baseline package is present) a score table."""
+def load_policy(path: Path, coc_margin: float = 0.0):
+    """A DQN weights file (.pt) or a score table (.npz)."""
+    name = _policy_name(path) + (f"+coc{coc_margin:g}" if coc_margin else "")
     if path.suffix == ".npz":
-        from .table import TablePolicy
-        return TablePolicy.from_file(path)
-    return QNetworkPolicy.from_file(path, name=_policy_name(path))
+        from acas_dqn_ros.core.table import TablePolicy
+        policy = TablePolicy.from_file(path)
+        policy.name, policy.coc_margin = name, coc_margin
+        return policy
+    return QNetworkPolicy.from_file(path, name=name, coc_margin=coc_margin)
 
 
 def _policy_name(path: Path) -> str:
@@ -26,9 +29,9 @@ def _policy_name(path: Path) -> str:
 
 
 def evaluate_run(weights: Path, out_json: Path, n_encounters: int, seed: int = 12345) -> dict:
-    policy = load_policy(weights)
-    model = EncounterModel(policy.model_config)
-    report = evaluate_policies([policy], model, default_sets(n_encounters, seed))
+    policies = [load_policy(weights, m) for m in (0.0, DEFAULT_COC_MARGIN)]
+    model = EncounterModel(policies[0].model_config)
+    report = evaluate_policies(policies, model, default_sets(n_encounters, seed))
     out_json.write_text(json.dumps(report, indent=2))
     print(format_report(report))
     return report
@@ -47,10 +50,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="straight-line miss distance of conflicts")
     parser.add_argument("--benign-miss", type=float, nargs=2, default=(1500.0, 3000.0), metavar=("MIN_M", "MAX_M"),
                         help="straight-line miss distance of benign encounters")
+    parser.add_argument("--coc-margin", type=float, nargs="+", default=[0.0, DEFAULT_COC_MARGIN], metavar="Q",
+                        help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
+                             f"paper; {DEFAULT_COC_MARGIN}: the advisory node's default)")
     parser.add_argument("--json", type=Path, default=None, help="write the report here")
     args = parser.parse_args(argv)
     try:
-        policies = [load_policy(p) for p in args.weights]
+        policies = [load_policy(p, m) for p in args.weights for m in args.coc_margin]
     except (WeightsFileError, ValueError, OSError) as exc:
         print(f"acas-eval: error: {exc}", file=sys.stderr)
         return 2

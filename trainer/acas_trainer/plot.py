@@ -57,12 +57,14 @@ def plot_policy_maps(policies: list, psi_deg: float, title: str, path: Path, v_o
         ang = np.deg2rad(psi_deg)
         ax.annotate("", xy=(0.9 * extent_m + 300 * np.cos(ang), 0.85 * extent_m + 300 * np.sin(ang)),
                     xytext=(0.9 * extent_m, 0.85 * extent_m), arrowprops=dict(arrowstyle="->", lw=2))
-        ax.set_title(f"{policy.name}: {title}")
+        margin = getattr(policy, "coc_margin", 0.0)
+        ax.set_title(f"{policy.name}: {title}" + (f", COC margin {margin:g}" if margin else ""), fontsize=10)
         ax.set_xlabel("x, along ownship heading (m)")
         ax.set_ylabel("y, left of ownship (m)")
         advisory_legend(ax, loc="lower left")
-    fig.suptitle(f"Best advisory by intruder position; relative heading {psi_deg:.0f} deg, "
-                 f"v_own {v_own:.0f} m/s, v_int {v_int:.0f} m/s (arrow: intruder heading)")
+    fig.suptitle(f"Best advisory by intruder position (ownship at the centre, heading +x)\n"
+                 f"relative heading {psi_deg:.0f} deg, v_own {v_own:.0f} m/s, v_int {v_int:.0f} m/s; "
+                 f"arrow: intruder heading", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

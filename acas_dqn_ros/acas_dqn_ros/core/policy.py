@@ -20,21 +20,28 @@ from .network import QNetwork
 
 FUSION_MODES = ("max_sum", "max_min")
 
+DEFAULT_COC_MARGIN = 0.08
+"""Online cost in favour of clear-of-conflict used by the shipped advisory logic: an alert
+is issued only when it beats COC by more than this many Q-value units. Like ACAS X's online
+costs it trades a little risk for fewer nuisance alerts; 0 is the paper's greedy policy.
+Chosen on a tuning encounter set (seed 999), reported on the evaluator's default sets."""
+
 
 class QNetworkPolicy:
     """A trained Q-network used as a policy (CPU, float32, no autograd)."""
 
     def __init__(self, network: QNetwork, model_config: EncounterModelConfig, name: str = "dqn",
-                 metadata: dict | None = None):
+                 metadata: dict | None = None, coc_margin: float = 0.0):
+        self.coc_margin = float(coc_margin)
         self.network = network.eval()
         self.model_config = model_config
         self.name = name
         self.metadata = metadata or {}
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike, name: str | None = None) -> "QNetworkPolicy":
+    def from_file(cls, path: str | os.PathLike, name: str | None = None, coc_margin: float = 0.0) -> "QNetworkPolicy":
         network, meta = load_weights(path)
-        return cls(network, model_config_of(meta), name or Path(path).stem, meta)
+        return cls(network, model_config_of(meta), name or Path(path).stem, meta, coc_margin)
 
     def q_values(self, states: np.ndarray) -> np.ndarray:
         with torch.inference_mode():
@@ -46,6 +53,7 @@ class CocPolicy:
     """Unequipped reference: clear-of-conflict throughout."""
 
     name = "COC"
+    coc_margin = 0.0
 
     def __init__(self, model_config: EncounterModelConfig | None = None):
         self.model_config = model_config or EncounterModelConfig()
@@ -56,9 +64,10 @@ class CocPolicy:
         return q
 
 
-def advise(q_values: np.ndarray, states: np.ndarray, range_max_m: float) -> np.ndarray:
-    """Greedy advisory codes; COC where the intruder is beyond the modelled range."""
-    actions = np.argmax(q_values, axis=-1)
+def advise(q_values: np.ndarray, states: np.ndarray, range_max_m: float, coc_margin: float = 0.0) -> np.ndarray:
+    """Greedy advisory codes (COC favoured by coc_margin); COC where the intruder is beyond
+    the modelled range or the state is not finite."""
+    actions = np.argmax(_with_margin(q_values, coc_margin), axis=-1)
     outside = ~(np.asarray(states)[..., RANGE] <= range_max_m)
     return np.where(outside, COC, actions)
 
@@ -85,7 +94,16 @@ def default_weights_path() -> Path:
     return Path(__file__).resolve().parent.parent / "weights" / SHIPPED_WEIGHTS_NAME
 
 
-def fused_advisory(pairwise_q: np.ndarray, states: np.ndarray, range_max_m: float, mode: str):
+def _with_margin(q_values: np.ndarray, coc_margin: float) -> np.ndarray:
+    if coc_margin == 0.0:
+        return q_values
+    q = np.array(q_values, dtype=np.float64, copy=True)
+    q[..., COC] += coc_margin
+    return q
+
+
+def fused_advisory(pairwise_q: np.ndarray, states: np.ndarray, range_max_m: float, mode: str,
+                   coc_margin: float = 0.0):
     """One advisory against several intruders: fuse the Q-values of those inside the
     modelled range (an intruder beyond it is no threat and outside the policy's domain).
 
@@ -96,4 +114,4 @@ def fused_advisory(pairwise_q: np.ndarray, states: np.ndarray, range_max_m: floa
     if not inside.any():
         return COC, None
     fused = fuse_q_values(np.asarray(pairwise_q).reshape(-1, NUM_ACTIONS)[inside], mode)
-    return int(np.argmax(fused)), fused
+    return int(np.argmax(_with_margin(fused, coc_margin))), fused

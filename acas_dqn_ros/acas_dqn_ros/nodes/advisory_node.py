@@ -21,7 +21,7 @@ from ..common import (TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_OWNSHIP_STATE
                       now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
 from ..core.actions import ACTION_NAMES, COC, NUM_ACTIONS
 from ..core.checkpoint import WeightsFileError
-from ..core.policy import FUSION_MODES, QNetworkPolicy, default_weights_path, fused_advisory
+from ..core.policy import DEFAULT_COC_MARGIN, FUSION_MODES, QNetworkPolicy, default_weights_path, fused_advisory
 from ..core.world import Kinematics, alert_bank, relative_to
 from ..qos import ADVISORY_QOS, STATE_QOS
 
@@ -94,6 +94,9 @@ class AdvisoryNode(Node):
                                     read_only=True)
         self.policy_type = declare(self, "policy_type", "dqn", "dqn (network weights .pt) or table (score table .npz)",
                                    read_only=True, choices=("dqn", "table"))
+        self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN,
+                                  "online cost favouring COC: alert only when it beats COC by this much Q",
+                                  min_value=0.0, max_value=10.0)
         self.fusion = declare(self, "fusion_mode", "max_sum", "multi-intruder fusion of pairwise Q-values",
                               choices=FUSION_MODES)
         self.period_s = declare(self, "advisory_period_s", 0.0, "advisory period in s; 0: the policy's dt",
@@ -113,7 +116,7 @@ class AdvisoryNode(Node):
                                       min_value=1.0, max_value=1.0e9)
         self.max_future_s = declare(self, "max_future_s", 0.5, "a stamp this far ahead of the clock is rejected, s",
                                     min_value=0.0, max_value=60.0)
-        reject_runtime_changes(self, allowed=("fusion_mode", "max_state_age_s", "max_wait_s", "intruder_timeout_s"))
+        reject_runtime_changes(self, allowed=("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s"))
         self.add_on_set_parameters_callback(self._on_params)
 
     def _on_params(self, params):
@@ -123,6 +126,8 @@ class AdvisoryNode(Node):
                 if p.value not in FUSION_MODES:
                     return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
                 self.fusion = p.value
+            elif p.name == "coc_margin":
+                self.coc_margin = float(p.value)
             elif p.name == "max_state_age_s":
                 self.max_age_s = float(p.value)
             elif p.name == "max_wait_s":
@@ -228,7 +233,7 @@ class AdvisoryNode(Node):
         if ids:
             states = np.stack([relative_to(own, self.intruders[i].at(t_c)) for i in ids])
             q = self.policy.q_values(states)
-            code, fused = fused_advisory(q, states, self.range_max_m, self.fusion)
+            code, fused = fused_advisory(q, states, self.range_max_m, self.fusion, self.coc_margin)
         else:
             code, fused = COC, None
         msg.code = int(code)

@@ -2,6 +2,8 @@
 published on intruders/state at publish_rate_hz (ROS clock)."""
 from __future__ import annotations
 
+import math
+
 from rclpy.node import Node
 
 from acas_msgs_py.msg import AircraftState
@@ -24,23 +26,33 @@ class IntruderSim(Node):
             self.frame_id = declare(self, "frame_id", "map", "local ENU frame of the published states", read_only=True)
             seed = declare(self, "seed", -1, "speed-noise seed; -1: the scenario's", read_only=True,
                            min_value=-1, max_value=2**31 - 1)
-            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
+            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s; "
+                                   "0: the advisory period in progress at the first clock reading",
                                    read_only=True, min_value=0.0, max_value=1.0e10)
         except (ValueError, FileNotFoundError) as exc:
             raise StartupError(f"intruder_sim: {exc}") from exc
         reject_runtime_changes(self)
-        seed = scenario.seed if seed < 0 else seed
-        self.intruders = [(spec.aircraft_id, StraightFlyer(self.model, spec.kinematics(self.start_s),
-                                                           noise_stream(seed, i + 1)))
-                          for i, spec in enumerate(scenario.intruders)]
-        self.period_start_s = self.start_s
+        self.seed = scenario.seed if seed < 0 else seed
+        self.specs = scenario.intruders
+        self.intruders = []
+        if self.start_s > 0.0:
+            self._start(self.start_s)
         self.pub = self.create_publisher(AircraftState, TOPIC_INTRUDER_STATES, STATE_QOS)
         self.create_timer(1.0 / self.rate_hz, self._on_timer)
-        self.get_logger().info(f"scenario {scenario.name}: {len(self.intruders)} intruder(s)")
+        self.get_logger().info(f"scenario {scenario.name}: {len(self.specs)} intruder(s)")
+
+    def _start(self, t_s: float) -> None:
+        self.start_s = self.period_start_s = t_s
+        self.intruders = [(spec.aircraft_id, StraightFlyer(self.model, spec.kinematics(t_s),
+                                                           noise_stream(self.seed, i + 1)))
+                          for i, spec in enumerate(self.specs)]
 
     def _on_timer(self) -> None:
         now = now_s(self)
-        if now < self.start_s:
+        if not self.intruders and now > 0.0:
+            dt = self.model.config.dt_s
+            self._start(math.floor(now / dt) * dt)
+        if not self.intruders or now < self.start_s:
             return
         dt = self.model.config.dt_s
         while now >= self.period_start_s + dt - 1e-9:

@@ -32,7 +32,8 @@ class OwnshipDynamics(Node):
             self.frame_id = declare(self, "frame_id", "map", "local ENU frame of the published state", read_only=True)
             seed = declare(self, "seed", -1, "pilot-model noise seed; -1: the scenario's", read_only=True,
                            min_value=-1, max_value=2**31 - 1)
-            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
+            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s; "
+                                   "0: the advisory period in progress at the first clock reading",
                                    read_only=True, min_value=0.0, max_value=1.0e10)
             self.follow = declare(self, "follow_advisories", True, "false: fly unequipped (COC throughout)",
                                   read_only=True)
@@ -40,14 +41,21 @@ class OwnshipDynamics(Node):
             raise StartupError(f"ownship_dynamics: {exc}") from exc
         reject_runtime_changes(self)
         self.aircraft_id = scenario.ownship.aircraft_id
-        rng = noise_stream(scenario.seed if seed < 0 else seed, 0)
-        self.pilot = OwnshipPilot(self.model, scenario.ownship.kinematics(self.start_s), rng)
-        self.period_start_s = self.start_s
+        self.spec = scenario.ownship
+        self.rng = noise_stream(scenario.seed if seed < 0 else seed, 0)
         self.code = COC
-        self.pilot.begin_period(self.code)
+        self.pilot = None
+        if self.start_s > 0.0:
+            self._start(self.start_s)
         self.pub = self.create_publisher(AircraftState, TOPIC_OWNSHIP_STATE, STATE_QOS)
         self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_QOS)
         self.create_timer(1.0 / self.rate_hz, self._on_timer)
+
+    def _start(self, t_s: float) -> None:
+        self.start_s = t_s
+        self.pilot = OwnshipPilot(self.model, self.spec.kinematics(t_s), self.rng)
+        self.period_start_s = t_s
+        self.pilot.begin_period(self.code)
 
     def _advance_to(self, t_s: float) -> None:
         dt = self.model.config.dt_s
@@ -60,7 +68,7 @@ class OwnshipDynamics(Node):
         try:
             code = int(msg.code) if (msg.valid and self.follow and 0 <= msg.code < NUM_ACTIONS) else COC
             t = stamp_to_s(msg.header.stamp)
-            if not np.isfinite(t) or t < self.start_s:
+            if self.pilot is None or not np.isfinite(t) or t < self.start_s:
                 return
             self._advance_to(t)
             self.code = code
@@ -71,7 +79,10 @@ class OwnshipDynamics(Node):
 
     def _on_timer(self) -> None:
         now = now_s(self)
-        if now < self.start_s:
+        if self.pilot is None and now > 0.0:
+            dt = self.model.config.dt_s
+            self._start(float(np.floor(now / dt) * dt))
+        if self.pilot is None or now < self.start_s:
             return
         self._advance_to(now)
         kin = self.pilot.state.at(now)

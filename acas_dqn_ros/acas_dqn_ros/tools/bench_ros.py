@@ -1,0 +1,145 @@
+"""acas-bench-ros: ROS-side figures, printed (a benchmark, not a test).
+
+1. Advisory latency over DDS: from publishing the state message that completes a cycle
+   (the ownship state, sent after every intruder's) to receiving the advisory, p50 and
+   p99, with 1 and with 20 intruders. The advisory node runs as its own process.
+2. Wall time of one closed-loop head-on encounter (acas-sim) at several time scales, and
+   whether each still gives the core model's outcome (same advisories, separation within 1 m).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
+    import rclpy
+
+    from acas_msgs_py.msg import Advisory, AircraftState
+
+    from ..common import s_to_stamp
+    from ..qos import ADVISORY_QOS, STATE_QOS
+
+    proc = subprocess.Popen([sys.executable, "-m", "acas_dqn_ros.nodes.advisory_node", "--ros-args",
+                             "-p", "use_sim_time:=false", "-p", f"advisory_period_s:={period_s}",
+                             "-p", "max_wait_s:=0.05", "-p", "max_state_age_s:=1.0"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    node = rclpy.create_node(f"acas_bench_{n_intruders}")
+    pub_own = node.create_publisher(AircraftState, "ownship/state", STATE_QOS)
+    pub_int = node.create_publisher(AircraftState, "intruders/state", STATE_QOS)
+    sent: dict[int, float] = {}
+    lat: list[float] = []
+    valid = [0]
+
+    def on_adv(msg: Advisory) -> None:
+        key = round((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9) / period_s)
+        if key in sent:
+            lat.append(time.perf_counter() - sent.pop(key))
+            valid[0] += bool(msg.valid)
+
+    node.create_subscription(Advisory, "advisory", on_adv, ADVISORY_QOS)
+
+    def state(aircraft_id, x, y, heading, t):
+        m = AircraftState()
+        s_to_stamp(t, m.header.stamp)
+        m.header.frame_id = "map"
+        m.aircraft_id = aircraft_id
+        m.position.x, m.position.y = x, y
+        m.heading_rad, m.ground_speed_mps = heading, 15.0
+        return m
+
+    rng = np.random.default_rng(0)
+    xy = rng.uniform(-2500, 2500, (n_intruders, 2))
+    hd = rng.uniform(-math.pi, math.pi, n_intruders)
+    try:
+        deadline = time.monotonic() + 60
+        while node.count_subscribers("ownship/state") == 0 or node.count_publishers("advisory") == 0:
+            rclpy.spin_once(node, timeout_sec=0.05)
+            if time.monotonic() > deadline:
+                raise RuntimeError("advisory_node did not come up")
+        warmup = 5
+        for k in range(cycles + warmup):
+            now = node.get_clock().now().nanoseconds * 1e-9
+            t_c = (math.floor(now / period_s) + 1) * period_s
+            while node.get_clock().now().nanoseconds * 1e-9 < t_c + 0.01:
+                rclpy.spin_once(node, timeout_sec=0.002)
+            t = node.get_clock().now().nanoseconds * 1e-9
+            for i in range(n_intruders):
+                pub_int.publish(state(f"intruder_{i}", float(xy[i, 0]), float(xy[i, 1]), float(hd[i]), t))
+            msg = state("ownship", 0.0, 0.0, 0.0, t)
+            if k >= warmup:
+                sent[round(t_c / period_s)] = time.perf_counter()
+            pub_own.publish(msg)
+            end = time.monotonic() + period_s * 0.6
+            while time.monotonic() < end:
+                rclpy.spin_once(node, timeout_sec=0.005)
+    finally:
+        node.destroy_node()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=15)
+    ms = np.array(lat) * 1e3
+    return {"intruders": n_intruders, "cycles": len(ms), "valid": valid[0], "p50_ms": round(float(np.percentile(ms, 50)), 2),
+            "p99_ms": round(float(np.percentile(ms, 99)), 2), "max_ms": round(float(ms.max()), 2)}
+
+
+def encounter_wall(time_scales: list[float]) -> list[dict]:
+    from ..core.model import EncounterModel
+    from ..core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy, default_weights_path
+    from ..core.scenario import fly_scenario, load_scenario
+    from .sim import run_encounter
+
+    policy = QNetworkPolicy.from_file(default_weights_path(), coc_margin=DEFAULT_COC_MARGIN)
+    ref = fly_scenario(load_scenario("head_on"), EncounterModel(policy.model_config), policy, start_time_s=10.0)
+    rows = []
+    for scale in time_scales:
+        s = run_encounter("head_on", time_scale=scale, echo=lambda line: None)
+        codes = [a["code"] for a in s["advisories"]][: len(ref.advisories)]
+        same = codes == ref.advisories and abs(s["overall_min_separation_m"] - ref.overall_min_separation_m) <= 1.0
+        rows.append({"time_scale": scale, "encounter_wall_s": s["encounter_wall_s"], "total_wall_s": s["total_wall_s"],
+                     "min_separation_m": s["overall_min_separation_m"], "core_min_separation_m":
+                     round(ref.overall_min_separation_m, 2), "same_outcome": bool(same)})
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="acas-bench-ros", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--cycles", type=int, default=300, help="advisory cycles per latency figure")
+    parser.add_argument("--period", type=float, default=0.1, help="advisory period of the latency runs, s")
+    parser.add_argument("--time-scales", type=float, nargs="+", default=[10.0, 20.0, 50.0, 100.0])
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    import rclpy
+
+    rclpy.init()
+    figures = {"latency": []}
+    try:
+        for n in (1, 20):
+            row = latency(n, args.cycles, args.period)
+            figures["latency"].append(row)
+            print(f"advisory latency, {n:2d} intruder(s): p50 {row['p50_ms']:.2f} ms, p99 {row['p99_ms']:.2f} ms, "
+                  f"max {row['max_ms']:.2f} ms over {row['cycles']} cycles", flush=True)
+    finally:
+        rclpy.shutdown()
+    figures["encounter"] = encounter_wall(args.time_scales)
+    for row in figures["encounter"]:
+        print(f"head-on encounter (100 s simulated) at {row['time_scale']:g}x: {row['encounter_wall_s']:.2f} s wall "
+              f"({row['total_wall_s']:.1f} s with start-up), min sep {row['min_separation_m']} m vs core "
+              f"{row['core_min_separation_m']} m: {'same outcome' if row['same_outcome'] else 'DIFFERENT outcome'}",
+              flush=True)
+    if args.json:
+        args.json.write_text(json.dumps(figures, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The test suite: core, trainer (with a short real training run) and the ROS graph over
+# DDS on loopback. Sets up .venv/ first when it is missing.
+set -euo pipefail
+cd "$(dirname "$0")"
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export ROS_DOMAIN_ID="${ACAS_TEST_DOMAIN_ID:-77}"
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import acas_msgs_py, acas_dqn_ros, acas_trainer" 2>/dev/null; then
+  ./setup.sh --install-only
+fi
+exec .venv/bin/python -m pytest "$@"

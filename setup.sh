@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Set up .venv/ (ROS 2 Jazzy from PyPI, torch CPU, the project's three packages) and run
+# the main job: a closed-loop head-on encounter as a ROS graph on the shipped weights.
+#   ./setup.sh                 set up, then run the encounter
+#   ./setup.sh --install-only  set up only (CI, tests)
+set -euo pipefail
+cd "$(dirname "$0")"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+
+if ! command -v cmake >/dev/null || ! command -v g++ >/dev/null; then
+  echo "setup: installing cmake and g++ (needed to build the rosidl messages)"
+  apt-get update -qq && apt-get install -y -qq cmake g++ >/dev/null
+fi
+if [ ! -x .venv/bin/python ]; then
+  "${PYTHON:-python3}" -m venv .venv
+fi
+PIP=".venv/bin/python -m pip"
+echo "setup: installing requirements into .venv/ (ROS 2 Jazzy wheels, torch==2.13.0 CPU)"
+$PIP install -q --disable-pip-version-check -r requirements.txt
+echo "setup: building acas_msgs_py (rosidl, CMake via scikit-build-core)"
+$PIP install -q --disable-pip-version-check --no-build-isolation ./acas_msgs_py
+echo "setup: installing acas_dqn_ros and the trainer"
+$PIP install -q --disable-pip-version-check ./acas_dqn_ros
+$PIP install -q --disable-pip-version-check -e ./trainer
+rm -rf acas_dqn_ros/build acas_dqn_ros/acas_dqn_ros.egg-info
+
+if [ "${1:-}" = "--install-only" ]; then
+  exit 0
+fi
+echo "setup: done. Running: .venv/bin/acas-sim --scenario head_on"
+exec .venv/bin/acas-sim --scenario head_on

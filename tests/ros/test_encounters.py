@@ -1,0 +1,76 @@
+"""Closed-loop encounters as a ROS graph of separate processes (acas-sim), checked against
+the core model flying the same scenario with the same noise streams.
+
+Tolerance: the graph and the core reference must agree on the minimum separation within
+1 m (the ROS monitor samples at 10 Hz and interpolates linearly between samples; the
+advisories themselves must be identical, period by period).
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+
+from acas_dqn_ros.core.actions import ACTION_NAMES
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy, default_weights_path
+from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
+
+from .conftest import ros_env
+
+pytestmark = pytest.mark.ros
+TOLERANCE_M = 1.0
+START_S = 10.0
+
+
+def acas_sim(tmp_path, scenario, *extra):
+    out = tmp_path / f"{scenario}-{'-'.join(extra) or 'equipped'}.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_dqn_ros.tools.sim", "--scenario", scenario,
+                           "--json", str(out), *extra], capture_output=True, text=True, timeout=300, env=ros_env())
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return json.loads(out.read_text()), proc.stdout
+
+
+def reference(scenario, fusion="max_sum", equipped=True):
+    policy = QNetworkPolicy.from_file(default_weights_path(), coc_margin=DEFAULT_COC_MARGIN)  # the node's default
+    return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), policy if equipped else None,
+                        fusion, start_time_s=START_S)
+
+
+@pytest.mark.parametrize("scenario", ["head_on", "crossing"])
+def test_advisories_increase_separation_and_match_the_core_model(tmp_path, scenario):
+    echo = subprocess.Popen([sys.executable, "-m", "acas_dqn_ros.tools.echo", "advisory", "--count", "3",
+                             "--timeout", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=ros_env())
+    time.sleep(0.5)
+    equipped, printed = acas_sim(tmp_path, scenario)
+    echo_out, echo_err = echo.communicate(timeout=120)
+    assert echo.returncode == 0, echo_err
+    assert echo_out.count("---") == 3 and "code:" in echo_out and "q_values:" in echo_out and "valid:" in echo_out
+
+    unequipped, _ = acas_sim(tmp_path, scenario, "--unequipped")
+    assert equipped["clean_exit"] and unequipped["clean_exit"]
+    assert equipped["overall_min_separation_m"] > unequipped["overall_min_separation_m"]
+    assert equipped["invalid_advisories"] == 0 and equipped["alert_onsets"] >= 1
+    assert "summary: scenario" in printed and "t =    0.0 s" in printed
+
+    ref = reference(scenario)
+    ref_coc = reference(scenario, equipped=False)
+    assert abs(equipped["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
+    assert abs(unequipped["overall_min_separation_m"] - ref_coc.overall_min_separation_m) <= TOLERANCE_M
+    graph_codes = [a["advisory"] for a in equipped["advisories"]][: len(ref.advisories)]
+    assert graph_codes == [ACTION_NAMES[c] for c in ref.advisories]
+
+
+@pytest.mark.parametrize("fusion", ["max_sum", "max_min"])
+def test_two_intruders_both_fusion_modes(tmp_path, fusion):
+    summary, printed = acas_sim(tmp_path, "two_intruders", "--fusion", fusion)
+    assert set(summary["min_separation_m"]) == {"intruder_1", "intruder_2"}
+    assert summary["invalid_advisories"] == 0
+    assert "vs intruder_1, intruder_2" in printed
+    ref = reference("two_intruders", fusion)
+    for k, v in ref.min_separation_m.items():
+        assert abs(summary["min_separation_m"][k] - v) <= TOLERANCE_M
