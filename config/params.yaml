@@ -10,7 +10,7 @@ sim_clock:
   ros__parameters:
     use_sim_time: false
     time_scale: 20.0
-    step_s: 0.05
+    step_s: 0.1
     start_s: 10.0
 
 advisory_node:
@@ -21,18 +21,19 @@ advisory_node:
     coc_margin: 0.08          # online cost favouring COC (0: the greedy DQN of the paper)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)
     max_state_age_s: 1.0
-    max_wait_s: 0.5
+    max_wait_s: 4.0           # sim seconds a cycle waits for the states stamped at its start (< dt: an advisory late in its period still acts exactly)
     intruder_timeout_s: 15.0
     speed_tolerance_mps: 2.0
+    max_future_s: 2.0         # sim clocks of separate processes drift by a few real ms (x time_scale)
 
 ownship_dynamics:
   ros__parameters:
-    publish_rate_hz: 10.0
+    publish_rate_hz: 5.0      # plus one state at every period boundary
     follow_advisories: true
 
 intruder_sim:
   ros__parameters:
-    publish_rate_hz: 10.0
+    publish_rate_hz: 5.0
 
 encounter_monitor:
   ros__parameters:

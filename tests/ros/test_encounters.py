@@ -54,7 +54,8 @@ def test_advisories_increase_separation_and_match_the_core_model(tmp_path, scena
     unequipped, _ = acas_sim(tmp_path, scenario, "--unequipped")
     assert equipped["clean_exit"] and unequipped["clean_exit"]
     assert equipped["overall_min_separation_m"] > unequipped["overall_min_separation_m"]
-    assert equipped["invalid_advisories"] == 0 and equipped["alert_onsets"] >= 1
+    assert equipped["invalid_advisories"] == 0, [a["reason"] for a in equipped["advisories"] if not a["valid"]]
+    assert equipped["alert_onsets"] >= 1
     assert "summary: scenario" in printed and "t =    0.0 s" in printed
 
     ref = reference(scenario)
@@ -69,7 +70,7 @@ def test_advisories_increase_separation_and_match_the_core_model(tmp_path, scena
 def test_two_intruders_both_fusion_modes(tmp_path, fusion):
     summary, printed = acas_sim(tmp_path, "two_intruders", "--fusion", fusion)
     assert set(summary["min_separation_m"]) == {"intruder_1", "intruder_2"}
-    assert summary["invalid_advisories"] == 0
+    assert summary["invalid_advisories"] == 0, [a["reason"] for a in summary["advisories"] if not a["valid"]]
     assert "vs intruder_1, intruder_2" in printed
     ref = reference("two_intruders", fusion)
     for k, v in ref.min_separation_m.items():

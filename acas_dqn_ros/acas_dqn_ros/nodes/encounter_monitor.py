@@ -6,7 +6,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 from geometry_msgs.msg import Point
 from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
@@ -54,6 +53,9 @@ class EncounterMonitor(Node):
                                         read_only=True)
             self.scenario = declare(self, "scenario_name", "", "scenario name recorded in the summary",
                                     read_only=True)
+            self.period_s = declare(self, "advisory_period_s", defaults.dt_s,
+                                    "period at whose boundaries aircraft turn (the model's dt), s",
+                                    read_only=True, min_value=0.01, max_value=600.0)
             self.marker_period_s = declare(self, "marker_period_s", 0.5, "simulated seconds between marker updates",
                                            read_only=True, min_value=0.01, max_value=60.0)
         except ValueError as exc:
@@ -62,7 +64,7 @@ class EncounterMonitor(Node):
         self.own: Kinematics | None = None
         self.own_id = "ownship"
         self.intruders: dict[str, Kinematics] = {}
-        self.prev_rel: dict[str, tuple[float, float, float]] = {}
+        self.prev: dict[str, tuple[Kinematics, Kinematics]] = {}
         self.min_sep: dict[str, float] = {}
         self.tracks: dict[str, list[tuple[float, float]]] = {"ownship": []}
         self.advisories: list[dict] = []
@@ -101,7 +103,11 @@ class EncounterMonitor(Node):
         if own is None or self.finished:
             return
         self.own, self.own_id = own, msg.aircraft_id or "ownship"
+        end_s = self.start_s + self.duration_s
         if own.t_s < self.start_s:
+            return
+        if self.duration_s > 0 and own.t_s > end_s + 1e-9:
+            self.finish()  # the boundary state at end_s has been seen (or never comes)
             return
         status = EncounterStatus()
         s_to_stamp(own.t_s, status.header.stamp)
@@ -110,15 +116,17 @@ class EncounterMonitor(Node):
         self.tracks["ownship"].append((own.x_m, own.y_m))
         for iid, intr in sorted(self.intruders.items()):
             at = intr.at(own.t_s)
-            rel = (at.x_m - own.x_m, at.y_m - own.y_m)
-            rng = math.hypot(*rel)
-            prev = self.prev_rel.get(iid)
-            sep = rng
-            if prev is not None and own.t_s > prev[2]:
-                # between samples both fly straight: the closest point of the relative segment
-                sep = float(segment_min_distance(prev[0], prev[1], rel[0] - prev[0], rel[1] - prev[1]))
-            self.prev_rel[iid] = (rel[0], rel[1], own.t_s)
-            self.min_sep[iid] = min(self.min_sep.get(iid, math.inf), sep)
+            rng = math.hypot(at.x_m - own.x_m, at.y_m - own.y_m)
+            # Extrapolation is exact only inside one period (speeds step at boundaries):
+            # the minimum is advanced from state pairs in the same period.
+            if self._exact(intr.t_s, own.t_s):
+                sep = rng
+                if iid in self.prev and own.t_s > self.prev[iid][0].t_s:
+                    sep = self._separation_since(*self.prev[iid], own, at)
+                self.prev[iid] = (own, at)
+                self.min_sep[iid] = min(self.min_sep.get(iid, math.inf), sep)
+            elif iid not in self.min_sep:
+                continue
             self.tracks.setdefault(iid, []).append((at.x_m, at.y_m))
             t_cpa, d_cpa = closest_approach(own, at)
             item = IntruderSeparation(intruder_id=iid, range_m=rng, min_range_m=self.min_sep[iid],
@@ -133,6 +141,32 @@ class EncounterMonitor(Node):
         if own.t_s - self.last_marker_s >= self.marker_period_s:
             self.last_marker_s = own.t_s
             self.pub_markers.publish(self._markers(own))
+
+    def _period(self, t_s: float) -> int:
+        return math.floor((t_s - self.start_s) / self.period_s + 1e-9)
+
+    def _exact(self, t_from: float, t_to: float) -> bool:
+        """Whether a state at t_from extrapolates exactly to t_to: no period boundary
+        between them (flying up to a boundary is fine, back across one is not)."""
+        k = self._period(t_from)
+        if t_to >= t_from:
+            return t_to <= self.start_s + (k + 1) * self.period_s + 1e-9
+        return t_to >= self.start_s + k * self.period_s - 1e-9
+
+    def _separation_since(self, own0: Kinematics, int0: Kinematics, own1: Kinematics, int1: Kinematics) -> float:
+        """Exact smallest separation between two samples: both fly straight except at
+        period boundaries, so split the interval there and take each linear piece."""
+        points = [(own0.t_s, int0.x_m - own0.x_m, int0.y_m - own0.y_m)]
+        t_b = self.start_s + (self._period(own0.t_s) + 1) * self.period_s
+        if own0.t_s < t_b < own1.t_s:
+            a, b = int0.at(t_b), own0.at(t_b)  # flown straight until the boundary
+            points.append((t_b, a.x_m - b.x_m, a.y_m - b.y_m))
+            if own1.t_s > t_b + self.period_s:  # a gap of several periods: no exact path
+                points.append((own1.t_s, int1.x_m - own1.x_m, int1.y_m - own1.y_m))
+                return min(math.hypot(p[1], p[2]) for p in points)
+        points.append((own1.t_s, int1.x_m - own1.x_m, int1.y_m - own1.y_m))
+        return min(float(segment_min_distance(p[1], p[2], q[1] - p[1], q[2] - p[2]))
+                   for p, q in zip(points, points[1:]))
 
     def _marker(self, ns: str, mid: int, mtype: int, rgb, scale: float, stamp) -> Marker:
         m = Marker()
@@ -171,7 +205,8 @@ class EncounterMonitor(Node):
         return arr
 
     def _on_timer(self) -> None:
-        if not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s:
+        # normally finished by the first ownship state past the end; this is the fallback
+        if not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s + 2.0:
             self.finish()
 
     def summary(self) -> dict:

@@ -56,8 +56,10 @@ class IntruderSim(Node):
             return
         dt = self.model.config.dt_s
         while now >= self.period_start_s + dt - 1e-9:
-            for _, flyer in self.intruders:
+            for aircraft_id, flyer in self.intruders:
                 flyer.end_period()
+                # the state at the boundary completes the advisory node's cycle at once
+                self.pub.publish(fill_state_msg(AircraftState(), flyer.state, aircraft_id, self.frame_id))
             self.period_start_s += dt
         for aircraft_id, flyer in self.intruders:
             self.pub.publish(fill_state_msg(AircraftState(), flyer.state.at(now), aircraft_id, self.frame_id))

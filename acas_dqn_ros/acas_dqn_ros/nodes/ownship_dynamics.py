@@ -57,12 +57,18 @@ class OwnshipDynamics(Node):
         self.period_start_s = t_s
         self.pilot.begin_period(self.code)
 
-    def _advance_to(self, t_s: float) -> None:
+    def _advance_to(self, t_s: float, publish: bool = True) -> None:
         dt = self.model.config.dt_s
         while t_s >= self.period_start_s + dt - 1e-9:
             self.pilot.end_period()
             self.period_start_s += dt
             self.pilot.begin_period(self.code)
+            if publish:  # the state at the boundary completes the advisory node's cycle at once
+                self._publish(self.pilot.state)
+
+    def _publish(self, kin) -> None:
+        self.pub.publish(fill_state_msg(AircraftState(), kin, self.aircraft_id, self.frame_id,
+                                        self.pilot.true_bank_deg))
 
     def _on_advisory(self, msg: Advisory) -> None:
         try:
@@ -85,9 +91,7 @@ class OwnshipDynamics(Node):
         if self.pilot is None or now < self.start_s:
             return
         self._advance_to(now)
-        kin = self.pilot.state.at(now)
-        self.pub.publish(fill_state_msg(AircraftState(), kin, self.aircraft_id, self.frame_id,
-                                        self.pilot.true_bank_deg))
+        self._publish(self.pilot.state.at(now))
 
 
 def main(args=None) -> int:

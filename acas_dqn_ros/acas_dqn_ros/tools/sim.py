@@ -18,19 +18,24 @@ import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor")
 
 
-def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str) -> list[str]:
-    cmd = [sys.executable, "-m", f"acas_dqn_ros.nodes.{name}", "--ros-args"]
+def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str, work: Path) -> list[str]:
+    """The command of one node process. Its parameters go in one YAML file: the base
+    params file's sections for all nodes and for this node, then the overrides (rcl
+    applies a params file over -p arguments, so overrides cannot travel as -p)."""
+    merged: dict = {}
     if params_file is not None:
-        cmd += ["--params-file", str(params_file)]
-    for key, value in overrides.items():
-        if isinstance(value, bool):
-            value = "true" if value else "false"
-        elif isinstance(value, str):
-            value = "'" + value.replace("'", "''") + "'"  # a YAML string, even when empty
-        cmd += ["-p", f"{key}:={value}"]
+        base = yaml.safe_load(params_file.read_text()) or {}
+        for section in ("/**", name):
+            merged.update((base.get(section) or {}).get("ros__parameters", {}))
+    merged.update(overrides)
+    path = work / f"{name}.params.yaml"
+    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": merged}}))  # one file per node process
+    cmd = [sys.executable, "-m", f"acas_dqn_ros.nodes.{name}", "--ros-args", "--params-file", str(path)]
     if namespace:
         cmd += ["-r", f"__ns:={namespace}"]
     return cmd
@@ -98,9 +103,18 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     try:
         for name in names:
             logs[name] = open(log_dir / f"{name}.log", "w")
-            procs[name] = subprocess.Popen(node_command(name, params_file, per_node[name], namespace),
+            procs[name] = subprocess.Popen(node_command(name, params_file, per_node[name], namespace, work),
                                            stdout=logs[name], stderr=subprocess.STDOUT, env=os.environ.copy())
-        # Start the clock only once every node is in the graph, so none misses the first period.
+        def graph_ready() -> bool:
+            """Every stream's endpoints discovered (not only the nodes)."""
+            n = int(equipped)
+            return (node.count_publishers("ownship/state") >= 1 and node.count_subscribers("ownship/state") >= 1 + n
+                    and node.count_publishers("intruders/state") >= 1
+                    and node.count_subscribers("intruders/state") >= 1 + n
+                    and (not equipped or (node.count_publishers("advisory") >= 1
+                                          and node.count_subscribers("advisory") >= 3)))
+
+        # Start the clock only once the graph is connected, so no node misses the first period.
         expected = set(names)
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline:
@@ -109,14 +123,15 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                 if p.poll() is not None:
                     raise RuntimeError(f"{name} exited with {p.returncode} during start-up:\n"
                                        + (log_dir / f"{name}.log").read_text()[-2000:])
-            if expected <= set(node.get_node_names()):
+            if expected <= set(node.get_node_names()) and graph_ready():
                 break
         else:
-            raise RuntimeError(f"nodes did not appear in the graph: {sorted(expected - set(node.get_node_names()))}")
+            raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
         clock_overrides = {"time_scale": time_scale, "start_s": start_s, "use_sim_time": False,
-                           "end_s": start_s + spec.duration_s + 5.0, "hold_real_s": 1.0}
+                           "end_s": start_s + spec.duration_s + 5.0, "hold_real_s": 3.0}
+        # hold: endpoints seen from here need not yet be matched with each other
         logs["sim_clock"] = open(log_dir / "sim_clock.log", "w")
-        procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace),
+        procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace, work),
                                               stdout=logs["sim_clock"], stderr=subprocess.STDOUT)
         sim_start = time.monotonic()
         limit = timeout_s or (spec.duration_s / time_scale * 4 + 60.0)
