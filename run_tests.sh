@@ -8,4 +8,5 @@ export ROS_DOMAIN_ID="${ACAS_TEST_DOMAIN_ID:-77}"
 if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import acas_msgs_py, acas_dqn_ros, acas_trainer" 2>/dev/null; then
   ./setup.sh --install-only
 fi
+export PATH="$PWD/.venv/bin:$PATH"  # as an activated venv: ros2-run executables use /usr/bin/env python3
 exec .venv/bin/python -m pytest "$@"

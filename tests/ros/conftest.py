@@ -17,6 +17,8 @@ pytestmark = pytest.mark.ros
 def ros_env(**extra) -> dict:
     env = os.environ.copy()
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    # as in an activated venv: `ros2 run`'s executables start with `#!/usr/bin/env python3`
+    env["PATH"] = str(Path(sys.prefix) / "bin") + os.pathsep + env.get("PATH", "")
     env.update({k: str(v) for k, v in extra.items()})
     return env
 
@@ -32,11 +34,14 @@ def yaml_value(value) -> str:
 class NodeProcess:
     """One node as a separate process; stop() sends SIGINT and returns the exit code."""
 
-    def __init__(self, name: str, params: dict | None = None, log_dir: Path | None = None, module: str | None = None):
+    def __init__(self, name: str, params: dict | None = None, log_dir: Path | None = None, module: str | None = None,
+                 namespace: str = ""):
         self.name = name
         cmd = [sys.executable, "-m", module or f"acas_dqn_ros.nodes.{name}", "--ros-args"]
         for key, value in (params or {}).items():
             cmd += ["-p", f"{key}:={yaml_value(value)}"]
+        if namespace:
+            cmd += ["-r", f"__ns:={namespace}"]
         self.log_path = (log_dir or Path("/tmp")) / f"{name}-{os.getpid()}-{time.monotonic_ns()}.log"
         self._log = open(self.log_path, "w")
         self.proc = subprocess.Popen(cmd, stdout=self._log, stderr=subprocess.STDOUT, env=ros_env())
@@ -45,7 +50,8 @@ class NodeProcess:
         return self.proc.poll() is None
 
     def output(self) -> str:
-        self._log.flush()
+        if not self._log.closed:
+            self._log.flush()
         return self.log_path.read_text()
 
     def stop(self, timeout: float = 10.0) -> int:
@@ -69,8 +75,8 @@ class NodeProcess:
 def start_node(tmp_path):
     started: list[NodeProcess] = []
 
-    def start(name, params=None, module=None):
-        proc = NodeProcess(name, params, tmp_path, module)
+    def start(name, params=None, module=None, namespace=""):
+        proc = NodeProcess(name, params, tmp_path, module, namespace)
         started.append(proc)
         return proc
 

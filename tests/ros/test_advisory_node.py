@@ -3,6 +3,7 @@ and the safe last message."""
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
@@ -11,7 +12,7 @@ import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from acas_dqn_ros.core.policy import default_weights_path
+from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, default_weights_path
 
 pytestmark = pytest.mark.ros
 
@@ -21,19 +22,24 @@ PERIOD_S = 0.25
 class Rig:
     """A running advisory node (wall time) fed good states by the test process at 20 Hz."""
 
+    count = 0
+
     def __init__(self, node, start_node, params=None, feed_ownship=True, feed_intruder=True):
         from acas_msgs_py.msg import Advisory, AircraftState
         from acas_dqn_ros.qos import ADVISORY_QOS, STATE_QOS
 
+        Rig.count += 1
+        self.ns = f"/rig{os.getpid()}_{Rig.count}"  # a namespace per rig: no cross-talk between tests
         self.node = node
         self.AircraftState = AircraftState
+        self.start_node = start_node
         self.proc = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": PERIOD_S,
-                                                 "max_wait_s": 0.1, **(params or {})})
-        self.pub_own = node.create_publisher(AircraftState, "ownship/state", STATE_QOS)
-        self.pub_int = node.create_publisher(AircraftState, "intruders/state", STATE_QOS)
+                                                 "max_wait_s": 0.1, **(params or {})}, namespace=self.ns)
+        self.pub_own = node.create_publisher(AircraftState, f"{self.ns}/ownship/state", STATE_QOS)
+        self.pub_int = node.create_publisher(AircraftState, f"{self.ns}/intruders/state", STATE_QOS)
         self.advisories: list[tuple[float, object]] = []
-        node.create_subscription(Advisory, "advisory", lambda m: self.advisories.append((time.monotonic(), m)),
-                                 ADVISORY_QOS)
+        node.create_subscription(Advisory, f"{self.ns}/advisory",
+                                 lambda m: self.advisories.append((time.monotonic(), m)), ADVISORY_QOS)
         self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
         self.timer = node.create_timer(0.05, self.feed)
         assert node.spin_until(lambda: len(self.advisories) >= 3, 30.0), self.proc.output()
@@ -107,8 +113,8 @@ def fuzz_rig(rclpy_context, tmp_path_factory):
     node.spin_until = spin_until
     procs = []
 
-    def start(name, params=None):
-        procs.append(NodeProcess(name, params, tmp_path_factory.mktemp("fuzz")))
+    def start(name, params=None, namespace=""):
+        procs.append(NodeProcess(name, params, tmp_path_factory.mktemp("fuzz"), namespace=namespace))
         return procs[-1]
 
     rig = Rig(node, start, params={"max_state_age_s": 5.0})  # staleness has its own test
@@ -154,7 +160,9 @@ def test_valid_advisory_content(test_node, start_node):
     m = [m for m in rig.next_advisories(3) if m.valid][-1]
     assert list(m.intruder_ids) == ["intruder_1"]
     assert m.code < 6 and len(m.q_values) == 6 and np.isfinite(m.q_values).all()
-    assert m.code == int(np.argmax(m.q_values))
+    q = np.array(m.q_values, dtype=np.float64)
+    q[m.COC] += DEFAULT_COC_MARGIN  # the node's online cost in favour of COC
+    assert m.code == int(np.argmax(q))
     assert m.fusion == "max_sum" and m.policy.startswith("dqn:")
     t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
     assert abs(round(t / PERIOD_S) * PERIOD_S - t) < 1e-3  # stamped with its cycle time
@@ -186,7 +194,8 @@ def test_restart_mid_encounter_resumes_within_one_period(test_node, start_node):
     period = 2.0
     rig = Rig(test_node, start_node, params={"advisory_period_s": period, "max_wait_s": 0.1})
     rig.proc.kill()
-    restarted = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": period, "max_wait_s": 0.1})
+    restarted = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": period, "max_wait_s": 0.1},
+                           namespace=rig.ns)
     # up = its start-up log line (a killed node's name can linger in the graph for a while)
     assert test_node.spin_until(lambda: "advisory node ready" in restarted.output(), 30.0), restarted.output()
     t_up = time.monotonic()

@@ -120,7 +120,7 @@ def simulate(policy, model: EncounterModel, initial_states: np.ndarray, noise: n
         if record:
             history[0, lo:hi] = states
         for t in range(n_steps):
-            a = advise(policy.q_values(states), states, model.config.range_max_m, policy.coc_margin)
+            a = advise(policy.q_values(states), states, model.config.range_max_m, getattr(policy, "coc_margin", 0.0))
             states, reward, r_sep, _ = model.transition(states, a, noise[0, lo:hi, t], noise[1, lo:hi, t],
                                                         noise[2, lo:hi, t])
             np.minimum(sep, r_sep, out=sep)

@@ -144,7 +144,7 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion:
         code = COC
         if policy is not None:
             states = np.stack([relative_to(own.state, i.state) for i in intruders])
-            code, _ = fused_advisory(policy.q_values(states), states, c.range_max_m, fusion, policy.coc_margin)
+            code, _ = fused_advisory(policy.q_values(states), states, c.range_max_m, fusion, getattr(policy, "coc_margin", 0.0))
         own.begin_period(code)
         for spec, intr in zip(scenario.intruders, intruders):
             sep = period_min_separation(own.state, intr.state, c.dt_s)
