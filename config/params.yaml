@@ -16,7 +16,7 @@ sim_clock:
 advisory_node:
   ros__parameters:
     weights_path: ""          # empty: the shipped weights (acas_dqn_ros/weights/acas_dqn_fast.pt)
-    policy_type: dqn          # dqn or table
+    policy_type: dqn          # kind of policy file (dqn: network weights)
     fusion_mode: max_sum      # max_sum or max_min
     coc_margin: 0.08          # online cost favouring COC (0: the greedy DQN of the paper)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)
@@ -24,7 +24,7 @@ advisory_node:
     max_wait_s: 4.0           # sim seconds a cycle waits for the states stamped at its start (< dt: an advisory late in its period still acts exactly)
     intruder_timeout_s: 15.0
     speed_tolerance_mps: 2.0
-    max_future_s: 2.0         # sim clocks of separate processes drift by a few real ms (x time_scale)
+    max_future_s: 5.0         # sim clocks of separate processes lag by real milliseconds times time_scale
 
 ownship_dynamics:
   ros__parameters:

@@ -31,7 +31,7 @@ def generate_launch_description():
         DeclareLaunchArgument("namespace", default_value="", description="namespace of the aircraft's graph"),
         DeclareLaunchArgument("time_scale", default_value="20.0", description="sim seconds per real second"),
         DeclareLaunchArgument("weights_path", default_value="", description="policy file; empty: shipped weights"),
-        DeclareLaunchArgument("policy_type", default_value="dqn", description="dqn or table"),
+        DeclareLaunchArgument("policy_type", default_value="dqn", description="kind of policy file (dqn)"),
         DeclareLaunchArgument("fusion_mode", default_value="max_sum", description="max_sum or max_min"),
         DeclareLaunchArgument("encounter_start_s", default_value="10.0", description="sim time of the start"),
         DeclareLaunchArgument("duration_s", default_value="100.0", description="encounter length, s"),

@@ -23,13 +23,14 @@ from .conftest import ros_env
 
 pytestmark = pytest.mark.ros
 TOLERANCE_M = 1.0
+TIME_SCALE = 10.0  # CI shares 2 cores with the test process; acas-bench-ros measures faster scales
 START_S = 10.0
 
 
 def acas_sim(tmp_path, scenario, *extra):
     out = tmp_path / f"{scenario}-{'-'.join(extra) or 'equipped'}.json"
     proc = subprocess.run([sys.executable, "-m", "acas_dqn_ros.tools.sim", "--scenario", scenario,
-                           "--json", str(out), *extra], capture_output=True, text=True, timeout=300, env=ros_env())
+                           "--time-scale", str(TIME_SCALE), "--json", str(out), *extra], capture_output=True, text=True, timeout=300, env=ros_env())
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return json.loads(out.read_text()), proc.stdout
 

@@ -14,13 +14,8 @@ from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy
 
 
 def load_policy(path: Path, coc_margin: float = 0.0):
-    """A DQN weights file (.pt) or a score table (.npz)."""
+    """A DQN weights file (.pt), named after its run folder or file."""
     name = _policy_name(path) + (f"+coc{coc_margin:g}" if coc_margin else "")
-    if path.suffix == ".npz":
-        from acas_dqn_ros.core.table import TablePolicy
-        policy = TablePolicy.from_file(path)
-        policy.name, policy.coc_margin = name, coc_margin
-        return policy
     return QNetworkPolicy.from_file(path, name=name, coc_margin=coc_margin)
 
 
@@ -41,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="acas-eval", description="Closed-loop Monte Carlo evaluation of policies in the core encounter "
         "model. Every policy flies the same encounters with the same noise; COC (unequipped) is the reference.")
-    parser.add_argument("weights", nargs="+", type=Path, help="weights files (.pt) or score tables (.npz)")
+    parser.add_argument("weights", nargs="+", type=Path, help="weights files (.pt)")
     parser.add_argument("--encounters", type=int, default=100_000, help="encounters per set")
     parser.add_argument("--seed", type=int, default=12345, help="seed of the encounter sets and their noise")
     parser.add_argument("--t-cpa", type=float, nargs=2, default=(40.0, 80.0), metavar=("MIN_S", "MAX_S"),

@@ -29,9 +29,7 @@ INVALID_CODE = Advisory.INVALID
 
 
 def load_policy(policy_type: str, path: str):
-    if policy_type == "table":
-        from ..core.table import TablePolicy  # the score-table baseline
-        return TablePolicy.from_file(path)
+    """The policy behind the node; `dqn` (a weights file) is the one kind so far."""
     return QNetworkPolicy.from_file(path)
 
 
@@ -92,8 +90,8 @@ class AdvisoryNode(Node):
     def _declare_parameters(self) -> None:
         self.weights_path = declare(self, "weights_path", "", "policy file; empty: the shipped weights",
                                     read_only=True)
-        self.policy_type = declare(self, "policy_type", "dqn", "dqn (network weights .pt) or table (score table .npz)",
-                                   read_only=True, choices=("dqn", "table"))
+        self.policy_type = declare(self, "policy_type", "dqn", "kind of policy file: dqn (network weights .pt)",
+                                   read_only=True, choices=("dqn",))
         self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN,
                                   "online cost favouring COC: alert only when it beats COC by this much Q",
                                   min_value=0.0, max_value=10.0)

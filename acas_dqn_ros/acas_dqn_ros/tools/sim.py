@@ -177,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="head_on", help=f"one of {', '.join(scenario_names())}, or a YAML path")
     parser.add_argument("--time-scale", type=float, default=20.0, help="simulated seconds per real second")
     parser.add_argument("--weights", default="", help="policy file (default: the shipped weights)")
-    parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"))
+    parser.add_argument("--policy-type", default="dqn", choices=("dqn",))
     parser.add_argument("--fusion", default="max_sum", choices=("max_sum", "max_min"))
     parser.add_argument("--unequipped", action="store_true", help="no advisory node: the ownship flies COC")
     parser.add_argument("--seed", type=int, default=-1, help="noise seed (default: the scenario's)")
