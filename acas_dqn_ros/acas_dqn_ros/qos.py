@@ -1,9 +1,9 @@
 """Named QoS profiles, one per kind of stream."""
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-# Aircraft states: a stream where only the newest sample matters; reliable so a test or a
-# slow subscriber on loopback still sees every cycle-completing state.
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+# Aircraft states: reliable, and deep enough that a burst of one state per intruder (all
+# intruders share intruders/state) is never overwritten before the advisory node reads it.
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
 # Advisories: reliable, and transient-local so a late joiner (an autopilot restarting, an

@@ -98,13 +98,13 @@ def rclpy_context():
     rclpy.shutdown(context=ctx)
 
 
-@pytest.fixture
-def test_node(rclpy_context):
+def spinning_node(name: str, context):
+    """An rclpy node with its own executor and `node.spin_until(predicate, timeout)`."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    node = rclpy.create_node(f"acas_test_{os.getpid()}_{time.monotonic_ns() % 100000}", context=rclpy_context)
-    executor = SingleThreadedExecutor(context=rclpy_context)
+    node = rclpy.create_node(name, context=context)
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
 
     def spin_until(predicate, timeout: float) -> bool:
@@ -116,6 +116,13 @@ def test_node(rclpy_context):
         return predicate()
 
     node.spin_until = spin_until
+    return node, executor
+
+
+@pytest.fixture
+def test_node(rclpy_context):
+
+    node, executor = spinning_node(f"acas_test_{os.getpid()}_{time.monotonic_ns() % 100000}", rclpy_context)
     yield node
     executor.remove_node(node)
     node.destroy_node()

@@ -93,24 +93,9 @@ CASES = st.one_of(
 
 @pytest.fixture(scope="module")
 def fuzz_rig(rclpy_context, tmp_path_factory):
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from .conftest import NodeProcess, spinning_node
 
-    from .conftest import NodeProcess
-
-    node = rclpy.create_node("acas_fuzz", context=rclpy_context)
-    executor = SingleThreadedExecutor(context=rclpy_context)
-    executor.add_node(node)
-
-    def spin_until(predicate, timeout):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.02)
-            if predicate():
-                return True
-        return predicate()
-
-    node.spin_until = spin_until
+    node, executor = spinning_node("acas_fuzz", rclpy_context)
     procs = []
 
     def start(name, params=None, namespace=""):

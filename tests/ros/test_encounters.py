@@ -76,3 +76,12 @@ def test_two_intruders_both_fusion_modes(tmp_path, fusion):
     ref = reference("two_intruders", fusion)
     for k, v in ref.min_separation_m.items():
         assert abs(summary["min_separation_m"][k] - v) <= TOLERANCE_M
+
+
+@pytest.mark.parametrize("scenario", ["overtaking", "random_conflict"])
+def test_other_scenarios_run_and_match_the_core_model(tmp_path, scenario):
+    summary, _ = acas_sim(tmp_path, scenario)
+    ref = reference(scenario)
+    assert summary["clean_exit"] and summary["invalid_advisories"] == 0
+    assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
+    assert [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)] == [ACTION_NAMES[c] for c in ref.advisories]

@@ -6,6 +6,7 @@ dynamics and the same seeded noise streams, which is what the graph is checked a
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 from dataclasses import dataclass, field
@@ -96,10 +97,12 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
     name = str(data.get("name", path.stem))
     if "random_conflict" in data:
         rc = data["random_conflict"] or {}
-        own, intruder, t_cpa = random_conflict(int(rc.get("seed", 0)), model or EncounterModel(),
+        model = model or EncounterModel()
+        own, intruder, t_cpa = random_conflict(int(rc.get("seed", 0)), model,
                                                rc.get("t_cpa_s", (40.0, 80.0)), rc.get("miss_m", (0.0, 150.0)))
         intruders = (intruder,)
-        duration = float(data.get("duration_s", t_cpa + 40.0))
+        # whole advisory periods, 40 s past the closest approach at least
+        duration = float(data.get("duration_s", math.ceil((t_cpa + 40.0) / model.config.dt_s) * model.config.dt_s))
     else:
         own = _aircraft(data.get("ownship", {}), f"{path}: ownship")
         raw = data.get("intruders") or []

@@ -5,6 +5,7 @@ import dataclasses
 
 from ..common import declare
 from ..core.config import EncounterModelConfig
+from ..core.model import EncounterModel
 from ..core.scenario import load_scenario
 
 
@@ -22,3 +23,19 @@ def declare_scenario(node, model):
     name = declare(node, "scenario", "head_on", "scenario name in config/scenarios or a YAML path",
                    read_only=True)
     return load_scenario(name, model)
+
+
+def declare_flight(node, noise: str):
+    """Parameters shared by the nodes that fly aircraft. Returns (model, scenario, seed);
+    sets node.rate_hz, node.frame_id and node.start_s."""
+    model = EncounterModel(declare_model(node))
+    scenario = declare_scenario(node, model)
+    node.rate_hz = declare(node, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
+                           read_only=True, min_value=0.1, max_value=1000.0)
+    node.frame_id = declare(node, "frame_id", "map", "local ENU frame of the published states", read_only=True)
+    seed = declare(node, "seed", -1, f"{noise} seed; -1: the scenario's", read_only=True,
+                   min_value=-1, max_value=2**31 - 1)
+    node.start_s = declare(node, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s; "
+                           "0: the advisory period in progress at the first clock reading",
+                           read_only=True, min_value=0.0, max_value=1.0e10)
+    return model, scenario, (scenario.seed if seed < 0 else seed)

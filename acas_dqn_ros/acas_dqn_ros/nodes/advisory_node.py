@@ -79,11 +79,11 @@ class AdvisoryNode(Node):
         self.next_cycle_s: float | None = None
         self.last_code: int | None = None
         self.cycles = 0
-        self.latency_s: list[float] = []
         self.pub = self.create_publisher(Advisory, TOPIC_ADVISORY, ADVISORY_QOS)
         self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_ownship, STATE_QOS)
         self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
-        self.create_timer(min(self.period_s / 50.0, 0.05), self._on_timer)
+        # cycles normally run on the message that completes them; the timer catches max_wait_s
+        self.create_timer(min(self.period_s / 10.0, 0.05), self._on_timer)
         self.get_logger().info(f"advisory node ready: {self.policy_name}, period {self.period_s} s, "
                                f"fusion {self.fusion}, frame {self.frame_id!r}")
 
@@ -147,8 +147,10 @@ class AdvisoryNode(Node):
                 last = self.last_stamp.get(who)
                 if last is not None and t < last:
                     reason = f"out-of-order stamp {t:.3f} s (latest {last:.3f} s)"
-                elif now_s(self) > 0.0 and t > now_s(self) + self.max_future_s:  # 0: clock not yet received
-                    reason = f"stamp {t:.3f} s ahead of the clock ({now_s(self):.3f} s)"
+                else:
+                    now = now_s(self)
+                    if now > 0.0 and t > now + self.max_future_s:  # now 0: the clock not yet received
+                        reason = f"stamp {t:.3f} s ahead of the clock ({now:.3f} s)"
             if reason is not None:
                 self.rejected.append(f"{who}: {reason}")
                 return None
@@ -201,7 +203,6 @@ class AdvisoryNode(Node):
                 self.next_cycle_s += self.period_s
 
     def _run_cycle(self, t_c: float) -> None:
-        start = time.perf_counter()
         reasons = list(dict.fromkeys(self.rejected))
         self.rejected.clear()
         for who in [k for k, v in self.intruders.items() if t_c - v.t_s >= self.intruder_timeout_s]:
@@ -238,7 +239,6 @@ class AdvisoryNode(Node):
         msg.commanded_bank_deg = alert_bank(code)
         msg.q_values = (np.full(NUM_ACTIONS, np.nan) if fused is None else fused).astype(np.float32)
         self.pub.publish(msg)
-        self.latency_s.append(time.perf_counter() - start)
         self.cycles += 1
         if code != self.last_code:
             self.get_logger().info(f"t={t_c:.1f} s advisory {ACTION_NAMES[code]} against {', '.join(ids) or 'none'}")

@@ -8,31 +8,20 @@ from rclpy.node import Node
 
 from acas_msgs_py.msg import AircraftState
 
-from ..common import TOPIC_INTRUDER_STATES, StartupError, declare, fill_state_msg, now_s, reject_runtime_changes, run_node
-from ..core.model import EncounterModel
+from ..common import TOPIC_INTRUDER_STATES, StartupError, fill_state_msg, now_s, reject_runtime_changes, run_node
 from ..core.world import StraightFlyer, noise_stream
 from ..qos import STATE_QOS
-from ._model_params import declare_model, declare_scenario
+from ._model_params import declare_flight
 
 
 class IntruderSim(Node):
     def __init__(self):
         super().__init__("intruder_sim")
         try:
-            self.model = EncounterModel(declare_model(self))
-            scenario = declare_scenario(self, self.model)
-            self.rate_hz = declare(self, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
-                                   read_only=True, min_value=0.1, max_value=1000.0)
-            self.frame_id = declare(self, "frame_id", "map", "local ENU frame of the published states", read_only=True)
-            seed = declare(self, "seed", -1, "speed-noise seed; -1: the scenario's", read_only=True,
-                           min_value=-1, max_value=2**31 - 1)
-            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s; "
-                                   "0: the advisory period in progress at the first clock reading",
-                                   read_only=True, min_value=0.0, max_value=1.0e10)
+            self.model, scenario, self.seed = declare_flight(self, "speed-noise")
         except (ValueError, FileNotFoundError) as exc:
             raise StartupError(f"intruder_sim: {exc}") from exc
         reject_runtime_changes(self)
-        self.seed = scenario.seed if seed < 0 else seed
         self.specs = scenario.intruders
         self.intruders = []
         if self.start_s > 0.0:

@@ -15,26 +15,16 @@ from acas_msgs_py.msg import Advisory, AircraftState
 from ..common import (TOPIC_ADVISORY, TOPIC_OWNSHIP_STATE, StartupError, declare, fill_state_msg, now_s,
                       reject_runtime_changes, run_node, stamp_to_s)
 from ..core.actions import COC, NUM_ACTIONS
-from ..core.model import EncounterModel
 from ..core.world import OwnshipPilot, noise_stream
 from ..qos import ADVISORY_QOS, STATE_QOS
-from ._model_params import declare_model, declare_scenario
+from ._model_params import declare_flight
 
 
 class OwnshipDynamics(Node):
     def __init__(self):
         super().__init__("ownship_dynamics")
         try:
-            self.model = EncounterModel(declare_model(self))
-            scenario = declare_scenario(self, self.model)
-            self.rate_hz = declare(self, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
-                                   read_only=True, min_value=0.1, max_value=1000.0)
-            self.frame_id = declare(self, "frame_id", "map", "local ENU frame of the published state", read_only=True)
-            seed = declare(self, "seed", -1, "pilot-model noise seed; -1: the scenario's", read_only=True,
-                           min_value=-1, max_value=2**31 - 1)
-            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s; "
-                                   "0: the advisory period in progress at the first clock reading",
-                                   read_only=True, min_value=0.0, max_value=1.0e10)
+            self.model, scenario, seed = declare_flight(self, "pilot-model noise")
             self.follow = declare(self, "follow_advisories", True, "false: fly unequipped (COC throughout)",
                                   read_only=True)
         except (ValueError, FileNotFoundError) as exc:
@@ -42,7 +32,7 @@ class OwnshipDynamics(Node):
         reject_runtime_changes(self)
         self.aircraft_id = scenario.ownship.aircraft_id
         self.spec = scenario.ownship
-        self.rng = noise_stream(scenario.seed if seed < 0 else seed, 0)
+        self.rng = noise_stream(seed, 0)
         self.code = COC
         self.pilot = None
         if self.start_s > 0.0:

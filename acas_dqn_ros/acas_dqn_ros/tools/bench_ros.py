@@ -104,6 +104,8 @@ def encounter_wall(time_scales: list[float]) -> list[dict]:
         s = run_encounter("head_on", time_scale=scale, echo=lambda line: None)
         codes = [a["code"] for a in s["advisories"]][: len(ref.advisories)]
         same = codes == ref.advisories and abs(s["overall_min_separation_m"] - ref.overall_min_separation_m) <= 1.0
+        if not same:
+            print(f"  at {scale:g}x the graph's advisories {codes} differ from the core's {ref.advisories}", flush=True)
         rows.append({"time_scale": scale, "encounter_wall_s": s["encounter_wall_s"], "total_wall_s": s["total_wall_s"],
                      "min_separation_m": s["overall_min_separation_m"], "core_min_separation_m":
                      round(ref.overall_min_separation_m, 2), "same_outcome": bool(same)})

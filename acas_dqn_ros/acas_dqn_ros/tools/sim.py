@@ -61,11 +61,14 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     from acas_msgs_py.msg import Advisory
 
     from ..core.actions import ACTION_NAMES, NUM_ACTIONS
+    from ..core.config import EncounterModelConfig
     from ..core.scenario import load_scenario
     from ..qos import ADVISORY_QOS
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     spec = load_scenario(scenario)
+    dt_s = EncounterModelConfig(**{k: float(v) for k, v in (model_overrides or {}).items()}).dt_s
+    duration_s = math.ceil(spec.duration_s / dt_s - 1e-9) * dt_s  # whole periods, as the core flies them
     params_file = params_file or default_params_file()
     work = Path(tempfile.mkdtemp(prefix="acas_sim_"))
     log_dir = log_dir or work
@@ -77,7 +80,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         "ownship_dynamics": {**common, **model, "seed": seed, "follow_advisories": equipped},
         "advisory_node": {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
                           "fusion_mode": fusion},
-        "encounter_monitor": {"use_sim_time": True, "encounter_start_s": start_s, "duration_s": spec.duration_s,
+        "encounter_monitor": {"use_sim_time": True, "encounter_start_s": start_s, "duration_s": duration_s,
                               "summary_path": str(summary_path), "scenario_name": spec.name},
     }
     names = [n for n in NODES if equipped or n != "advisory_node"]
@@ -128,13 +131,13 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         else:
             raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
         clock_overrides = {"time_scale": time_scale, "start_s": start_s, "use_sim_time": False,
-                           "end_s": start_s + spec.duration_s + 5.0, "hold_real_s": 3.0}
+                           "end_s": start_s + duration_s + 5.0, "hold_real_s": 3.0}
         # hold: endpoints seen from here need not yet be matched with each other
         logs["sim_clock"] = open(log_dir / "sim_clock.log", "w")
         procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace, work),
                                               stdout=logs["sim_clock"], stderr=subprocess.STDOUT)
         sim_start = time.monotonic()
-        limit = timeout_s or (spec.duration_s / time_scale * 4 + 60.0)
+        limit = timeout_s or (duration_s / time_scale * 4 + 60.0)
         while not summary_path.exists():
             rclpy.spin_once(node, timeout_sec=0.05)
             if time.monotonic() - sim_start > limit:
