@@ -15,6 +15,9 @@ fi
 if [ ! -x .venv/bin/python ]; then
   "${PYTHON:-python3}" -m venv .venv
 fi
+# as an activated venv: CMake finds the ROS wheels' packages, ros2-run scripts find python3
+export VIRTUAL_ENV="$PWD/.venv"
+export PATH="$VIRTUAL_ENV/bin:$PATH"
 PIP=".venv/bin/python -m pip"
 echo "setup: installing requirements into .venv/ (ROS 2 Jazzy wheels, torch==2.13.0 CPU)"
 $PIP install -q --disable-pip-version-check -r requirements.txt

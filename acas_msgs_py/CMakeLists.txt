@@ -5,6 +5,18 @@ enable_language(C CXX)
 # In an isolated PEP 517 build the ROS packages live in the build environment, which
 # ament only searches when it is on AMENT_PREFIX_PATH: derive it from ament_cmake's location
 # (<prefix>/share/ament_cmake/cmake).
+# pip runs CMake with the environment's interpreter; its prefix (<prefix>/bin/python) holds
+# the ROS wheels' CMake packages even when the environment is not activated.
+foreach(_exe IN ITEMS "${Python3_EXECUTABLE}" "${Python_EXECUTABLE}")
+  if(_exe)
+    get_filename_component(_env_prefix "${_exe}" DIRECTORY)
+    get_filename_component(_env_prefix "${_env_prefix}" DIRECTORY)
+    list(APPEND CMAKE_PREFIX_PATH "${_env_prefix}")
+  endif()
+endforeach()
+if(DEFINED ENV{VIRTUAL_ENV})
+  list(APPEND CMAKE_PREFIX_PATH "$ENV{VIRTUAL_ENV}")
+endif()
 find_package(ament_cmake QUIET)
 if(NOT ament_cmake_FOUND)
   message(FATAL_ERROR "ament_cmake not found: install the ros-jazzy-ament-cmake wheel (or source a ROS 2 Jazzy install)")

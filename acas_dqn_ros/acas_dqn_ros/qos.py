@@ -19,6 +19,3 @@ MARKER_QOS = STATUS_QOS
 # /clock: what rclpy's time source subscribes with.
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
-
-PROFILES = {"state": STATE_QOS, "advisory": ADVISORY_QOS, "status": STATUS_QOS, "markers": MARKER_QOS,
-            "clock": CLOCK_QOS}

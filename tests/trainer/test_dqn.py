@@ -104,7 +104,7 @@ def test_same_seed_same_result(tmp_path, tiny_config):
 def test_resume_continues_exactly(tmp_path, tiny_config):
     cfg = dataclasses.replace(tiny_config, checkpoint_every_updates=60)
     full = train(cfg, tmp_path / "full", progress=False, export=False)
-    half = train(dataclasses.replace(cfg, total_updates=60), tmp_path / "half", progress=False, export=False)
+    train(dataclasses.replace(cfg, total_updates=60), tmp_path / "half", progress=False, export=False)
     resumed = train(cfg, tmp_path / "half", resume=True, progress=False, export=False)
     assert resumed == tmp_path / "half" / "weights.pt"
     for x, y in zip(_weights_tensors(full), _weights_tensors(resumed)):

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import IS_ALERT, NUM_ACTIONS, PSI, RANGE, STATE_DIM, THETA, TURN_SENSE, V_INT, V_OWN
+from .actions import IS_ALERT, NUM_ACTIONS, PSI, RANGE, STATE_DIM, THETA, TURN_SENSE, V_OWN
 from .model import EncounterModel, wrap_angle
 from .policy import advise
 
