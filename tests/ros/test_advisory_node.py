@@ -42,7 +42,13 @@ class Rig:
                                  lambda m: self.advisories.append((time.monotonic(), m)), ADVISORY_QOS)
         self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
         self.timer = node.create_timer(0.05, self.feed)
-        assert node.spin_until(lambda: len(self.advisories) >= 3, 30.0), self.proc.output()
+        # ready once the node demonstrably hears both streams (a message sent before the
+        # endpoints match is lost, which would make the first fuzz example meaningless)
+        if feed_ownship and feed_intruder:
+            ready = lambda: sum(m.valid for _, m in self.advisories) >= 2  # noqa: E731
+        else:
+            ready = lambda: len(self.advisories) >= 3  # noqa: E731
+        assert node.spin_until(ready, 30.0), self.proc.output()
 
     def now_s(self) -> float:
         return self.node.get_clock().now().nanoseconds * 1e-9

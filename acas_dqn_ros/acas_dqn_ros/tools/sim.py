@@ -81,6 +81,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         "advisory_node": {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
                           "fusion_mode": fusion},
         "encounter_monitor": {"use_sim_time": True, "encounter_start_s": start_s, "duration_s": duration_s,
+                              "advisory_period_s": dt_s,
                               "summary_path": str(summary_path), "scenario_name": spec.name},
     }
     names = [n for n in NODES if equipped or n != "advisory_node"]
