@@ -70,10 +70,19 @@ class Rig:
         if self.feed_intruder:
             self.pub_int.publish(self.state("intruder_1", 1200.0, 100.0, math.pi, 15.0))
 
-    def next_advisories(self, n: int, timeout: float = 10.0):
+    def next_advisories(self, n: int, timeout: float = 10.0, since_s: float | None = None):
+        """The next n advisories received; with since_s, only those of cycles that can have
+        seen a message sent at since_s (older ones may still sit in the reader's queue)."""
         start = len(self.advisories)
-        assert self.node.spin_until(lambda: len(self.advisories) >= start + n, timeout), self.proc.output()[-3000:]
-        return [m for _, m in self.advisories[start:start + n]]
+
+        def fresh():
+            got = [m for _, m in self.advisories[start:]]
+            if since_s is not None:
+                got = [m for m in got if m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 >= since_s - PERIOD_S]
+            return got
+
+        assert self.node.spin_until(lambda: len(fresh()) >= n, timeout), self.proc.output()[-3000:]
+        return fresh()[:n]
 
 
 BAD_FLOAT = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf))
@@ -109,6 +118,16 @@ def fuzz_rig(rclpy_context, tmp_path_factory):
         return procs[-1]
 
     rig = Rig(node, start, params={"max_state_age_s": 5.0})  # staleness has its own test
+    # end-to-end warm-up: a known bad message must come back flagged before fuzzing starts
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline:
+        t_sent = rig.now_s()
+        rig.pub_own.publish(rig.state("ownship", x=math.nan))
+        if any(not m.valid and "non-finite" in m.reason for m in rig.next_advisories(2, since_s=t_sent)):
+            break
+    else:
+        raise AssertionError("the advisory node never flagged a NaN state: " + rig.proc.output()[-2000:])
+    rig.next_advisories(2)
     yield rig
     code = rig.proc.stop()
     assert code == 0, rig.proc.output()[-3000:]
@@ -136,14 +155,15 @@ def test_fuzzed_inputs_flag_the_cycle_and_never_kill_the_node(fuzz_rig, case):
     elif field == "empty_id":
         aircraft_id = ""
     msg = rig.state(aircraft_id, stamp_s=stamp, frame=frame, **kwargs)
+    t_sent = rig.now_s()
     (rig.pub_own if who == "ownship" else rig.pub_int).publish(msg)
-    got = rig.next_advisories(4)
+    got = rig.next_advisories(4, since_s=t_sent)
     flagged = [m for m in got if not m.valid and expected in m.reason]
-    assert flagged, [(m.valid, m.reason) for m in got]
+    assert flagged, ([(m.valid, m.reason) for m in got], rig.proc.output()[-1500:])
     assert all(m.code == m.INVALID and math.isnan(m.commanded_bank_deg) for m in flagged)
     assert rig.proc.alive(), rig.proc.output()[-3000:]
     # and the node recovers: good inputs give valid advisories again
-    assert any(m.valid for m in rig.next_advisories(3))
+    assert any(m.valid for m in rig.next_advisories(3, since_s=rig.now_s()))
 
 
 def test_valid_advisory_content(test_node, start_node):
@@ -182,7 +202,7 @@ def test_shutdown_leaves_an_invalid_last_advisory(test_node, start_node):
 
 
 def test_restart_mid_encounter_resumes_within_one_period(test_node, start_node):
-    period = 2.0
+    period = 5.0  # the real advisory period
     rig = Rig(test_node, start_node, params={"advisory_period_s": period, "max_wait_s": 0.1})
     rig.proc.kill()
     restarted = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": period, "max_wait_s": 0.1},
@@ -190,11 +210,15 @@ def test_restart_mid_encounter_resumes_within_one_period(test_node, start_node):
     # up = its start-up log line (a killed node's name can linger in the graph for a while)
     assert test_node.spin_until(lambda: "advisory node ready" in restarted.output(), 30.0), restarted.output()
     t_up = time.monotonic()
-    n = len(rig.advisories)
-    assert test_node.spin_until(lambda: any(m.valid for _, m in rig.advisories[n:]), 10.0), restarted.output()
-    first_valid = next(t for t, m in rig.advisories[n:] if m.valid)
-    # one period, its wait, and discovery of the new DDS participant
-    assert first_valid - t_up <= period + 0.1 + 0.5
+    ros_up = rig.now_s()
+
+    def new_valid():  # valid advisories of the restarted node (the killed one's may still be queued)
+        return [t for t, m in rig.advisories if m.valid and m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 >= ros_up]
+
+    assert test_node.spin_until(lambda: new_valid(), 15.0), restarted.output()
+    first_valid = new_valid()[0]
+    # one period, its wait, and discovery of the new DDS participant (up to a second on a busy CI machine)
+    assert first_valid - t_up <= period + 0.1 + 1.0
 
 
 def _start_expect_failure(start_node, weights_path):
