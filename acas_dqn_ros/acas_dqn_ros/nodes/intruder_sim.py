@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from acas_msgs_py.msg import AircraftState
@@ -28,6 +29,8 @@ class IntruderSim(Node):
             self._start(self.start_s)
         self.pub = self.create_publisher(AircraftState, TOPIC_INTRUDER_STATES, STATE_QOS)
         self.create_timer(1.0 / self.rate_hz, self._on_timer)
+        # while the sim clock holds at the start, repeat the initial states (see ownship_dynamics)
+        self.create_timer(0.2, self._repeat_initial_states, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"scenario {scenario.name}: {len(self.specs)} intruder(s)")
 
     def _start(self, t_s: float) -> None:
@@ -35,6 +38,11 @@ class IntruderSim(Node):
         self.intruders = [(spec.aircraft_id, StraightFlyer(self.model, spec.kinematics(t_s),
                                                            noise_stream(self.seed, i + 1)))
                           for i, spec in enumerate(self.specs)]
+
+    def _repeat_initial_states(self) -> None:
+        if self.intruders and abs(now_s(self) - self.start_s) < 1e-9:
+            for aircraft_id, flyer in self.intruders:
+                self.pub.publish(fill_state_msg(AircraftState(), flyer.state, aircraft_id, self.frame_id))
 
     def _on_timer(self) -> None:
         now = now_s(self)

@@ -8,6 +8,7 @@ publish_rate_hz on the ROS clock (sim time under acas-sim).
 from __future__ import annotations
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from acas_msgs_py.msg import Advisory, AircraftState
@@ -40,6 +41,9 @@ class OwnshipDynamics(Node):
         self.pub = self.create_publisher(AircraftState, TOPIC_OWNSHIP_STATE, STATE_QOS)
         self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_QOS)
         self.create_timer(1.0 / self.rate_hz, self._on_timer)
+        # While the sim clock holds at the start, repeat the initial state on the wall clock,
+        # so a subscriber that matches late still has the state that opens the first cycle.
+        self.create_timer(0.2, self._repeat_initial_state, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _start(self, t_s: float) -> None:
         self.start_s = t_s
@@ -55,6 +59,10 @@ class OwnshipDynamics(Node):
             self.pilot.begin_period(self.code)
             if publish:  # the state at the boundary completes the advisory node's cycle at once
                 self._publish(self.pilot.state)
+
+    def _repeat_initial_state(self) -> None:
+        if self.pilot is not None and abs(now_s(self) - self.start_s) < 1e-9:
+            self._publish(self.pilot.state)
 
     def _publish(self, kin) -> None:
         self.pub.publish(fill_state_msg(AircraftState(), kin, self.aircraft_id, self.frame_id,
