@@ -121,8 +121,6 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
 class ScenarioResult:
     min_separation_m: dict[str, float]
     advisories: list[int]
-    times_s: list[float]
-    ownship_track: list[tuple[float, float]]
 
     @property
     def overall_min_separation_m(self) -> float:
@@ -142,7 +140,7 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion:
                  for i, spec in enumerate(scenario.intruders)]
     n_periods = int(np.ceil(scenario.duration_s / c.dt_s - 1e-9))
     min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
-    advisories, times, track = [], [], [(own.state.x_m, own.state.y_m)]
+    advisories = []
     for k in range(n_periods):
         code = COC
         if policy is not None:
@@ -153,9 +151,7 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion:
             sep = period_min_separation(own.state, intr.state, c.dt_s)
             min_sep[spec.aircraft_id] = min(min_sep[spec.aircraft_id], sep)
         advisories.append(code)
-        times.append(own.state.t_s)
         own.end_period()
         for intr in intruders:
             intr.end_period()
-        track.append((own.state.x_m, own.state.y_m))
-    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, times, track)
+    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories)
