@@ -19,7 +19,7 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
-    package_data={package_name: ["weights/*.pt", "weights/*.onnx", "weights/*.nnet", "weights/*.json"]},
+    package_data={package_name: ["weights/*.pt", "weights/*.npz", "weights/*.onnx", "weights/*.nnet", "weights/*.json"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{package_name}"]),
         (f"share/{package_name}", ["package.xml"]),

@@ -15,8 +15,8 @@ sim_clock:
 
 advisory_node:
   ros__parameters:
-    weights_path: ""          # empty: the shipped weights (acas_dqn_ros/weights/acas_dqn_fast.pt)
-    policy_type: dqn          # kind of policy file (dqn: network weights)
+    weights_path: ""          # empty: the shipped file of policy_type (weights/acas_dqn_fast.pt or weights/score_table_default.npz)
+    policy_type: dqn          # dqn: the network; table: the score-table baseline
     fusion_mode: max_sum      # max_sum or max_min
     coc_margin: 0.08          # online cost favouring COC (0: the greedy DQN of the paper)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)

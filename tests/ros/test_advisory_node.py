@@ -12,7 +12,7 @@ import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, default_weights_path
+from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, default_table_path, default_weights_path, load_policy_file
 
 pytestmark = pytest.mark.ros
 
@@ -247,6 +247,34 @@ def test_wrong_action_order_stops_the_node(start_node, tmp_path):
     torch.save(payload, bad)
     code, out = _start_expect_failure(start_node, bad)
     assert code != 0 and "action order" in out
+
+
+def test_score_table_policy_runs_in_the_node(test_node, start_node):
+    rig = Rig(test_node, start_node, params={"policy_type": "table"})
+    m = [m for m in rig.next_advisories(3) if m.valid][-1]
+    assert m.policy == "table:score_table_default.npz", m.policy
+    q = np.array(m.q_values, dtype=np.float64)
+    policy = load_policy_file(default_table_path())
+    assert np.isfinite(q).all() and q.shape == (6,)
+    q[m.COC] += DEFAULT_COC_MARGIN
+    assert m.code == int(np.argmax(q))
+    assert policy.table.n_values > 1_000_000  # the node holds the real table
+
+
+def test_table_file_errors_stop_the_node(start_node, tmp_path):
+    data = default_table_path().read_bytes()
+    bad = tmp_path / "truncated.npz"
+    bad.write_bytes(data[: len(data) // 2])
+    proc = start_node("advisory_node", {"use_sim_time": False, "policy_type": "table", "weights_path": str(bad)})
+    proc.proc.wait(timeout=60)
+    assert proc.proc.returncode != 0 and "truncated" in proc.output(), proc.output()
+    # a network weights file where a table is expected, and the other way round
+    for policy_type, path, said in (("table", default_weights_path(), "looks like a dqn"),
+                                    ("dqn", default_table_path(), "looks like a table")):
+        proc = start_node("advisory_node", {"use_sim_time": False, "policy_type": policy_type,
+                                            "weights_path": str(path)})
+        proc.proc.wait(timeout=60)
+        assert proc.proc.returncode != 0 and said in proc.output(), proc.output()
 
 
 def test_bad_parameter_stops_the_node(start_node):

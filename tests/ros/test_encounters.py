@@ -16,7 +16,7 @@ import pytest
 
 from acas_dqn_ros.core.actions import ACTION_NAMES
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy, default_weights_path
+from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, default_table_path, default_weights_path, load_policy_file
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
 
 from .conftest import ros_env
@@ -35,8 +35,9 @@ def acas_sim(tmp_path, scenario, *extra):
     return json.loads(out.read_text()), proc.stdout
 
 
-def reference(scenario, fusion="max_sum", equipped=True):
-    policy = QNetworkPolicy.from_file(default_weights_path(), coc_margin=DEFAULT_COC_MARGIN)  # the node's default
+def reference(scenario, fusion="max_sum", equipped=True, policy_type="dqn"):
+    path = default_table_path() if policy_type == "table" else default_weights_path()
+    policy = load_policy_file(path, policy_type, coc_margin=DEFAULT_COC_MARGIN)  # the node's defaults
     return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), policy if equipped else None,
                         fusion, start_time_s=START_S)
 
@@ -85,3 +86,15 @@ def test_other_scenarios_run_and_match_the_core_model(tmp_path, scenario):
     assert summary["clean_exit"] and summary["invalid_advisories"] == 0
     assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
     assert [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)] == [ACTION_NAMES[c] for c in ref.advisories]
+
+
+def test_score_table_in_the_same_graph(tmp_path):
+    """The same ROS graph flies the score-table baseline (policy_type table)."""
+    summary, printed = acas_sim(tmp_path, "head_on", "--policy-type", "table")
+    assert summary["clean_exit"] and summary["invalid_advisories"] == 0
+    assert summary["alert_onsets"] >= 1 and "table:score_table_default.npz" in printed
+    ref = reference("head_on", policy_type="table")
+    assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
+    assert summary["overall_min_separation_m"] > reference("head_on", equipped=False).overall_min_separation_m
+    graph_codes = [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)]
+    assert graph_codes == [ACTION_NAMES[c] for c in ref.advisories]

@@ -156,24 +156,36 @@ def _type_of(cls, name: str):
     raise TypeError(f"no command-line parser for {cls.__name__}.{name}: {t}")
 
 
-def add_config_arguments(parser: argparse.ArgumentParser) -> None:
-    """One --NAME option per TrainConfig field and --model.NAME per model field; default
-    None so only what the user gives overrides the YAML."""
-    group = parser.add_argument_group("training config (overrides the --config YAML)")
-    defaults = TrainConfig()
-    for f in dataclasses.fields(TrainConfig):
-        if f.name == "model":
+def _nested_fields(cls) -> dict[str, type]:
+    """Fields of cls that are dataclasses themselves (the model, a grid), by name."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints[f.name] for f in dataclasses.fields(cls) if dataclasses.is_dataclass(hints[f.name])}
+
+
+def add_config_arguments(parser: argparse.ArgumentParser, cls=None) -> None:
+    """One --NAME option per field of the config dataclass cls (TrainConfig by default) and
+    --SECTION.NAME per field of its nested sections (--model.r_min_m); default None so
+    only what the user gives overrides the YAML."""
+    cls = cls or TrainConfig
+    nested = _nested_fields(cls)
+    group = parser.add_argument_group(f"{cls.__name__} (overrides the --config YAML)")
+    defaults = cls()
+    docs = field_docs(cls)
+    for f in dataclasses.fields(cls):
+        if f.name in nested:
             continue
-        group.add_argument(f"--{f.name}", type=_type_of(TrainConfig, f.name), default=None,
+        group.add_argument(f"--{f.name}", type=_type_of(cls, f.name), default=None,
                            metavar=f.name.upper(),
-                           help=f"{field_docs(TrainConfig).get(f.name, '')} (default: {getattr(defaults, f.name)})")
-    mgroup = parser.add_argument_group("encounter model (overrides the YAML's model: section)")
-    model_defaults = EncounterModelConfig()
-    for f in dataclasses.fields(EncounterModelConfig):
-        mgroup.add_argument(f"--model.{f.name}", dest=f"model.{f.name}", type=float, default=None,
-                            metavar=f.name.upper(),
-                            help=f"{field_docs(EncounterModelConfig).get(f.name, '')} "
-                                 f"(default: {getattr(model_defaults, f.name)})")
+                           help=f"{docs.get(f.name, '')} (default: {getattr(defaults, f.name)})")
+    for section, section_cls in nested.items():
+        sgroup = parser.add_argument_group(f"{section}: {docs.get(section, section_cls.__name__)} "
+                                           f"(overrides the YAML's {section}: section)")
+        section_defaults = section_cls()
+        section_docs = field_docs(section_cls)
+        for f in dataclasses.fields(section_cls):
+            sgroup.add_argument(f"--{section}.{f.name}", dest=f"{section}.{f.name}",
+                                type=_type_of(section_cls, f.name), default=None, metavar=f.name.upper(),
+                                help=f"{section_docs.get(f.name, '')} (default: {getattr(section_defaults, f.name)})")
 
 
 def load_yaml(path: str | Path) -> dict:
@@ -186,19 +198,23 @@ def load_yaml(path: str | Path) -> dict:
     return data
 
 
-def merge_overrides(base: dict, args: argparse.Namespace) -> dict:
+def merge_overrides(base: dict, args: argparse.Namespace, cls=None) -> dict:
+    cls = cls or TrainConfig
     merged = dict(base)
-    model = dict(merged.get("model") or {})
+    nested = _nested_fields(cls)
+    sections = {name: dict(merged.get(name) or {}) for name in nested}
+    top = {f.name for f in dataclasses.fields(cls)}
     for key, value in vars(args).items():
         if value is None:
             continue
-        if key.startswith("model."):
-            model[key.split(".", 1)[1]] = value
-        elif key in {f.name for f in dataclasses.fields(TrainConfig)}:
+        section, _, name = key.partition(".")
+        if name and section in sections:
+            sections[section][name] = value
+        elif key in top and key not in nested:
             merged[key] = value
-    merged["model"] = model
+    merged.update(sections)
     return merged
 
 
-def dump_yaml(config: TrainConfig, path: Path) -> None:
+def dump_yaml(config, path: Path) -> None:
     path.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))

@@ -10,17 +10,17 @@ from pathlib import Path
 from acas_dqn_ros.core.checkpoint import WeightsFileError
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, default_sets, evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy
+from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, load_policy_file
 
 
 def load_policy(path: Path, coc_margin: float = 0.0):
-    """A DQN weights file (.pt), named after its run folder or file."""
+    """A DQN weights file (.pt) or a score table (.npz), named after its run folder or file."""
     name = _policy_name(path) + (f"+coc{coc_margin:g}" if coc_margin else "")
-    return QNetworkPolicy.from_file(path, name=name, coc_margin=coc_margin)
+    return load_policy_file(path, name=name, coc_margin=coc_margin)
 
 
 def _policy_name(path: Path) -> str:
-    return path.parent.name if path.stem == "weights" else path.stem
+    return path.parent.name if path.stem in ("weights", "table") else path.stem
 
 
 def evaluate_run(weights: Path, out_json: Path, n_encounters: int, seed: int = 12345) -> dict:
@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="acas-eval", description="Closed-loop Monte Carlo evaluation of policies in the core encounter "
         "model. Every policy flies the same encounters with the same noise; COC (unequipped) is the reference.")
-    parser.add_argument("weights", nargs="+", type=Path, help="weights files (.pt)")
+    parser.add_argument("weights", nargs="+", type=Path, help="policy files: DQN weights (.pt) and score tables (.npz)")
     parser.add_argument("--encounters", type=int, default=100_000, help="encounters per set")
     parser.add_argument("--seed", type=int, default=12345, help="seed of the encounter sets and their noise")
     parser.add_argument("--t-cpa", type=float, nargs=2, default=(40.0, 80.0), metavar=("MIN_S", "MAX_S"),

@@ -27,21 +27,28 @@ class WeightsFileError(ValueError):
     """A weights file that is missing, unreadable, or does not match this code."""
 
 
-def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **extra: Any) -> dict:
-    meta = {
-        "format": FORMAT_NAME,
-        "format_version": FORMAT_VERSION,
+def layout_metadata(format_name: str, format_version: int, model_config: EncounterModelConfig) -> dict:
+    """What every policy file records about itself: format, state layout, action order, model."""
+    return {
+        "format": format_name,
+        "format_version": format_version,
         "state_names": list(STATE_NAMES),
         "state_units": list(STATE_UNITS),
         "actions": action_table(),
+        "dt_s": float(model_config.dt_s),
+        "model_config": model_config.to_dict(),
+    }
+
+
+def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **extra: Any) -> dict:
+    meta = layout_metadata(FORMAT_NAME, FORMAT_VERSION, model_config)
+    meta.update({
         "architecture": {"type": "mlp_relu", "hidden_sizes": list(network.hidden_sizes)},
         "normalization": {
             "mean": [float(v) for v in network.state_mean],
             "range": [float(v) for v in network.state_range],
         },
-        "dt_s": float(model_config.dt_s),
-        "model_config": model_config.to_dict(),
-    }
+    })
     meta.update(extra)
     return meta
 
@@ -80,6 +87,14 @@ def validate_metadata(payload: dict, source: str = "weights file") -> None:
     version = payload.get("format_version")
     if version != FORMAT_VERSION:
         raise WeightsFileError(f"{source}: format version {version}, this code reads {FORMAT_VERSION}")
+    validate_layout(payload, source)
+    arch = payload.get("architecture", {})
+    if arch.get("type") != "mlp_relu":
+        raise WeightsFileError(f"{source}: unknown architecture {arch.get('type')!r}")
+
+
+def validate_layout(payload: dict, source: str) -> None:
+    """Action order, state layout and encounter model of any policy file (weights or table)."""
     names = [a.get("name") for a in payload.get("actions", [])]
     banks = [a.get("bank_deg") for a in payload.get("actions", [])]
     if names != list(ACTION_NAMES) or banks != list(ACTION_BANK_DEG):
@@ -89,9 +104,6 @@ def validate_metadata(payload: dict, source: str = "weights file") -> None:
     if list(payload.get("state_names", [])) != list(STATE_NAMES):
         raise WeightsFileError(
             f"{source}: state layout {payload.get('state_names')} does not match this code's {list(STATE_NAMES)}")
-    arch = payload.get("architecture", {})
-    if arch.get("type") != "mlp_relu":
-        raise WeightsFileError(f"{source}: unknown architecture {arch.get('type')!r}")
     try:
         EncounterModelConfig.from_dict(payload.get("model_config", {}))
     except (TypeError, ValueError) as exc:

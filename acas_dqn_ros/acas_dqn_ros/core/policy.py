@@ -115,3 +115,30 @@ def fused_advisory(pairwise_q: np.ndarray, states: np.ndarray, range_max_m: floa
         return COC, None
     fused = fuse_q_values(np.asarray(pairwise_q).reshape(-1, NUM_ACTIONS)[inside], mode)
     return int(np.argmax(_with_margin(fused, coc_margin))), fused
+
+
+POLICY_TYPES = ("dqn", "table")
+SHIPPED_TABLE_NAME = "score_table_default.npz"
+
+
+def default_table_path() -> Path:
+    """The shipped score table, solved by `acas-solve-table --config config/table/default.yaml`."""
+    return Path(__file__).resolve().parent.parent / "weights" / SHIPPED_TABLE_NAME
+
+
+def policy_type_of(path: str | os.PathLike) -> str:
+    """'table' for a score-table file (.npz), 'dqn' for network weights (anything else)."""
+    return "table" if Path(path).suffix == ".npz" else "dqn"
+
+
+def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None,
+                     coc_margin: float = 0.0):
+    """A DQN weights file or a score-table file as a policy; raises WeightsFileError
+    (TableFileError for tables) with what is wrong."""
+    policy_type = policy_type or policy_type_of(path)
+    if policy_type == "dqn":
+        return QNetworkPolicy.from_file(path, name=name, coc_margin=coc_margin)
+    if policy_type == "table":
+        from .table import ScoreTablePolicy
+        return ScoreTablePolicy.from_file(path, name=name, coc_margin=coc_margin)
+    raise ValueError(f"unknown policy type {policy_type!r}; expected one of {POLICY_TYPES}")

@@ -21,7 +21,8 @@ from ..common import (TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_OWNSHIP_STATE
                       now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
 from ..core.actions import ACTION_NAMES, COC, NUM_ACTIONS
 from ..core.checkpoint import WeightsFileError
-from ..core.policy import DEFAULT_COC_MARGIN, FUSION_MODES, QNetworkPolicy, default_weights_path, fused_advisory
+from ..core.policy import (DEFAULT_COC_MARGIN, FUSION_MODES, POLICY_TYPES, default_table_path, default_weights_path,
+                           fused_advisory, load_policy_file, policy_type_of)
 from ..core.world import Kinematics, alert_bank, relative_to
 from ..qos import ADVISORY_QOS, STATE_QOS
 
@@ -29,8 +30,12 @@ INVALID_CODE = Advisory.INVALID
 
 
 def load_policy(policy_type: str, path: str):
-    """The policy behind the node; `dqn` (a weights file) is the one kind so far."""
-    return QNetworkPolicy.from_file(path)
+    """The policy behind the node: DQN weights (.pt) or a score table (.npz)."""
+    kind = policy_type_of(path)
+    if kind != policy_type:
+        raise ValueError(f"the file looks like a {kind} policy file ({'.npz score table' if kind == 'table' else 'weights'})"
+                         f" but policy_type is {policy_type!r}")
+    return load_policy_file(path, policy_type)
 
 
 def check_state(msg: AircraftState, frame_id: str, speed_range: tuple[float, float], max_position_m: float):
@@ -56,7 +61,8 @@ class AdvisoryNode(Node):
             self._declare_parameters()
         except ValueError as exc:
             raise StartupError(f"advisory_node: {exc}") from exc
-        path = self.weights_path or str(default_weights_path())
+        default_path = default_table_path() if self.policy_type == "table" else default_weights_path()
+        path = self.weights_path or str(default_path)
         try:
             self.policy = load_policy(self.policy_type, path)
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
@@ -88,10 +94,12 @@ class AdvisoryNode(Node):
                                f"fusion {self.fusion}, frame {self.frame_id!r}")
 
     def _declare_parameters(self) -> None:
-        self.weights_path = declare(self, "weights_path", "", "policy file; empty: the shipped weights",
-                                    read_only=True)
-        self.policy_type = declare(self, "policy_type", "dqn", "kind of policy file: dqn (network weights .pt)",
-                                   read_only=True, choices=("dqn",))
+        self.weights_path = declare(self, "weights_path", "",
+                                    "policy file (.pt weights for dqn, .npz score table for table); "
+                                    "empty: the shipped file of policy_type", read_only=True)
+        self.policy_type = declare(self, "policy_type", "dqn",
+                                   "policy behind the advisories: dqn (the network) or table (the score table)",
+                                   read_only=True, choices=POLICY_TYPES)
         self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN,
                                   "online cost favouring COC: alert only when it beats COC by this much Q",
                                   min_value=0.0, max_value=10.0)

@@ -91,8 +91,11 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     node = rclpy.create_node("acas_sim", namespace=namespace or None,
                              parameter_overrides=[Parameter("use_sim_time", Parameter.Type.BOOL, True)])
     issued = []
+    policies_seen: set[str] = set()
 
     def on_advisory(msg: Advisory) -> None:
+        if msg.policy:
+            policies_seen.add(msg.policy)
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_s
         if issued and issued[-1][0] == t:
             return
@@ -170,6 +173,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     summary["encounter_wall_s"] = round(encounter_wall_s, 2)
     summary["total_wall_s"] = round(time.monotonic() - wall_start, 2)
     summary["equipped"] = equipped
+    summary["policy"] = ", ".join(sorted(policies_seen)) if equipped else "none (COC)"
     summary["log_dir"] = str(log_dir)
     return summary
 
@@ -181,7 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="head_on", help=f"one of {', '.join(scenario_names())}, or a YAML path")
     parser.add_argument("--time-scale", type=float, default=20.0, help="simulated seconds per real second")
     parser.add_argument("--weights", default="", help="policy file (default: the shipped weights)")
-    parser.add_argument("--policy-type", default="dqn", choices=("dqn",))
+    parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"),
+                        help="the advisory node's policy: dqn (the network) or table (the score-table baseline)")
     parser.add_argument("--fusion", default="max_sum", choices=("max_sum", "max_min"))
     parser.add_argument("--unequipped", action="store_true", help="no advisory node: the ownship flies COC")
     parser.add_argument("--seed", type=int, default=-1, help="noise seed (default: the scenario's)")
@@ -206,7 +211,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\nsummary: scenario {summary['scenario']}: minimum separation {seps}; "
           f"NMAC {'YES' if summary['nmac'] else 'no'}, loss of separation {'yes' if summary['loss_of_separation'] else 'no'}; "
           f"{summary['alert_onsets']} alert(s) over {summary['alert_periods']} period(s), {summary['reversals']} reversal(s), "
-          f"{summary['invalid_advisories']} invalid; {summary['encounter_wall_s']} s wall at {summary['time_scale']}x")
+          f"{summary['invalid_advisories']} invalid; policy {summary['policy']}; "
+          f"{summary['encounter_wall_s']} s wall at {summary['time_scale']}x")
     if args.json:
         args.json.write_text(json.dumps(summary, indent=2))
     return 0 if summary["clean_exit"] else 1

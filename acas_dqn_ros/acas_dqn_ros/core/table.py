@@ -1,0 +1,283 @@
+"""The score table of Ong and Kochenderfer: Q-values on a grid, read by multilinear interpolation.
+
+The grid is Cartesian in the intruder's position relative to the ownship (x ahead, y to the
+left, metres), then relative heading and the two speeds; the table holds the Q-value of
+every action at every grid point. This module is the file format and the policy, so the
+evaluator and the advisory node run a table exactly like a network; the solver that fills
+it (value iteration) is the trainer's `acas-solve-table`.
+
+ROS-free, numpy only.
+"""
+from __future__ import annotations
+
+import io
+import json
+import os
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .actions import NUM_ACTIONS, PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
+from .checkpoint import WeightsFileError, layout_metadata, validate_layout
+from .config import EncounterModelConfig
+
+TABLE_FORMAT_NAME = "acas-dqn-score-table"
+TABLE_FORMAT_VERSION = 1
+GRID_AXIS_NAMES: tuple[str, ...] = ("x_m", "y_m", "psi_rad", "v_own_mps", "v_int_mps")
+"""Axes of the table grid, in storage order (C order, last axis fastest)."""
+
+
+class TableFileError(WeightsFileError):
+    """A score-table file that is missing, unreadable, or does not match this code."""
+
+
+@dataclass(frozen=True)
+class TableGridConfig:
+    """Resolution of the score table; the state box itself comes from the encounter model."""
+
+    n_xy: int = 31
+    """Grid points along x and along y, each over [-xy_extent_m, xy_extent_m]."""
+    xy_extent_m: float = 3000.0
+    """Half-width of the square in relative position the grid covers (m)."""
+    n_psi: int = 25
+    """Relative headings over [-180, 180] deg, both ends included (they are the same heading)."""
+    n_v_own: int = 3
+    """Ownship speeds over the model's [speed_min_mps, speed_max_mps]."""
+    n_v_int: int = 3
+    """Intruder speeds over the model's [speed_min_mps, speed_max_mps]."""
+
+    def __post_init__(self) -> None:
+        for name in ("n_xy", "n_psi", "n_v_own", "n_v_int"):
+            if int(getattr(self, name)) < 2:
+                raise ValueError(f"grid {name} must be >= 2 (got {getattr(self, name)})")
+        if not self.xy_extent_m > 0:
+            raise ValueError(f"grid xy_extent_m must be > 0 (got {self.xy_extent_m})")
+
+    def grid(self, model_config: EncounterModelConfig) -> "UniformGrid":
+        c = model_config
+        return UniformGrid(
+            lows=(-self.xy_extent_m, -self.xy_extent_m, -np.pi, c.speed_min_mps, c.speed_min_mps),
+            highs=(self.xy_extent_m, self.xy_extent_m, np.pi, c.speed_max_mps, c.speed_max_mps),
+            counts=(self.n_xy, self.n_xy, self.n_psi, self.n_v_own, self.n_v_int))
+
+
+class UniformGrid:
+    """A regular grid over a box, C-ordered, with multilinear interpolation weights."""
+
+    def __init__(self, lows, highs, counts):
+        self.lows = np.asarray(lows, dtype=np.float64)
+        self.highs = np.asarray(highs, dtype=np.float64)
+        self.counts = np.asarray(counts, dtype=np.int64)
+        if not (self.lows.shape == self.highs.shape == self.counts.shape) or self.lows.ndim != 1:
+            raise ValueError("grid lows, highs and counts must be 1-D and of one length")
+        if np.any(self.counts < 2) or np.any(self.highs <= self.lows):
+            raise ValueError(f"every grid axis needs >= 2 points and high > low (counts {self.counts.tolist()})")
+        self.steps = (self.highs - self.lows) / (self.counts - 1)
+        self.strides = np.array([int(np.prod(self.counts[d + 1:])) for d in range(self.ndim)], dtype=np.int64)
+        bits = (np.arange(2 ** self.ndim)[:, None] >> np.arange(self.ndim)[::-1]) & 1
+        self._corner_bits = bits.astype(bool)  # (2^D, D), corner c takes the upper node on axis d
+        self._corner_offsets = (bits * self.strides).sum(axis=1)
+
+    @property
+    def ndim(self) -> int:
+        return len(self.counts)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(int(n) for n in self.counts)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.counts))
+
+    def axes(self) -> list[np.ndarray]:
+        return [np.linspace(lo, hi, int(n)) for lo, hi, n in zip(self.lows, self.highs, self.counts)]
+
+    def points(self) -> np.ndarray:
+        """Every grid point, (size, D), in storage order."""
+        mesh = np.meshgrid(*self.axes(), indexing="ij")
+        return np.stack([m.ravel() for m in mesh], axis=-1)
+
+    def weights(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Flat node indices (M, 2^D) and multilinear weights (M, 2^D) of each point.
+
+        Points outside the box are clamped onto it; non-finite coordinates count as the
+        box's low corner (callers flag such states themselves).
+        """
+        points = np.asarray(points, dtype=np.float64).reshape(-1, self.ndim)
+        u = np.nan_to_num((points - self.lows) / self.steps, nan=0.0, posinf=0.0, neginf=0.0)
+        u = np.clip(u, 0.0, (self.counts - 1).astype(np.float64))
+        lower = np.minimum(np.floor(u).astype(np.int64), self.counts - 2)
+        frac = u - lower
+        base = lower @ self.strides
+        index = base[:, None] + self._corner_offsets[None, :]
+        # weight of corner c: product over axes of frac (upper node) or 1 - frac (lower node)
+        weight = np.ones(index.shape, dtype=np.float64)
+        for d in range(self.ndim):
+            f = frac[:, d:d + 1]
+            weight *= np.where(self._corner_bits[None, :, d], f, 1.0 - f)
+        return index, weight
+
+    def interpolate(self, values: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Multilinear interpolation of node values (size, ...) at points (M, D) -> (M, ...)."""
+        values = np.asarray(values)
+        if values.shape[:self.ndim] == self.shape:
+            flat = values.reshape((self.size,) + values.shape[self.ndim:])
+        elif values.shape[:1] == (self.size,):
+            flat = values
+        else:
+            raise ValueError(f"values of shape {values.shape} do not fit a grid of shape {self.shape}")
+        index, weight = self.weights(points)
+        gathered = flat[index]  # (M, 2^D, ...)
+        weight = weight.reshape(weight.shape + (1,) * (gathered.ndim - 2))
+        return (gathered * weight).sum(axis=1)
+
+
+def states_to_grid_points(states: np.ndarray) -> np.ndarray:
+    """MDP states (..., 5) [range, theta, psi, v_own, v_int] -> grid coordinates (N, 5)."""
+    states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
+    r, theta = states[:, RANGE], states[:, THETA]
+    return np.stack([r * np.cos(theta), r * np.sin(theta), states[:, PSI], states[:, V_OWN], states[:, V_INT]],
+                    axis=-1)
+
+
+def grid_points_to_states(points: np.ndarray) -> np.ndarray:
+    """Grid coordinates (N, 5) -> MDP states (N, 5)."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 5)
+    x, y = points[:, 0], points[:, 1]
+    return np.stack([np.hypot(x, y), np.arctan2(y, x), points[:, 2], points[:, 3], points[:, 4]], axis=-1)
+
+
+@dataclass
+class ScoreTable:
+    """Q-values (grid shape + (6,)) on a grid, with what made them."""
+
+    grid_config: TableGridConfig
+    model_config: EncounterModelConfig
+    q_values: np.ndarray
+    metadata: dict
+
+    def __post_init__(self) -> None:
+        self.grid = self.grid_config.grid(self.model_config)
+        expected = self.grid.shape + (NUM_ACTIONS,)
+        if tuple(self.q_values.shape) != expected:
+            raise TableFileError(f"score table has shape {tuple(self.q_values.shape)}, its grid needs {expected}")
+        self._flat = np.ascontiguousarray(self.q_values.reshape(self.grid.size, NUM_ACTIONS), dtype=np.float32)
+
+    @property
+    def n_values(self) -> int:
+        return int(self.q_values.size)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the Q-values as held for lookup (float32)."""
+        return int(self._flat.nbytes)
+
+    def lookup(self, states: np.ndarray) -> np.ndarray:
+        """Interpolated Q-values (N, 6) of MDP states (N, 5)."""
+        return self.grid.interpolate(self._flat, states_to_grid_points(states)).astype(np.float64)
+
+
+def table_metadata(grid_config: TableGridConfig, model_config: EncounterModelConfig, **extra: Any) -> dict:
+    meta = layout_metadata(TABLE_FORMAT_NAME, TABLE_FORMAT_VERSION, model_config)
+    meta["grid_axes"] = list(GRID_AXIS_NAMES)
+    meta["grid"] = {k: (int(v) if k.startswith("n_") else float(v)) for k, v in vars(grid_config).items()}
+    meta.update(extra)
+    return meta
+
+
+def save_table(path: str | os.PathLike, q_values: np.ndarray, grid_config: TableGridConfig,
+               model_config: EncounterModelConfig, quantize: bool = True, **extra: Any) -> Path:
+    """Write one compressed .npz: the Q-values and a JSON metadata record, atomically.
+
+    quantize stores Q as uint16 codes on the table's own [min, max] (step about 2e-5 for
+    the paper's reward), half the bytes of float32 before compression.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    q = np.asarray(q_values, dtype=np.float32)
+    meta = table_metadata(grid_config, model_config, **extra)
+    arrays: dict[str, np.ndarray] = {}
+    if quantize:
+        lo, hi = float(q.min()), float(q.max())
+        scale = (hi - lo) / 65535.0 if hi > lo else 1.0
+        arrays["q_codes"] = np.round((q - lo) / scale).astype(np.uint16)
+        meta["storage"] = {"dtype": "uint16", "offset": lo, "scale": scale}
+    else:
+        arrays["q_values"] = q
+        meta["storage"] = {"dtype": "float32"}
+    arrays["metadata_json"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as fh:
+        np.savez_compressed(fh, **arrays)
+    os.replace(tmp, path)
+    return path
+
+
+def load_table(path: str | os.PathLike) -> ScoreTable:
+    """Read and validate a score-table file (no pickle)."""
+    path = Path(path)
+    if not path.exists():
+        raise TableFileError(f"score-table file not found: {path}")
+    if not path.is_file():
+        raise TableFileError(f"score-table path is not a file: {path}")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, io.UnsupportedOperation) as exc:
+        raise TableFileError(f"score-table file {path} ({path.stat().st_size} bytes) is truncated or not an "
+                             f".npz file: {exc}") from exc
+    source = str(path)
+    if "metadata_json" not in arrays:
+        raise TableFileError(f"{source} is not an {TABLE_FORMAT_NAME} file (no metadata record)")
+    try:
+        meta = json.loads(arrays["metadata_json"].tobytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise TableFileError(f"{source}: unreadable metadata record: {exc}") from exc
+    if not isinstance(meta, dict) or meta.get("format") != TABLE_FORMAT_NAME:
+        raise TableFileError(f"{source} is not an {TABLE_FORMAT_NAME} file (no '{TABLE_FORMAT_NAME}' format tag)")
+    if meta.get("format_version") != TABLE_FORMAT_VERSION:
+        raise TableFileError(f"{source}: format version {meta.get('format_version')}, this code reads "
+                             f"{TABLE_FORMAT_VERSION}")
+    try:
+        validate_layout(meta, source)
+    except WeightsFileError as exc:
+        raise TableFileError(str(exc)) from exc
+    if meta.get("grid_axes") != list(GRID_AXIS_NAMES):
+        raise TableFileError(f"{source}: grid axes {meta.get('grid_axes')} do not match this code's "
+                             f"{list(GRID_AXIS_NAMES)}")
+    try:
+        grid_config = TableGridConfig(**meta["grid"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise TableFileError(f"{source}: bad grid record: {exc}") from exc
+    storage = meta.get("storage", {})
+    if storage.get("dtype") == "uint16" and "q_codes" in arrays:
+        q = (storage["offset"] + storage["scale"] * arrays["q_codes"].astype(np.float64)).astype(np.float32)
+    elif storage.get("dtype") == "float32" and "q_values" in arrays:
+        q = arrays["q_values"].astype(np.float32)
+    else:
+        raise TableFileError(f"{source}: storage {storage} does not match the arrays {sorted(arrays)}")
+    if not np.all(np.isfinite(q)):
+        raise TableFileError(f"{source}: the table holds non-finite Q-values")
+    return ScoreTable(grid_config, EncounterModelConfig.from_dict(meta["model_config"]), q, meta)
+
+
+class ScoreTablePolicy:
+    """A score table used as a policy: interpolated Q-values, same interface as QNetworkPolicy."""
+
+    def __init__(self, table: ScoreTable, name: str = "table", coc_margin: float = 0.0):
+        self.table = table
+        self.model_config = table.model_config
+        self.metadata = table.metadata
+        self.name = name
+        self.coc_margin = float(coc_margin)
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike, name: str | None = None, coc_margin: float = 0.0):
+        return cls(load_table(path), name or Path(path).stem, coc_margin)
+
+    def q_values(self, states: np.ndarray) -> np.ndarray:
+        return self.table.lookup(states)

@@ -1,0 +1,120 @@
+"""The score-table solver: backups against hand computation, resume, and the table as a
+policy in the closed-loop evaluator."""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC, NUM_ACTIONS
+from acas_dqn_ros.core.evaluate import EncounterSetConfig, evaluate_policies
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig, load_table
+from acas_trainer.table_solve import SolveConfig, TableSolver, noise_quadrature, solve, speed_transition
+
+TINY = TableGridConfig(n_xy=7, n_psi=5, n_v_own=2, n_v_int=2)  # x, y every 1000 m; psi every 90 deg
+
+
+def _state_index(solver, x, y, psi, v_own, v_int):
+    axes = solver.grid.axes()
+    idx = [int(np.argmin(np.abs(a - v))) for a, v in zip(axes, (x, y, psi, v_own, v_int))]
+    flat = int(np.ravel_multi_index(idx, solver.grid.shape))
+    return int(np.searchsorted(solver.active_index, flat)), flat
+
+
+def test_first_backup_is_the_hand_computed_reward():
+    solver = TableSolver(SolveConfig(grid=TINY), progress=False)
+    row, _ = _state_index(solver, 1000.0, 0.0, math.pi, 10.0, 10.0)  # head-on, 1000 m ahead
+    q = solver.backup(torch.zeros(solver.grid.size, NUM_ACTIONS)).numpy()[row]
+    # closing at 20 m/s for 5 s: the segment's closest point is 900 m
+    r1 = -1.0 / (1.0 + math.exp((900.0 - 500.0) / 100.0))
+    assert q[COC] == pytest.approx(r1, abs=1e-6)
+    assert q[ACTION_NAMES.index("STRAIGHT")] == pytest.approx(r1 - 0.03, abs=1e-6)
+    assert q[ACTION_NAMES.index("LEFT_20")] == pytest.approx(r1 - 0.0002 * 400.0 - 0.03, abs=1e-6)
+
+
+def _naive_interpolate(axes, values, point):
+    """Multilinear interpolation written out corner by corner (independent of UniformGrid)."""
+    lower, frac = [], []
+    for a, p in zip(axes, point):
+        p = min(max(p, a[0]), a[-1])
+        i = min(int((p - a[0]) // (a[1] - a[0])), len(a) - 2)
+        lower.append(i)
+        frac.append((p - a[i]) / (a[i + 1] - a[i]))
+    total = 0.0
+    for corner in itertools.product((0, 1), repeat=len(axes)):
+        w = np.prod([f if c else 1.0 - f for c, f in zip(corner, frac)])
+        total += w * values[tuple(i + c for i, c in zip(lower, corner))]
+    return total
+
+
+@pytest.mark.parametrize("state", [(1000.0, 1000.0, math.pi / 2, 20.0, 10.0), (-2000.0, 0.0, 0.0, 10.0, 20.0),
+                                   (0.0, -1000.0, -math.pi, 20.0, 20.0)])
+def test_backup_matches_the_expectation_written_out(state):
+    """E over every bank x own-speed x intruder-speed sigma point, successors through the
+    core model's transition and interpolated corner by corner, against the solver's
+    factored sparse backup."""
+    config = SolveConfig(grid=TINY, gamma=0.9)
+    solver = TableSolver(config, progress=False)
+    model = EncounterModel(config.model)
+    q = np.random.default_rng(3).uniform(-1.0, 0.0, size=(solver.grid.size, NUM_ACTIONS)).astype(np.float32)
+    q[~solver.active] = 0.0
+    got = solver.backup(torch.from_numpy(q.copy())).numpy()
+    row, flat = _state_index(solver, *state)
+    utility = q.max(axis=1)
+    utility[~solver.active] = 0.0
+    utility = utility.reshape(solver.grid.shape)
+    axes = solver.grid.axes()
+    x, y, psi, vo, vi = solver.grid.points()[flat]
+    s = np.array([math.hypot(x, y), math.atan2(y, x), psi, vo, vi])
+    zb, wb = noise_quadrature("sigma", config.bank_points, None)
+    zs, ws = noise_quadrature("sigma", config.speed_points, None)
+    for a in range(NUM_ACTIONS):
+        expected = 0.0
+        for (z1, w1), (z2, w2), (z3, w3) in itertools.product(zip(zb, wb), zip(zs, ws), zip(zs, ws)):
+            nxt, reward, _, terminal = model.transition(s, a, z1, z2, z3)
+            value = 0.0 if terminal else _naive_interpolate(
+                axes, utility, (nxt[0] * math.cos(nxt[1]), nxt[0] * math.sin(nxt[1]), nxt[2], nxt[3], nxt[4]))
+            expected += w1 * w2 * w3 * (float(reward) + config.gamma * value)
+        assert got[row, a] == pytest.approx(expected, abs=2e-5), ACTION_NAMES[a]
+
+
+def test_speed_transition_is_a_probability_and_keeps_the_mean_inside():
+    model = EncounterModel()
+    speeds = np.linspace(10.0, 20.0, 5)
+    z, w = noise_quadrature("sigma", 3, None)
+    t = speed_transition(model, speeds, z, w)
+    np.testing.assert_allclose(t.sum(axis=1), 1.0)
+    assert (t >= 0).all()
+    assert t[2] @ speeds == pytest.approx(15.0)  # middle speed: symmetric noise, no clipping
+
+
+def test_killed_solve_resumes_to_the_same_table(tmp_path):
+    config = SolveConfig(grid=TINY, max_sweeps=4, checkpoint_every_s=0.0)
+    first = solve(config, tmp_path / "resumed", progress=False)
+    assert first["sweeps"] == 4 and not first["converged"]
+    config.max_sweeps = 2000
+    resumed = solve(config, tmp_path / "resumed", progress=False)
+    fresh = solve(config, tmp_path / "fresh", progress=False)
+    assert resumed["converged"] and resumed["sweeps"] == fresh["sweeps"]
+    np.testing.assert_array_equal(load_table(tmp_path / "resumed" / "table.npz").q_values,
+                                  load_table(tmp_path / "fresh" / "table.npz").q_values)
+    changed = SolveConfig(grid=TINY, gamma=0.9)
+    with pytest.raises(ValueError, match="another config"):
+        solve(changed, tmp_path / "resumed", progress=False)
+
+
+def test_solved_table_beats_coc_in_the_closed_loop(tmp_path):
+    config = SolveConfig(grid=TableGridConfig(n_xy=25, n_psi=19, n_v_own=2, n_v_int=2))
+    summary = solve(config, tmp_path / "table", progress=False)
+    assert summary["converged"]
+    policy = ScoreTablePolicy.from_file(tmp_path / "table" / "table.npz")
+    model = EncounterModel(policy.model_config)
+    sets = [EncounterSetConfig("conflict", 3000, 11), EncounterSetConfig(
+        "benign", 3000, 12, miss_min_m=1500.0, miss_max_m=3000.0, start_inside_range=False)]
+    report = evaluate_policies([policy], model, sets)["policies"]
+    assert report["table"]["conflict"]["p_nmac"] < 0.25 * report["COC"]["conflict"]["p_nmac"]
+    assert report["table"]["benign"]["alert_rate"] < 0.5

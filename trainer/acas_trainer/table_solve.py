@@ -1,0 +1,352 @@
+"""acas-solve-table: the score-table baseline (Ong and Kochenderfer) by value iteration.
+
+Same encounter model, reward and actions as the DQN (the core's EncounterModel). The
+expectation over the pilot's bank and the two speed changes uses Gauss-Hermite sigma
+points (or samples), and successors are read off the grid by multilinear interpolation.
+
+Structure the solver exploits (all exact for the model):
+- the speed changes are independent of the bank and of the position update, so their
+  expectation is a small matrix on each speed axis, applied to the utility once a sweep;
+- the position update and the turn depend on the bank only, so each (state, action) has
+  bank_points successors in (x, y, psi), each spread over 8 grid nodes: one sparse matrix,
+  built once, applied as a CSR mat-vec every sweep;
+- the reward depends on the state and the action only (the separation of the straight
+  5-second segment), so it is one precomputed array.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import json
+import math
+import os
+import resource
+import sys
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE
+from acas_dqn_ros.core.config import EncounterModelConfig
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.table import TableGridConfig, UniformGrid, grid_points_to_states, save_table
+
+from .config import add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .train import code_version
+
+
+@dataclass
+class SolveConfig:
+    """Score-table solve by value iteration (the paper's baseline, Ong and Kochenderfer)."""
+
+    seed: int = 0
+    """Seed of the sampled noise quadrature (sigma points use none)."""
+    gamma: float = 0.97
+    """Discount factor; the DQN presets' value, so both solve the same MDP."""
+    noise_quadrature: str = "sigma"
+    """How bank and speed noise enter the expectation: sigma (Gauss-Hermite points) or sampled."""
+    bank_points: int = 3
+    """Points (sigma) or samples (sampled) of the pilot's true bank per state and action."""
+    speed_points: int = 3
+    """Points (sigma) or samples (sampled) of each aircraft's speed change."""
+    tolerance: float = 1e-5
+    """Stop when the largest Bellman residual max|Q_new - Q| of a sweep falls below this."""
+    max_sweeps: int = 2000
+    """Stop after this many sweeps even if not converged (the summary says so)."""
+    quantize: bool = True
+    """Store Q as uint16 codes on the table's range (about 2e-5 steps) instead of float32."""
+    checkpoint_every_s: float = 60.0
+    """Seconds between resumable checkpoints of Q."""
+    threads: int = 0
+    """torch CPU threads for the sweeps; 0 uses all cores."""
+    build_chunk_states: int = 65_536
+    """States per chunk while building the transition matrix (bounds the temporary memory)."""
+    grid: TableGridConfig = field(default_factory=TableGridConfig)
+    """Table resolution"""
+    model: EncounterModelConfig = field(default_factory=EncounterModelConfig)
+    """Encounter model (reward and dynamics)"""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.grid, dict):
+            self.grid = TableGridConfig(**self.grid)
+        if isinstance(self.model, dict):
+            self.model = EncounterModelConfig.from_dict(self.model)
+        problems = []
+        if not 0 < self.gamma < 1:
+            problems.append("gamma must be in (0, 1) for value iteration to converge")
+        if self.noise_quadrature not in ("sigma", "sampled"):
+            problems.append(f"noise_quadrature must be sigma or sampled (got {self.noise_quadrature!r})")
+        for name in ("bank_points", "speed_points", "max_sweeps", "build_chunk_states"):
+            if getattr(self, name) < 1:
+                problems.append(f"{name} must be >= 1")
+        if not self.tolerance > 0:
+            problems.append("tolerance must be > 0")
+        if problems:
+            raise ValueError("invalid solve config: " + "; ".join(problems))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "SolveConfig":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown solve config field(s): {', '.join(unknown)}")
+        return cls(**values)
+
+
+def noise_quadrature(kind: str, n_points: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Standard-normal nodes and weights (sum 1): Gauss-Hermite or equal-weight samples."""
+    if kind == "sigma":
+        nodes, weights = np.polynomial.hermite_e.hermegauss(n_points)
+        return nodes, weights / weights.sum()
+    return rng.standard_normal(n_points), np.full(n_points, 1.0 / n_points)
+
+
+def speed_transition(model: EncounterModel, speeds_mps: np.ndarray, nodes: np.ndarray,
+                     weights: np.ndarray) -> np.ndarray:
+    """T[i, j]: weight of grid speed j in the interpolated expectation from grid speed i."""
+    n, k = len(speeds_mps), len(nodes)
+    axis = UniformGrid([speeds_mps[0]], [speeds_mps[-1]], [n])
+    nxt = model.clip_speed(speeds_mps[:, None] + model.config.speed_noise_mps * nodes[None, :])  # (n, k)
+    index, w = axis.weights(nxt.reshape(-1, 1))  # (n * k, 2)
+    w = w * np.tile(weights, n)[:, None]
+    t = np.zeros((n, n))
+    np.add.at(t, (np.repeat(np.arange(n), k * 2), index.ravel()), w.ravel())
+    return t
+
+
+class TableSolver:
+    """Value iteration Q <- R + gamma * E[max_a' Q(s', a')] on the grid."""
+
+    def __init__(self, config: SolveConfig, progress: bool = True):
+        self.config = config
+        self.model = EncounterModel(config.model)
+        self.grid = config.grid.grid(config.model)
+        self.grid_xy_psi = UniformGrid(self.grid.lows[:3], self.grid.highs[:3], self.grid.counts[:3])
+        self.n_speed_cells = int(self.grid.counts[3] * self.grid.counts[4])
+        rng = np.random.default_rng(config.seed)
+        self.bank_nodes, self.bank_weights = noise_quadrature(config.noise_quadrature, config.bank_points, rng)
+        speed_nodes, speed_weights = noise_quadrature(config.noise_quadrature, config.speed_points, rng)
+        axes = self.grid.axes()
+        self.t_own = speed_transition(self.model, axes[3], speed_nodes, speed_weights)
+        self.t_int = speed_transition(self.model, axes[4], speed_nodes, speed_weights)
+        states = grid_points_to_states(self.grid.points())
+        # Grid nodes beyond range_max_m (the square's corners) are terminal: utility 0.
+        self.active = states[:, RANGE] <= config.model.range_max_m
+        self.active_index = np.flatnonzero(self.active)
+        self._build(states[self.active_index], progress)
+
+    def _build(self, states: np.ndarray, progress: bool) -> None:
+        cfg = self.config
+        n = len(states)
+        k = len(self.bank_nodes)
+        per_row = k * 8
+        rows = n * NUM_ACTIONS
+        nnz = rows * per_row
+        index_dtype = np.int32 if nnz < 2 ** 31 - 1 and self.grid.size < 2 ** 31 - 1 else np.int64
+        cols = np.empty(nnz, dtype=index_dtype)
+        vals = np.empty(nnz, dtype=np.float32)
+        rewards = np.empty((n, NUM_ACTIONS), dtype=np.float32)
+        speed_cell = (self.active_index % self.n_speed_cells).astype(np.int64)
+        actions = np.arange(NUM_ACTIONS)
+        chunk = cfg.build_chunk_states
+        bar = tqdm(total=n, desc="transitions", unit="state", unit_scale=True, disable=not progress,
+                   dynamic_ncols=True)
+        for start in range(0, n, chunk):
+            s = states[start:start + chunk]
+            m = len(s)
+            # (m, 6, k) successors of every state under every action and bank point
+            nxt, reward, _, terminal = self.model.transition(
+                s[:, None, None, :], actions[None, :, None], self.bank_nodes[None, None, :], 0.0, 0.0)
+            rewards[start:start + m] = reward[:, :, 0]
+            xy_psi = np.stack([nxt[..., RANGE] * np.cos(nxt[..., 1]), nxt[..., RANGE] * np.sin(nxt[..., 1]),
+                               nxt[..., 2]], axis=-1).reshape(-1, 3)
+            index3, w3 = self.grid_xy_psi.weights(xy_psi)
+            index = index3.reshape(m, NUM_ACTIONS, k, 8) * self.n_speed_cells + speed_cell[start:start + m, None, None, None]
+            w = (w3.reshape(m, NUM_ACTIONS, k, 8) * self.bank_weights[None, None, :, None]
+                 * ~terminal[..., None])
+            lo, hi = start * NUM_ACTIONS * per_row, (start + m) * NUM_ACTIONS * per_row
+            cols[lo:hi] = index.ravel()
+            vals[lo:hi] = w.ravel()
+            bar.update(m)
+        bar.close()
+        crow = (np.arange(rows + 1, dtype=np.int64) * per_row).astype(index_dtype)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # torch's "sparse CSR is beta" notice
+            self.transition = torch.sparse_csr_tensor(torch.from_numpy(crow), torch.from_numpy(cols),
+                                                      torch.from_numpy(vals), size=(rows, self.grid.size))
+        self.rewards = torch.from_numpy(rewards)
+        self.nnz = nnz
+        self.matrix_bytes = cols.nbytes + vals.nbytes + crow.nbytes
+
+    def initial_q(self) -> np.ndarray:
+        return np.zeros((self.grid.size, NUM_ACTIONS), dtype=np.float32)
+
+    def expected_utility(self, q: torch.Tensor) -> torch.Tensor:
+        """E[max_a' Q(s', a')] for every active state and action, (n_active, 6)."""
+        utility = q.max(dim=1).values
+        utility = utility * torch.from_numpy(self.active)  # terminal corners count 0
+        n_xy_psi = self.grid.size // self.n_speed_cells
+        u = utility.reshape(n_xy_psi, int(self.grid.counts[3]), int(self.grid.counts[4]))
+        t_own = torch.from_numpy(self.t_own.astype(np.float32))
+        t_int = torch.from_numpy(self.t_int.astype(np.float32))
+        w = torch.matmul(torch.matmul(t_own, u), t_int.T)  # speed expectation on both axes
+        return (self.transition @ w.reshape(-1)).reshape(-1, NUM_ACTIONS)
+
+    def backup(self, q: torch.Tensor) -> torch.Tensor:
+        """One Bellman backup of the active states' Q-values."""
+        return self.rewards + self.config.gamma * self.expected_utility(q)
+
+
+RUN_ONLY_FIELDS = ("max_sweeps", "checkpoint_every_s", "threads", "build_chunk_states", "quantize")
+"""Solve-config fields that do not change the Q-values: a resumed run may change them."""
+
+
+def _result_fields(config: dict) -> dict:
+    return {k: v for k, v in config.items() if k not in RUN_ONLY_FIELDS}
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: bool = True) -> dict:
+    """Build, iterate to the tolerance (resuming from out_dir's checkpoint), write the table."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if config.threads > 0:
+        torch.set_num_threads(config.threads)
+    ckpt_path = out_dir / "checkpoint.npz"
+    log_path = out_dir / "solve_log.csv"
+    dump_yaml(config, out_dir / "config.yaml")
+    t0 = time.perf_counter()
+    solver = TableSolver(config, progress)
+    build_s = time.perf_counter() - t0
+    q = solver.initial_q()
+    sweep, solve_s_before, residuals = 0, 0.0, []
+    if resume and ckpt_path.exists():
+        with np.load(ckpt_path, allow_pickle=False) as ck:
+            saved = json.loads(ck["config_json"].tobytes().decode())
+            if _result_fields(saved) != _result_fields(json.loads(json.dumps(config.to_dict()))):
+                raise ValueError(f"{ckpt_path} was written by another config; remove it or use --fresh")
+            q = ck["q"].copy()
+            sweep = int(ck["sweep"])
+            solve_s_before = float(ck["solve_s"])
+            residuals = ck["residuals"].tolist()
+        print(f"resuming from {ckpt_path} at sweep {sweep} (residual {residuals[-1] if residuals else float('nan'):.3g})")
+    log_fresh = not (resume and log_path.exists() and sweep > 0)
+    log_file = open(log_path, "w" if log_fresh else "a", newline="")
+    log = csv.writer(log_file)
+    if log_fresh:
+        log.writerow(["sweep", "residual", "wall_s"])
+    qt = torch.from_numpy(q)
+    active = torch.from_numpy(solver.active_index)
+    bar = tqdm(total=config.max_sweeps, initial=sweep, desc="value iteration", unit="sweep",
+               disable=not progress, dynamic_ncols=True)
+    t_start = time.perf_counter()
+    last_ckpt = t_start
+    converged = bool(residuals) and residuals[-1] < config.tolerance
+
+    def checkpoint() -> None:
+        tmp = out_dir / "checkpoint.tmp.npz"
+        np.savez(tmp, q=qt.numpy(), sweep=np.int64(sweep), solve_s=np.float64(solve_s_before + time.perf_counter() - t_start),
+                 residuals=np.asarray(residuals, dtype=np.float64),
+                 config_json=np.frombuffer(json.dumps(config.to_dict()).encode(), dtype=np.uint8))
+        os.replace(tmp, ckpt_path)
+
+    try:
+        while not converged and sweep < config.max_sweeps:
+            new_active = solver.backup(qt)
+            residual = float((new_active - qt[active]).abs().max())
+            qt[active] = new_active
+            sweep += 1
+            residuals.append(residual)
+            converged = residual < config.tolerance
+            log.writerow([sweep, f"{residual:.6g}", f"{solve_s_before + time.perf_counter() - t_start:.2f}"])
+            if len(residuals) >= 3 and residuals[-2] > 0:
+                rate = min(residuals[-1] / residuals[-2], 0.9999)
+                if 0 < rate < 1 and residual > config.tolerance:
+                    expected = sweep + math.ceil(math.log(config.tolerance / residual) / math.log(rate))
+                    bar.total = min(config.max_sweeps, max(expected, sweep + 1))
+            bar.set_postfix(residual=f"{residual:.2e}", refresh=False)
+            bar.update(1)
+            if time.perf_counter() - last_ckpt >= config.checkpoint_every_s:
+                checkpoint()
+                log_file.flush()
+                last_ckpt = time.perf_counter()
+    finally:
+        bar.close()
+        log_file.close()
+    solve_s = solve_s_before + time.perf_counter() - t_start
+    checkpoint()
+    summary = {
+        "code_version": code_version(),
+        "grid_shape": list(solver.grid.shape),
+        "n_states": solver.grid.size,
+        "n_active_states": int(len(solver.active_index)),
+        "n_values": solver.grid.size * NUM_ACTIONS,
+        "transition_nonzeros": int(solver.nnz),
+        "transition_matrix_mb": round(solver.matrix_bytes / 2 ** 20, 1),
+        "build_s": round(build_s, 2),
+        "solve_s": round(solve_s, 2),
+        "total_s": round(build_s + solve_s, 2),
+        "sweeps": sweep,
+        "final_residual": residuals[-1] if residuals else None,
+        "tolerance": config.tolerance,
+        "converged": converged,
+        "peak_rss_mb": round(_peak_rss_mb(), 1),
+        "threads": torch.get_num_threads(),
+    }
+    table_path = save_table(out_dir / "table.npz", qt.numpy().reshape(solver.grid.shape + (NUM_ACTIONS,)),
+                            config.grid, config.model, quantize=config.quantize,
+                            solve_config=config.to_dict(), solve_summary=summary,
+                            residuals=[float(f"{r:.4g}") for r in residuals])
+    summary["table_file_mb"] = round(table_path.stat().st_size / 2 ** 20, 2)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def build_config(argv: list[str] | None = None) -> tuple[SolveConfig, argparse.Namespace]:
+    parser = argparse.ArgumentParser(
+        prog="acas-solve-table",
+        description="Solve the score-table baseline (QMDP, Ong and Kochenderfer) by value iteration on the "
+                    "same encounter model, reward and actions as the DQN. Writes OUT/table.npz, a policy file "
+                    "acas-eval, acas-compare and the advisory node (policy_type table) read.")
+    parser.add_argument("--config", type=Path, default=None, help="YAML preset (config/table/*.yaml)")
+    parser.add_argument("--out", type=Path, required=True, help="run folder (resumes from its checkpoint)")
+    parser.add_argument("--fresh", action="store_true", help="ignore an existing checkpoint in --out")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_config_arguments(parser, SolveConfig)
+    args = parser.parse_args(argv)
+    base = load_yaml(args.config) if args.config else {}
+    return SolveConfig.from_dict(merge_overrides(base, args, SolveConfig)), args
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        config, args = build_config(argv)
+        summary = solve(config, args.out, resume=not args.fresh, progress=not args.no_progress)
+    except (ValueError, FileNotFoundError, OSError) as exc:
+        print(f"acas-solve-table: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("acas-solve-table: interrupted; rerun the same command to resume from the checkpoint",
+              file=sys.stderr)
+        return 130
+    print(json.dumps(summary, indent=2))
+    status = "converged" if summary["converged"] else "NOT converged"
+    print(f"{status}: {summary['sweeps']} sweeps, residual {summary['final_residual']:.2e}; "
+          f"{summary['n_values']:,} Q-values; build {summary['build_s']} s + solve {summary['solve_s']} s; "
+          f"peak RSS {summary['peak_rss_mb']} MB; table {args.out / 'table.npz'} ({summary['table_file_mb']} MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
