@@ -25,6 +25,7 @@ advisory_node:
     intruder_timeout_s: 15.0
     speed_tolerance_mps: 2.0
     max_future_s: 5.0         # sim clocks of separate processes lag by real milliseconds times time_scale
+    executor: events          # events (rclpy C++ EventsExecutor) or single_threaded
 
 ownship_dynamics:
   ros__parameters:

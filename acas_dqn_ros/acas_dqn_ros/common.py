@@ -2,9 +2,11 @@
 lifecycle. Thin on purpose: the encounter model lives in `core`."""
 from __future__ import annotations
 
+import gc
 import math
 import signal
 import sys
+import threading
 from typing import Any, Callable
 
 import rclpy
@@ -86,13 +88,39 @@ def now_s(node: Node) -> float:
     return node.get_clock().now().nanoseconds * 1e-9
 
 
+EXECUTOR_KINDS = ("events", "single_threaded")
+
+
+def make_executor(kind: str):
+    """rclpy's SingleThreadedExecutor, or its EventsExecutor (C++, Jazzy 7.1.4+: a fraction
+    of the per-callback overhead, which is what a burst of intruder states pays for)."""
+    if kind == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:  # older rclpy: the classic executor still works
+            return rclpy.executors.SingleThreadedExecutor()
+        return EventsExecutor()
+    if kind == "single_threaded":
+        return rclpy.executors.SingleThreadedExecutor()
+    raise ValueError(f"unknown executor {kind!r}; expected one of {EXECUTOR_KINDS}")
+
+
 def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[Node], None] | None = None) -> int:
     """Init, spin, and tear down a node; SIGINT and SIGTERM end it through `finally:`, where
     `on_shutdown` can still publish (the context is shut down only after it)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
+    spinning = threading.Event()
+    stop = threading.Event()
+
     def terminate(signum, frame):
-        raise KeyboardInterrupt
+        # While spinning, only a flag: an exception raised from a signal handler can land in
+        # the Python half of rclpy's message conversion, where pybind11 turns it into a
+        # RuntimeError ("Unable to convert call argument") that kills the node with status 1.
+        if spinning.is_set():
+            stop.set()
+        else:
+            raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, terminate)
     signal.signal(signal.SIGINT, terminate)
@@ -100,11 +128,16 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     code = 0
     try:
         node = make_node()
-        executor = rclpy.executors.SingleThreadedExecutor()
+        # Start-up objects (rclpy, numpy, torch) leave the garbage collector's view, so
+        # collections while spinning only scan what the callbacks create.
+        gc.collect()
+        gc.freeze()
+        executor = make_executor(getattr(node, "executor_kind", "single_threaded"))
         executor.add_node(node)
-        # A bounded wait returns to Python often, so signals are handled even when the
-        # sim clock has stopped and no timer fires.
-        while rclpy.ok():
+        spinning.set()
+        # A bounded wait returns to Python often, so a stop request is seen within 0.1 s
+        # even when the sim clock has stopped and no timer fires.
+        while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
     except KeyboardInterrupt:
         pass

@@ -9,7 +9,7 @@ from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.scenario import AircraftSpec, Scenario, fly_scenario, load_scenario, scenario_names
 from acas_dqn_ros.core.world import (Kinematics, OwnshipPilot, StraightFlyer, noise_stream,
-                                     period_min_separation, relative_to)
+                                     period_min_separation, relative_states_at, relative_to)
 
 
 class FixedNoise:
@@ -78,3 +78,13 @@ def test_noise_free_head_on_reference_matches_straight_line_geometry():
     result = fly_scenario(s, model, policy=None)
     assert result.min_separation_m["i"] == pytest.approx(40.0, abs=1e-6)
     assert result.advisories == [COC] * 20
+
+
+def test_vectorized_relative_states_match_the_single_ones():
+    rng = np.random.default_rng(5)
+    own = Kinematics(10.0, 120.0, -40.0, 0.7, 14.0)
+    intruders = [Kinematics(10.0 - rng.uniform(0, 1), *rng.uniform(-2000, 2000, 2), rng.uniform(-3, 3),
+                            rng.uniform(10, 20)) for _ in range(20)]
+    got = relative_states_at(own, intruders, 10.4)
+    for row, intruder in zip(got, intruders):
+        np.testing.assert_allclose(row, relative_to(own.at(10.4), intruder.at(10.4)), rtol=0, atol=1e-9)

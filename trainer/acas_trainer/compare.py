@@ -79,6 +79,17 @@ def policy_codes(policy, states: np.ndarray, coc_margin: float) -> np.ndarray:
     return advise(policy.q_values(states), states, policy.model_config.range_max_m, coc_margin)
 
 
+def display_path(path: Path) -> str:
+    """A path as a reader can find it: relative to here, or the shipped file's package path."""
+    path = Path(path).resolve()
+    if path.parent.name == "weights" and path.parent.parent.name == "acas_dqn_ros":
+        return f"acas_dqn_ros/acas_dqn_ros/weights/{path.name} (shipped)"
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
 def _mb(n_bytes: float) -> float:
     return round(n_bytes / 2 ** 20, 3)
 
@@ -287,7 +298,7 @@ def compare(weights: Path, table_path: Path, out: Path, n_encounters: int, n_sta
     import platform
     import os
     figures = {
-        "weights": str(weights), "table": str(table_path),
+        "weights": display_path(weights), "table": display_path(table_path),
         "table_grid": "x".join(str(n) for n in table.table.grid.shape),
         "command": command or "acas-compare", "machine": f"{platform.processor() or platform.machine()}, "
                                                            f"{os.cpu_count()} CPUs",

@@ -103,6 +103,16 @@ def relative_to(own: Kinematics, intruder: Kinematics) -> np.ndarray:
                           [intruder.x_m, intruder.y_m], intruder.heading_rad, intruder.speed_mps)
 
 
+def relative_states_at(own: Kinematics, intruders: list[Kinematics], t_s: float) -> np.ndarray:
+    """MDP states (N, 5) of intruders seen from the ownship, every aircraft extrapolated in
+    a straight line to t_s (vectorized `relative_to(own.at(t_s), intruder.at(t_s))`)."""
+    k = np.array([[i.t_s, i.x_m, i.y_m, i.heading_rad, i.speed_mps] for i in intruders], dtype=np.float64)
+    dt = t_s - k[:, 0]
+    xy = np.stack([k[:, 1] + k[:, 4] * np.cos(k[:, 3]) * dt, k[:, 2] + k[:, 4] * np.sin(k[:, 3]) * dt], axis=-1)
+    o = own.at(t_s)
+    return relative_state([o.x_m, o.y_m], o.heading_rad, o.speed_mps, xy, k[:, 3], k[:, 4])
+
+
 def period_min_separation(own: Kinematics, intruder: Kinematics, dt_s: float) -> float:
     """Smallest separation while both fly straight for dt_s from the same time."""
     from .model import segment_min_distance

@@ -13,17 +13,18 @@ import math
 import time
 
 import numpy as np
+import torch
 from rclpy.node import Node
 
 from acas_msgs_py.msg import Advisory, AircraftState
 
-from ..common import (TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_OWNSHIP_STATE, StartupError, declare,
+from ..common import (EXECUTOR_KINDS, TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_OWNSHIP_STATE, StartupError, declare,
                       now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
 from ..core.actions import ACTION_NAMES, COC, NUM_ACTIONS
 from ..core.checkpoint import WeightsFileError
 from ..core.policy import (DEFAULT_COC_MARGIN, FUSION_MODES, POLICY_TYPES, default_table_path, default_weights_path,
                            fused_advisory, load_policy_file, policy_type_of)
-from ..core.world import Kinematics, alert_bank, relative_to
+from ..core.world import Kinematics, alert_bank, relative_states_at
 from ..qos import ADVISORY_QOS, STATE_QOS
 
 INVALID_CODE = Advisory.INVALID
@@ -61,6 +62,8 @@ class AdvisoryNode(Node):
             self._declare_parameters()
         except ValueError as exc:
             raise StartupError(f"advisory_node: {exc}") from exc
+        # a cycle is a batch of a few states: one thread, no thread-pool wake-ups in the tail
+        torch.set_num_threads(1)
         default_path = default_table_path() if self.policy_type == "table" else default_weights_path()
         path = self.weights_path or str(default_path)
         try:
@@ -122,6 +125,9 @@ class AdvisoryNode(Node):
                                       min_value=1.0, max_value=1.0e9)
         self.max_future_s = declare(self, "max_future_s", 0.5, "a stamp this far ahead of the clock is rejected, s",
                                     min_value=0.0, max_value=60.0)
+        self.executor_kind = declare(self, "executor", "events",
+                                     "rclpy executor: events (C++, lowest latency) or single_threaded",
+                                     read_only=True, choices=EXECUTOR_KINDS)
         reject_runtime_changes(self, allowed=("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s"))
         self.add_on_set_parameters_callback(self._on_params)
 
@@ -229,7 +235,6 @@ class AdvisoryNode(Node):
         if reasons:
             self._publish_invalid(t_c, "; ".join(reasons), ids)
             return
-        own = self.ownship.at(t_c)
         msg = Advisory()
         s_to_stamp(t_c, msg.header.stamp)
         msg.header.frame_id = self.frame_id
@@ -238,7 +243,7 @@ class AdvisoryNode(Node):
         msg.fusion = self.fusion
         msg.valid = True
         if ids:
-            states = np.stack([relative_to(own, self.intruders[i].at(t_c)) for i in ids])
+            states = relative_states_at(self.ownship, [self.intruders[i] for i in ids], t_c)
             q = self.policy.q_values(states)
             code, fused = fused_advisory(q, states, self.range_max_m, self.fusion, self.coc_margin)
         else:

@@ -21,8 +21,44 @@ from pathlib import Path
 import numpy as np
 
 
-def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
+def platform_jitter(duration_s: float = 10.0) -> dict:
+    """What the machine itself does to a latency tail, with no ROS at all.
+
+    busy: a tight loop reading the clock; a gap is time the process did not run (the kernel
+    or the hypervisor gave its CPU away). sleep: 1 ms sleeps; the oversleep is the wake-up
+    delay every message hand-over between threads also pays.
+    """
+    gaps = []
+    last = time.perf_counter()
+    end = last + duration_s / 2
+    while last < end:
+        t = time.perf_counter()
+        if t - last > 0.0005:
+            gaps.append(t - last)
+        last = t
+    over = []
+    end = time.perf_counter() + duration_s / 2
+    while time.perf_counter() < end:
+        t = time.perf_counter()
+        time.sleep(0.001)
+        over.append(time.perf_counter() - t - 0.001)
+    gaps_ms, over_ms = np.array(gaps) * 1e3, np.array(over) * 1e3
+    half = duration_s / 2
+    return {
+        "busy_loop_s": half,
+        "busy_gaps_over_5ms_per_s": round(float((gaps_ms > 5).sum()) / half, 2),
+        "busy_max_gap_ms": round(float(gaps_ms.max()) if gaps_ms.size else 0.0, 1),
+        "busy_lost_fraction": round(float(gaps_ms.sum()) / 1e3 / half, 4),
+        "sleep_wakeups": int(over_ms.size),
+        "sleep_oversleep_p50_ms": round(float(np.percentile(over_ms, 50)), 3),
+        "sleep_oversleep_p99_ms": round(float(np.percentile(over_ms, 99)), 2),
+        "sleep_wakeups_late_over_5ms_fraction": round(float((over_ms > 5).mean()), 4),
+    }
+
+
+def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "events") -> dict:
     import rclpy
+    import rclpy.executors
 
     from acas_msgs_py.msg import Advisory, AircraftState
 
@@ -31,7 +67,7 @@ def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
 
     proc = subprocess.Popen([sys.executable, "-m", "acas_dqn_ros.nodes.advisory_node", "--ros-args",
                              "-p", "use_sim_time:=false", "-p", f"advisory_period_s:={period_s}",
-                             "-p", "max_wait_s:=0.05", "-p", "max_state_age_s:=1.0"],
+                             "-p", "max_wait_s:=0.05", "-p", "max_state_age_s:=1.0", "-p", f"executor:={executor}"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     node = rclpy.create_node(f"acas_bench_{n_intruders}")
     pub_own = node.create_publisher(AircraftState, "ownship/state", STATE_QOS)
@@ -47,6 +83,11 @@ def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
             valid[0] += bool(msg.valid)
 
     node.create_subscription(Advisory, "advisory", on_adv, ADVISORY_QOS)
+    # one executor for the whole run: rclpy.spin_once(node) would rebuild one per call and add
+    # that overhead to every latency sample
+    executor = rclpy.executors.SingleThreadedExecutor()
+    executor.add_node(node)
+    spin_once = executor.spin_once
 
     def state(aircraft_id, x, y, heading, t):
         m = AircraftState()
@@ -63,7 +104,7 @@ def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
     try:
         deadline = time.monotonic() + 60
         while node.count_subscribers("ownship/state") == 0 or node.count_publishers("advisory") == 0:
-            rclpy.spin_once(node, timeout_sec=0.05)
+            spin_once(timeout_sec=0.05)
             if time.monotonic() > deadline:
                 raise RuntimeError("advisory_node did not come up")
         warmup = 5
@@ -71,7 +112,7 @@ def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
             now = node.get_clock().now().nanoseconds * 1e-9
             t_c = (math.floor(now / period_s) + 1) * period_s
             while node.get_clock().now().nanoseconds * 1e-9 < t_c + 0.01:
-                rclpy.spin_once(node, timeout_sec=0.002)
+                spin_once(timeout_sec=0.002)
             t = node.get_clock().now().nanoseconds * 1e-9
             for i in range(n_intruders):
                 pub_int.publish(state(f"intruder_{i}", float(xy[i, 0]), float(xy[i, 1]), float(hd[i]), t))
@@ -81,13 +122,14 @@ def latency(n_intruders: int, cycles: int, period_s: float) -> dict:
             pub_own.publish(msg)
             end = time.monotonic() + period_s * 0.6
             while time.monotonic() < end:
-                rclpy.spin_once(node, timeout_sec=0.005)
+                spin_once(timeout_sec=0.005)
     finally:
+        executor.shutdown()
         node.destroy_node()
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=15)
     ms = np.array(lat) * 1e3
-    return {"intruders": n_intruders, "cycles": len(ms), "valid": valid[0], "p50_ms": round(float(np.percentile(ms, 50)), 2),
+    return {"intruders": n_intruders, "executor": executor, "cycles": len(ms), "valid": valid[0], "p50_ms": round(float(np.percentile(ms, 50)), 2),
             "p99_ms": round(float(np.percentile(ms, 99)), 2), "max_ms": round(float(ms.max()), 2)}
 
 
@@ -116,20 +158,29 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="acas-bench-ros", description=__doc__.split("\n\n")[0])
     parser.add_argument("--cycles", type=int, default=300, help="advisory cycles per latency figure")
     parser.add_argument("--period", type=float, default=0.1, help="advisory period of the latency runs, s")
-    parser.add_argument("--time-scales", type=float, nargs="+", default=[10.0, 20.0, 50.0, 100.0])
+    parser.add_argument("--time-scales", type=float, nargs="*", default=[10.0, 20.0, 50.0, 100.0],
+                        help="time scales of the encounter runs; none: latency only")
+    parser.add_argument("--executors", nargs="+", default=["events", "single_threaded"],
+                        choices=["events", "single_threaded"], help="advisory node executors to measure")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     import rclpy
 
     rclpy.init()
-    figures = {"latency": []}
+    figures = {"platform": platform_jitter(), "latency": []}
+    p = figures["platform"]
+    print(f"platform, no ROS: a busy loop loses the CPU for > 5 ms {p['busy_gaps_over_5ms_per_s']} times/s "
+          f"(max {p['busy_max_gap_ms']} ms, {100 * p['busy_lost_fraction']:.1f} % of the time); 1 ms sleeps wake "
+          f"> 5 ms late in {100 * p['sleep_wakeups_late_over_5ms_fraction']:.2f} % of {p['sleep_wakeups']} "
+          f"(oversleep p99 {p['sleep_oversleep_p99_ms']} ms)", flush=True)
     try:
-        for n in (1, 20):
-            row = latency(n, args.cycles, args.period)
-            figures["latency"].append(row)
-            print(f"advisory latency, {n:2d} intruder(s): p50 {row['p50_ms']:.2f} ms, p99 {row['p99_ms']:.2f} ms, "
-                  f"max {row['max_ms']:.2f} ms over {row['cycles']} cycles", flush=True)
+        for executor in args.executors:
+            for n in (1, 20):
+                row = latency(n, args.cycles, args.period, executor)
+                figures["latency"].append(row)
+                print(f"advisory latency, {n:2d} intruder(s), {executor} executor: p50 {row['p50_ms']:.2f} ms, "
+                      f"p99 {row['p99_ms']:.2f} ms, max {row['max_ms']:.2f} ms over {row['cycles']} cycles", flush=True)
     finally:
         rclpy.shutdown()
     figures["encounter"] = encounter_wall(args.time_scales)
