@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import os
@@ -26,7 +27,8 @@ def platform_jitter(duration_s: float = 10.0) -> dict:
 
     busy: a tight loop reading the clock; a gap is time the process did not run (the kernel
     or the hypervisor gave its CPU away). sleep: 1 ms sleeps; the oversleep is the wake-up
-    delay every message hand-over between threads also pays.
+    delay every message hand-over between threads also pays. pipe: one-byte round trips
+    between two processes, sampled like the latency runs.
     """
     gaps = []
     last = time.perf_counter()
@@ -42,6 +44,7 @@ def platform_jitter(duration_s: float = 10.0) -> dict:
         t = time.perf_counter()
         time.sleep(0.001)
         over.append(time.perf_counter() - t - 0.001)
+    round_trip = pipe_round_trips(300, 0.05)
     gaps_ms, over_ms = np.array(gaps) * 1e3, np.array(over) * 1e3
     half = duration_s / 2
     return {
@@ -53,7 +56,38 @@ def platform_jitter(duration_s: float = 10.0) -> dict:
         "sleep_oversleep_p50_ms": round(float(np.percentile(over_ms, 50)), 3),
         "sleep_oversleep_p99_ms": round(float(np.percentile(over_ms, 99)), 2),
         "sleep_wakeups_late_over_5ms_fraction": round(float((over_ms > 5).mean()), 4),
+        "pipe_round_trips": int(round_trip.size),
+        "pipe_round_trip_p50_ms": round(float(np.percentile(round_trip, 50)), 3),
+        "pipe_round_trip_p99_ms": round(float(np.percentile(round_trip, 99)), 2),
     }
+
+
+def pipe_round_trips(n: int, interval_s: float) -> np.ndarray:
+    """Round trips of one byte between two processes over pipes, no ROS and no DDS: the
+    floor under any hand-over between the benchmark and the node (ms)."""
+    to_child, from_parent = os.pipe()
+    to_parent, from_child = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child: echo until told to stop
+        try:
+            while (b := os.read(to_child, 1)) != b"q":
+                os.write(from_child, b)
+        finally:
+            os._exit(0)
+    out = []
+    try:
+        for _ in range(n):
+            time.sleep(interval_s)
+            t = time.perf_counter()
+            os.write(from_parent, b"x")
+            os.read(to_parent, 1)
+            out.append(time.perf_counter() - t)
+    finally:
+        os.write(from_parent, b"q")
+        os.waitpid(pid, 0)
+        for fd in (to_child, from_parent, to_parent, from_child):
+            os.close(fd)
+    return np.array(out) * 1e3
 
 
 def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "events") -> dict:
@@ -85,9 +119,9 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     node.create_subscription(Advisory, "advisory", on_adv, ADVISORY_QOS)
     # one executor for the whole run: rclpy.spin_once(node) would rebuild one per call and add
     # that overhead to every latency sample
-    executor = rclpy.executors.SingleThreadedExecutor()
-    executor.add_node(node)
-    spin_once = executor.spin_once
+    bench_executor = rclpy.executors.SingleThreadedExecutor()
+    bench_executor.add_node(node)
+    spin_once = bench_executor.spin_once
 
     def state(aircraft_id, x, y, heading, t):
         m = AircraftState()
@@ -108,6 +142,8 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
             if time.monotonic() > deadline:
                 raise RuntimeError("advisory_node did not come up")
         warmup = 5
+        gc.collect()
+        gc.freeze()  # as the nodes do: the collector leaves start-up objects alone
         for k in range(cycles + warmup):
             now = node.get_clock().now().nanoseconds * 1e-9
             t_c = (math.floor(now / period_s) + 1) * period_s
@@ -124,7 +160,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
             while time.monotonic() < end:
                 spin_once(timeout_sec=0.005)
     finally:
-        executor.shutdown()
+        bench_executor.shutdown()
         node.destroy_node()
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=15)
@@ -173,7 +209,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"platform, no ROS: a busy loop loses the CPU for > 5 ms {p['busy_gaps_over_5ms_per_s']} times/s "
           f"(max {p['busy_max_gap_ms']} ms, {100 * p['busy_lost_fraction']:.1f} % of the time); 1 ms sleeps wake "
           f"> 5 ms late in {100 * p['sleep_wakeups_late_over_5ms_fraction']:.2f} % of {p['sleep_wakeups']} "
-          f"(oversleep p99 {p['sleep_oversleep_p99_ms']} ms)", flush=True)
+          f"(oversleep p99 {p['sleep_oversleep_p99_ms']} ms); a pipe round trip between two processes: "
+          f"p50 {p['pipe_round_trip_p50_ms']} ms, p99 {p['pipe_round_trip_p99_ms']} ms over {p['pipe_round_trips']}",
+          flush=True)
     try:
         for executor in args.executors:
             for n in (1, 20):
