@@ -118,3 +118,43 @@ def test_solved_table_beats_coc_in_the_closed_loop(tmp_path):
     report = evaluate_policies([policy], model, sets)["policies"]
     assert report["table"]["conflict"]["p_nmac"] < 0.25 * report["COC"]["conflict"]["p_nmac"]
     assert report["table"]["benign"]["alert_rate"] < 0.5
+
+
+def test_sigkilled_solve_resumes_from_its_checkpoint(tmp_path):
+    """A solve killed with SIGKILL mid-run resumes from its last checkpoint to the very
+    table an uninterrupted solve gives."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    args = ["--grid.n_xy", "31", "--grid.n_psi", "25", "--grid.n_v_own", "2", "--grid.n_v_int", "2",
+            "--checkpoint_every_s", "0", "--no-progress"]
+    run = [sys.executable, "-m", "acas_trainer.table_solve", *args]
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen(run + ["--out", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    ckpt = killed / "checkpoint.npz"
+    deadline = time.monotonic() + 120
+    sweep = 0
+    while time.monotonic() < deadline and proc.poll() is None:
+        if ckpt.exists():
+            try:
+                with np.load(ckpt) as ck:
+                    sweep = int(ck["sweep"])
+            except (OSError, ValueError, KeyError):
+                sweep = 0
+            if sweep >= 3:
+                break
+        time.sleep(0.02)
+    assert proc.poll() is None, "the solve finished before it could be killed: use a larger grid"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (killed / "table.npz").exists()
+    subprocess.run(run + ["--out", str(killed)], check=True, capture_output=True)
+    subprocess.run(run + ["--out", str(tmp_path / "fresh")], check=True, capture_output=True)
+    np.testing.assert_array_equal(load_table(killed / "table.npz").q_values,
+                                  load_table(tmp_path / "fresh" / "table.npz").q_values)
+    with open(killed / "solve_log.csv") as fh:
+        sweeps = [int(line.split(",")[0]) for line in fh.read().splitlines()[1:]]
+    assert sweeps == list(range(1, len(sweeps) + 1))  # no sweep logged twice

@@ -242,6 +242,11 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
             residuals = ck["residuals"].tolist()
         print(f"resuming from {ckpt_path} at sweep {sweep} (residual {residuals[-1] if residuals else float('nan'):.3g})")
     log_fresh = not (resume and log_path.exists() and sweep > 0)
+    if not log_fresh:  # drop sweeps logged after the checkpoint this run restarts from
+        with open(log_path, newline="") as fh:
+            rows = [r for r in csv.reader(fh)]
+        with open(log_path, "w", newline="") as fh:
+            csv.writer(fh).writerows([rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= sweep])
     log_file = open(log_path, "w" if log_fresh else "a", newline="")
     log = csv.writer(log_file)
     if log_fresh:
