@@ -172,7 +172,7 @@ def make_all(weights: Path, out_dir: Path, train_log: Path | None = None, target
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="acas-plot", description=__doc__.split("\n\n")[0])
-    parser.add_argument("source", type=Path, help="weights file (.pt) or run folder (runs/NAME)")
+    parser.add_argument("source", type=Path, help="weights file (.pt), score table (.npz) or run folder (runs/NAME)")
     parser.add_argument("--out", type=Path, default=None, help="folder for the PNGs (default: SOURCE's folder/plots)")
     args = parser.parse_args(argv)
     src = args.source
