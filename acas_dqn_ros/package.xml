@@ -16,7 +16,7 @@
   <exec_depend>acas_msgs_py</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-pytorch-pip</exec_depend>
+  <exec_depend version_eq="2.13.0">python3-pytorch-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

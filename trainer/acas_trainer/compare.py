@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import platform
 import sys
 import time
 from pathlib import Path
@@ -35,10 +37,10 @@ CONFLICT_RANGE_M = 1500.0
 def range_rate_mps(states: np.ndarray) -> np.ndarray:
     """d(range)/dt of straight flight: negative when the aircraft close."""
     states = np.asarray(states, dtype=np.float64)
-    r, theta, psi = states[:, RANGE], states[:, THETA], states[:, PSI]
+    theta, psi = states[:, THETA], states[:, PSI]
     vx = states[:, V_INT] * np.cos(psi) - states[:, V_OWN]
     vy = states[:, V_INT] * np.sin(psi)
-    return np.cos(theta) * vx + np.sin(theta) * vy if r.size else r
+    return np.cos(theta) * vx + np.sin(theta) * vy
 
 
 def conflict_region_states(model: EncounterModel, n: int, rng: np.random.Generator,
@@ -295,8 +297,6 @@ def compare(weights: Path, table_path: Path, out: Path, n_encounters: int, n_sta
         "crossing": plot_policy_maps([dqn, table], 90.0, "90 deg crossing (paper Fig. 4)", out / "policy_crossing.png"),
         "convergence": plot_convergence(table, out / "table_convergence.png"),
     }
-    import platform
-    import os
     figures = {
         "weights": display_path(weights), "table": display_path(table_path),
         "table_grid": "x".join(str(n) for n in table.table.grid.shape),

@@ -19,9 +19,28 @@ import yaml
 from acas_dqn_ros.core.config import EncounterModelConfig
 
 
+class DictConfig:
+    """to_dict / from_dict for the trainer's config dataclasses (YAML in, YAML out)."""
+
+    config_kind = "config"
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict):
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown {cls.config_kind} field(s): {', '.join(unknown)}")
+        return cls(**values)
+
+
 @dataclass
-class TrainConfig:
+class TrainConfig(DictConfig):
     """DQN training run (paper section III-V, Table 1)."""
+
+    config_kind = "training config"
 
     seed: int = 0
     """Seed of every random generator of the run (numpy, torch); one seed, one result."""
@@ -103,16 +122,6 @@ class TrainConfig:
         if problems:
             raise ValueError("invalid training config: " + "; ".join(problems))
 
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, values: dict) -> "TrainConfig":
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"unknown training config field(s): {', '.join(unknown)}")
-        return cls(**values)
 
 
 def field_docs(cls) -> dict[str, str]:

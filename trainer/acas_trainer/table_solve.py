@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import json
 import math
 import os
@@ -37,13 +36,15 @@ from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.table import TableGridConfig, UniformGrid, grid_points_to_states, save_table
 
-from .config import add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .config import DictConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
 from .train import code_version
 
 
 @dataclass
-class SolveConfig:
+class SolveConfig(DictConfig):
     """Score-table solve by value iteration (the paper's baseline, Ong and Kochenderfer)."""
+
+    config_kind = "solve config"
 
     seed: int = 0
     """Seed of the sampled noise quadrature (sigma points use none)."""
@@ -90,16 +91,6 @@ class SolveConfig:
         if problems:
             raise ValueError("invalid solve config: " + "; ".join(problems))
 
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, values: dict) -> "SolveConfig":
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"unknown solve config field(s): {', '.join(unknown)}")
-        return cls(**values)
 
 
 def noise_quadrature(kind: str, n_points: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -184,6 +175,9 @@ class TableSolver:
             self.transition = torch.sparse_csr_tensor(torch.from_numpy(crow), torch.from_numpy(cols),
                                                       torch.from_numpy(vals), size=(rows, self.grid.size))
         self.rewards = torch.from_numpy(rewards)
+        self._active_mask = torch.from_numpy(self.active.astype(np.float32))
+        self._t_own = torch.from_numpy(self.t_own.astype(np.float32))
+        self._t_int_T = torch.from_numpy(self.t_int.T.astype(np.float32))
         self.nnz = nnz
         self.matrix_bytes = cols.nbytes + vals.nbytes + crow.nbytes
 
@@ -192,13 +186,10 @@ class TableSolver:
 
     def expected_utility(self, q: torch.Tensor) -> torch.Tensor:
         """E[max_a' Q(s', a')] for every active state and action, (n_active, 6)."""
-        utility = q.max(dim=1).values
-        utility = utility * torch.from_numpy(self.active)  # terminal corners count 0
+        utility = q.max(dim=1).values * self._active_mask  # terminal corners count 0
         n_xy_psi = self.grid.size // self.n_speed_cells
         u = utility.reshape(n_xy_psi, int(self.grid.counts[3]), int(self.grid.counts[4]))
-        t_own = torch.from_numpy(self.t_own.astype(np.float32))
-        t_int = torch.from_numpy(self.t_int.astype(np.float32))
-        w = torch.matmul(torch.matmul(t_own, u), t_int.T)  # speed expectation on both axes
+        w = torch.matmul(torch.matmul(self._t_own, u), self._t_int_T)  # speed expectation on both axes
         return (self.transition @ w.reshape(-1)).reshape(-1, NUM_ACTIONS)
 
     def backup(self, q: torch.Tensor) -> torch.Tensor:
@@ -206,7 +197,7 @@ class TableSolver:
         return self.rewards + self.config.gamma * self.expected_utility(q)
 
 
-RUN_ONLY_FIELDS = ("max_sweeps", "checkpoint_every_s", "threads", "build_chunk_states", "quantize")
+RUN_ONLY_FIELDS = ("max_sweeps", "tolerance", "checkpoint_every_s", "threads", "build_chunk_states", "quantize")
 """Solve-config fields that do not change the Q-values: a resumed run may change them."""
 
 
@@ -283,8 +274,8 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
             bar.set_postfix(residual=f"{residual:.2e}", refresh=False)
             bar.update(1)
             if time.perf_counter() - last_ckpt >= config.checkpoint_every_s:
+                log_file.flush()  # before the checkpoint: the log on disk covers every sweep it holds
                 checkpoint()
-                log_file.flush()
                 last_ckpt = time.perf_counter()
     finally:
         bar.close()

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from .actions import COC, NUM_ACTIONS, RANGE
-from .checkpoint import load_weights, model_config_of
+from .checkpoint import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
 from .network import QNetwork
 
@@ -134,8 +134,13 @@ def policy_type_of(path: str | os.PathLike) -> str:
 def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None,
                      coc_margin: float = 0.0):
     """A DQN weights file or a score-table file as a policy; raises WeightsFileError
-    (TableFileError for tables) with what is wrong."""
-    policy_type = policy_type or policy_type_of(path)
+    (TableFileError for tables) with what is wrong, a file of the other kind included."""
+    kind = policy_type_of(path)
+    if policy_type is not None and policy_type in POLICY_TYPES and policy_type != kind:
+        what = ".npz score table" if kind == "table" else "weights"
+        raise WeightsFileError(f"{path}: the file looks like a {kind} policy file ({what}) "
+                               f"but policy_type is {policy_type!r}")
+    policy_type = policy_type or kind
     if policy_type == "dqn":
         return QNetworkPolicy.from_file(path, name=name, coc_margin=coc_margin)
     if policy_type == "table":

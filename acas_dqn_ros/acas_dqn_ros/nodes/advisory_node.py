@@ -23,20 +23,11 @@ from ..common import (EXECUTOR_KINDS, TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOP
 from ..core.actions import ACTION_NAMES, COC, NUM_ACTIONS
 from ..core.checkpoint import WeightsFileError
 from ..core.policy import (DEFAULT_COC_MARGIN, FUSION_MODES, POLICY_TYPES, default_table_path, default_weights_path,
-                           fused_advisory, load_policy_file, policy_type_of)
+                           fused_advisory, load_policy_file)
 from ..core.world import Kinematics, alert_bank, relative_states_at
 from ..qos import ADVISORY_QOS, STATE_QOS
 
 INVALID_CODE = Advisory.INVALID
-
-
-def load_policy(policy_type: str, path: str):
-    """The policy behind the node: DQN weights (.pt) or a score table (.npz)."""
-    kind = policy_type_of(path)
-    if kind != policy_type:
-        raise ValueError(f"the file looks like a {kind} policy file ({'.npz score table' if kind == 'table' else 'weights'})"
-                         f" but policy_type is {policy_type!r}")
-    return load_policy_file(path, policy_type)
 
 
 def check_state(msg: AircraftState, frame_id: str, speed_range: tuple[float, float], max_position_m: float):
@@ -67,7 +58,7 @@ class AdvisoryNode(Node):
         default_path = default_table_path() if self.policy_type == "table" else default_weights_path()
         path = self.weights_path or str(default_path)
         try:
-            self.policy = load_policy(self.policy_type, path)
+            self.policy = load_policy_file(path, self.policy_type)
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use {self.policy_type} weights_path {path!r}: {exc}") from exc
         mc = self.policy.model_config
