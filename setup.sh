@@ -3,8 +3,22 @@
 # the main job: a closed-loop head-on encounter as a ROS graph on the shipped weights.
 #   ./setup.sh                 set up, then run the encounter
 #   ./setup.sh --install-only  set up only (CI, tests)
+#   --ros2-cli DIR             also install the wheels in DIR: the upstream ros2 command line,
+#                              launch, launch_ros and launch_testing (CI: ../shared/ros2-cli);
+#                              the tests of `ros2 run|launch|topic|param` need them
 set -euo pipefail
 cd "$(dirname "$0")"
+install_only=0
+ros2_cli_dir=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --install-only) install_only=1 ;;
+    --ros2-cli) shift; ros2_cli_dir="${1:?--ros2-cli needs a folder of wheels}" ;;
+    --ros2-cli=*) ros2_cli_dir="${1#--ros2-cli=}" ;;
+    *) echo "setup: unknown option $1 (use --install-only, --ros2-cli DIR)" >&2; exit 2 ;;
+  esac
+  shift
+done
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 
@@ -27,8 +41,16 @@ echo "setup: installing acas_dqn_ros and the trainer"
 $PIP install -q --disable-pip-version-check ./acas_dqn_ros
 $PIP install -q --disable-pip-version-check -e ./trainer
 rm -rf acas_dqn_ros/build acas_dqn_ros/acas_dqn_ros.egg-info
+if [ -n "$ros2_cli_dir" ]; then
+  if ! ls "$ros2_cli_dir"/*.whl >/dev/null 2>&1; then
+    echo "setup: no wheels in $ros2_cli_dir" >&2; exit 2
+  fi
+  echo "setup: installing the ros2 command line and launch from $ros2_cli_dir"
+  $PIP install -q --disable-pip-version-check --no-deps "$ros2_cli_dir"/*.whl
+  $PIP install -q --disable-pip-version-check psutil==7.2.2 argcomplete==3.7.2
+fi
 
-if [ "${1:-}" = "--install-only" ]; then
+if [ "$install_only" = 1 ]; then
   exit 0
 fi
 echo "setup: done. Running: .venv/bin/acas-sim --scenario head_on"

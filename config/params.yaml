@@ -1,24 +1,27 @@
-# ROS parameters of the acas-dqn nodes, keyed by node name (ros2 --params-file format).
-# acas-sim and encounter.launch.py load this file; scenario, seeds and time come on top.
+# ROS parameters of the acas-dqn nodes, keyed by node name in any namespace (/**/NAME: the
+# ros2 --params-file wildcard, so `namespace:=/uav1` keeps every setting). acas-sim and
+# encounter.launch.py load this file; scenario, seeds and time come on top.
 /**:
   ros__parameters:
     use_sim_time: true
     frame_id: map
     encounter_start_s: 10.0
 
-sim_clock:
+/**/sim_clock:
   ros__parameters:
     use_sim_time: false
     time_scale: 20.0
     step_s: 0.1
     start_s: 10.0
 
-advisory_node:
+/**/advisory_node:
   ros__parameters:
-    weights_path: ""          # empty: the shipped file of policy_type (weights/acas_dqn_fast.pt or weights/score_table_default.npz)
+    weights_path: ""          # empty: the shipped file of policy_type and policy_variant (weights/acas_dqn_coherent.pt, ...)
     policy_type: dqn          # dqn: the network; table: the score-table baseline
+    policy_variant: coherent  # shipped file when weights_path is empty: coherent, or paper (memoryless)
+    initial_mode: COC/none    # mode assumed in force at start (a restart mid-encounter can state another)
     fusion_mode: max_sum      # max_sum or max_min
-    coc_margin: 0.08          # online cost favouring COC (0: the greedy DQN of the paper)
+    # coc_margin: online cost favouring COC; default by policy kind (coherent 0.0, memoryless 0.08)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)
     max_state_age_s: 1.0
     max_wait_s: 4.0           # sim seconds a cycle waits for the states stamped at its start (< dt: an advisory late in its period still acts exactly)
@@ -27,16 +30,16 @@ advisory_node:
     max_future_s: 5.0         # sim clocks of separate processes lag by real milliseconds times time_scale
     executor: events          # events (rclpy C++ EventsExecutor) or single_threaded
 
-ownship_dynamics:
+/**/ownship_dynamics:
   ros__parameters:
     publish_rate_hz: 5.0      # plus one state at every period boundary
     follow_advisories: true
 
-intruder_sim:
+/**/intruder_sim:
   ros__parameters:
     publish_rate_hz: 5.0
 
-encounter_monitor:
+/**/encounter_monitor:
   ros__parameters:
     los_threshold_m: 500.0
     nmac_threshold_m: 152.4

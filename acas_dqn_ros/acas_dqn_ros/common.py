@@ -137,7 +137,7 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
         spinning.set()
         # A bounded wait returns to Python often, so a stop request is seen within 0.1 s
         # even when the sim clock has stopped and no timer fires.
-        while rclpy.ok() and not stop.is_set():
+        while rclpy.ok() and not stop.is_set() and not getattr(node, "done", False):
             executor.spin_once(timeout_sec=0.1)
     except KeyboardInterrupt:
         pass

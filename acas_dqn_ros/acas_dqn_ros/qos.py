@@ -6,9 +6,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
-# Advisories: reliable, and transient-local so a late joiner (an autopilot restarting, an
-# echo started later) gets the advisory in force, including the final invalid one.
-ADVISORY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+# Advisories (publisher): reliable, transient-local with a history of one, so a late joiner
+# (an autopilot restarting, an echo started later) gets the advisory in force, and only it,
+# including the final invalid one.
+ADVISORY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # Encounter status and markers: monitoring streams, newest wins.
@@ -19,3 +20,8 @@ MARKER_QOS = STATUS_QOS
 # /clock: what rclpy's time source subscribes with.
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
+
+# Subscribers of advisories that must see every one (a monitor, acas-sim, an autopilot):
+# the same QoS with a deeper queue, so a burst at a high time scale is never overwritten.
+ADVISORY_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                              durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -1,16 +1,50 @@
-"""ros2 launch acas_dqn_ros encounter.launch.py scenario:=head_on [time_scale:=20] [weights_path:=...]
+"""ros2 launch acas_dqn_ros encounter.launch.py scenario:=head_on [time_scale:=20] [namespace:=/uav1] ...
 
-One closed-loop encounter on sim time: sim_clock, intruder_sim, ownship_dynamics,
-advisory_node and encounter_monitor, in an optional namespace. Needs a ROS 2 Jazzy install
-with launch_ros; on a pip-only install use `acas-sim` instead (same graph).
+One closed-loop encounter on sim time: intruder_sim, ownship_dynamics, advisory_node,
+encounter_monitor and sim_clock, in an optional namespace. sim_clock holds the clock until
+the graph's streams are connected, so the first advisory period is never lost; the launch
+ends when the monitor reports the encounter's end, and a node that dies ends it with an
+error and a failure exit status. On a pip-only install `acas-sim` runs the same graph.
 """
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, RegisterEventHandler
+from launch.conditions import IfCondition, UnlessCondition
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor", "sim_clock")
+
+
+def _typed(name: str, value_type):
+    """A launch argument as a parameter of the declared type (`time_scale:=20` is a float)."""
+    return ParameterValue(LaunchConfiguration(name), value_type=value_type)
+
+
+def _node_name(action) -> str:
+    """`encounter_monitor` of a launch_ros Node (its process name carries a counter)."""
+    try:
+        return str(action.node_name).rsplit("/", 1)[-1]
+    except Exception:  # not yet executed, or not a launch_ros Node
+        return str(getattr(action, "name", "")).rsplit("-", 1)[0]
+
+
+def _on_exit(event, context):
+    """The monitor ending is the encounter's end; any other exit before shutdown is a failure."""
+    if context.is_shutdown:
+        return None
+    name = _node_name(event.action)
+    if name == "encounter_monitor" and event.returncode == 0:
+        return [LogInfo(msg="encounter ended: shutting the graph down"),
+                EmitEvent(event=Shutdown(reason="encounter ended"))]
+    # raised inside the launch loop: logged, the launch shuts down and exits with status 1
+    raise RuntimeError(f"{name} exited with status {event.returncode} before the encounter ended; "
+                       f"see its log above")
 
 
 def generate_launch_description():
@@ -18,30 +52,51 @@ def generate_launch_description():
     params = os.path.join(share, "config", "params.yaml")
     scenario = LaunchConfiguration("scenario")
     namespace = LaunchConfiguration("namespace")
-    start = LaunchConfiguration("encounter_start_s")
+    equipped = LaunchConfiguration("equipped")
     # Nodes resolve a scenario name in <share>/config/scenarios through AMENT_PREFIX_PATH.
-    common = {"use_sim_time": True, "encounter_start_s": start}
+    common = {"use_sim_time": True, "encounter_start_s": _typed("encounter_start_s", float)}
+    flight = {"scenario": scenario, "seed": _typed("seed", int)}
 
-    def node(executable, extra):
+    def node(executable, extra, **kwargs):
         return Node(package="acas_dqn_ros", executable=executable, name=executable, namespace=namespace,
-                    parameters=[params, common, extra], output="screen")
+                    parameters=[params, common, extra], output="screen", **kwargs)
 
     return LaunchDescription([
         DeclareLaunchArgument("scenario", default_value="head_on", description="scenario name or YAML path"),
         DeclareLaunchArgument("namespace", default_value="", description="namespace of the aircraft's graph"),
         DeclareLaunchArgument("time_scale", default_value="20.0", description="sim seconds per real second"),
-        DeclareLaunchArgument("weights_path", default_value="", description="policy file; empty: the shipped file of policy_type"),
-        DeclareLaunchArgument("policy_type", default_value="dqn", description="dqn (the network) or table (the score-table baseline)"),
+        DeclareLaunchArgument("weights_path", default_value="",
+                              description="policy file; empty: the shipped file of policy_type and policy_variant"),
+        DeclareLaunchArgument("policy_type", default_value="dqn",
+                              description="dqn (the network) or table (the score table)"),
+        DeclareLaunchArgument("policy_variant", default_value="coherent",
+                              description="coherent (the default) or paper (the paper's memoryless policy)"),
         DeclareLaunchArgument("fusion_mode", default_value="max_sum", description="max_sum or max_min"),
-        DeclareLaunchArgument("encounter_start_s", default_value="10.0", description="sim time of the start"),
-        DeclareLaunchArgument("duration_s", default_value="100.0", description="encounter length, s"),
-        Node(package="acas_dqn_ros", executable="sim_clock", name="sim_clock", namespace=namespace,
-             parameters=[params, {"use_sim_time": False, "time_scale": LaunchConfiguration("time_scale"),
-                                  "start_s": start, "hold_real_s": 3.0}], output="screen"),
-        node("intruder_sim", {"scenario": scenario}),
-        node("ownship_dynamics", {"scenario": scenario}),
+        DeclareLaunchArgument("equipped", default_value="true",
+                              description="false: no advisory node, the ownship flies COC (same noise)"),
+        DeclareLaunchArgument("seed", default_value="-1", description="noise seed; -1: the scenario's"),
+        DeclareLaunchArgument("encounter_start_s", default_value="10.0",
+                              description="sim time of the start (rounded up to an advisory period boundary)"),
+        DeclareLaunchArgument("summary_path", default_value="",
+                              description="write the monitor's encounter summary (JSON) here"),
+        DeclareLaunchArgument("duration_s", default_value="0.0",
+                              description="encounter length in s; 0: the scenario's duration"),
+        node("intruder_sim", flight),
+        node("ownship_dynamics", {**flight, "follow_advisories": _typed("equipped", bool)}),
         node("advisory_node", {"weights_path": LaunchConfiguration("weights_path"),
                                "policy_type": LaunchConfiguration("policy_type"),
-                               "fusion_mode": LaunchConfiguration("fusion_mode")}),
-        node("encounter_monitor", {"duration_s": LaunchConfiguration("duration_s"), "scenario_name": scenario}),
+                               "policy_variant": LaunchConfiguration("policy_variant"),
+                               "fusion_mode": LaunchConfiguration("fusion_mode")},
+             condition=IfCondition(equipped)),
+        node("encounter_monitor", {"duration_s": _typed("duration_s", float), "scenario": scenario,
+                                   "exit_when_done": True, "summary_path": LaunchConfiguration("summary_path")}),
+        node("sim_clock", {"use_sim_time": False, "time_scale": _typed("time_scale", float),
+                           "start_s": _typed("encounter_start_s", float), "wait_for_graph": True,
+                           "equipped": _typed("equipped", bool)}),
+        LogInfo(msg=["unequipped: no advisory node, the ownship flies COC"],
+                condition=UnlessCondition(equipped)),
+        RegisterEventHandler(OnProcessExit(target_action=lambda action: _node_name(action) in NODES,
+                                           on_exit=_on_exit)),
+        LogInfo(msg=["acas-dqn encounter: scenario ", scenario, ", time scale ", LaunchConfiguration("time_scale"),
+                     "x, policy ", LaunchConfiguration("policy_type"), "/", LaunchConfiguration("policy_variant")]),
     ])

@@ -18,3 +18,14 @@ bool valid
 string reason                     # why the advisory is not valid; empty when valid
 string policy                     # the weights or table that produced it
 string fusion                     # multi-intruder fusion: max_sum or max_min
+
+# Coherent advisories: the mode in force after this advisory (the advisory itself and the
+# encounter's last turn sense, which STRAIGHT and COC keep). A node restarted mid-encounter
+# starts from its initial_mode parameter; the mode resets to COC/none when no intruder is
+# within the policy's range.
+int8 SENSE_NONE = 0
+int8 SENSE_LEFT = 1
+int8 SENSE_RIGHT = -1
+int8 last_sense                   # SENSE_LEFT, SENSE_RIGHT or SENSE_NONE
+uint8 mode                        # mode code (acas_dqn_ros core.advisor.MODES)
+string mode_name                  # e.g. LEFT_10, STRAIGHT/left, COC/none

@@ -1,6 +1,7 @@
 # default: the shipped score table. Solves in about a minute on a 2-core CPU.
 # x, y every 150 m over +-3000 m, relative heading every 10 deg, 3 speeds per aircraft.
 seed: 0
+policy_kind: memoryless   # the paper's MDP (no advisory memory)
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3

@@ -2,6 +2,7 @@
 # x, y over +-3000 m at 51 points (120 m), 37 relative headings (10 deg), 5 speeds per
 # aircraft: 2,405,925 states, 14,435,550 state-action values.
 seed: 0
+policy_kind: memoryless   # the paper's MDP (no advisory memory)
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3

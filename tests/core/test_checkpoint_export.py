@@ -4,10 +4,9 @@ import json
 import numpy as np
 import pytest
 import torch
-
-from acas_dqn_ros.core.actions import ACTION_NAMES, STATE_NAMES
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC, STATE_NAMES
+from acas_dqn_ros.core.advisor import INITIAL_MODE, Advisor
 from acas_dqn_ros.core.checkpoint import WeightsFileError, load_weights, save_weights
-from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.export import NNetModel, export_nnet, export_onnx
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
@@ -104,13 +103,14 @@ def test_onnx_and_nnet_give_the_same_q_values(weights, tmp_path):
     onnx_path = export_onnx(policy.network, tmp_path / "w.onnx", {"dt_s": 5.0})
     nnet_path = export_nnet(policy.network, tmp_path / "w.nnet", model.state_low, model.state_high)
     states = model.random_states(500, np.random.default_rng(0))
-    q_pt = policy.q_values(states)
+    q_pt = policy.values(states)
     sess = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
-    (q_onnx,) = sess.run(["q_values"], {"state": states.astype(np.float32)})
+    q_onnx, advisory = sess.run(["q_values", "advisory"], {"state": states.astype(np.float32)})
     q_nnet = NNetModel(nnet_path).evaluate(states)
     np.testing.assert_allclose(q_onnx, q_pt, rtol=1e-5, atol=1e-5)
     np.testing.assert_allclose(q_nnet, q_pt, rtol=1e-5, atol=1e-5)
     assert (q_onnx.argmax(1) == q_pt.argmax(1)).all()
+    np.testing.assert_array_equal(advisory, Advisor(policy, 0.0).decide(states, INITIAL_MODE)[0])
     meta = {p.key: p.value for p in onnx.load(str(onnx_path)).metadata_props}
     assert json.loads(meta["action_order"]) == list(ACTION_NAMES)
     assert json.loads(meta["state_units"]) == ["m", "rad", "rad", "m/s", "m/s"]
@@ -120,8 +120,49 @@ def test_onnx_and_nnet_give_the_same_q_values(weights, tmp_path):
 
 def test_policy_gives_coc_beyond_range(weights):
     from acas_dqn_ros.core.actions import COC
-    from acas_dqn_ros.core.policy import advise
     path, _ = weights
     policy = QNetworkPolicy.from_file(path)
     states = np.array([[3500.0, 0.0, np.pi, 15.0, 15.0], [np.nan, 0.0, 0.0, 15.0, 15.0]])
-    assert (advise(policy.q_values(states), states, EncounterModelConfig().range_max_m) == COC).all()
+    codes, modes, _ = Advisor(policy, 0.0).decide(states, INITIAL_MODE)
+    assert (codes == COC).all() and (modes == INITIAL_MODE).all()
+
+
+def test_coherent_exports_are_the_advisor(tmp_path):
+    """The coherent ONNX takes state, prev_advisory, last_sense and gives the advisor's Q (costs
+    and margin included) and advisory, COC beyond range included; one NNet per mode."""
+    import onnxruntime as ort
+    from acas_dqn_ros.core.advisor import MODE_ADVISORY, MODE_NAMES, MODE_SENSE, NUM_MODES, mode_of, output_space
+    from acas_dqn_ros.core.network import QNetwork
+
+    model = EncounterModel()
+    torch.manual_seed(0)
+    network = QNetwork([32, 32], model.state_mean, model.state_range, NUM_MODES)
+    space = output_space("coherent")
+    policy = QNetworkPolicy(network, model.config, "coh", {}, space)
+    margin = 0.05
+    advisor = Advisor(policy, margin)
+    onnx_path = export_onnx(network, tmp_path / "c.onnx", space=space, coc_margin=margin,
+                            range_max_m=model.config.range_max_m)
+    rng = np.random.default_rng(5)
+    n = 2000
+    states = model.random_states(n, rng)
+    states[:50, 0] = rng.uniform(3001.0, 5000.0, 50)  # beyond the modelled range: COC
+    prev = rng.integers(0, 6, n)
+    sense = rng.integers(-1, 2, n)
+    modes = mode_of(prev, sense)
+    sess = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    assert [i.name for i in sess.get_inputs()] == ["state", "prev_advisory", "last_sense"]
+    q, advisory = sess.run(["q_values", "advisory"], {"state": states.astype(np.float32),
+                                                      "prev_advisory": prev.astype(np.int64),
+                                                      "last_sense": sense.astype(np.int64)})
+    codes, _, q_ref = advisor.decide(states, modes)
+    np.testing.assert_allclose(q, q_ref, atol=1e-5)
+    assert (advisory == codes).mean() > 0.999  # float32 ties aside
+    assert (advisory[:50] == COC).all()
+    for mode in (0, 3, 7, 9):
+        path = export_nnet(network, tmp_path / f"m{mode}.nnet", model.state_low, model.state_high,
+                           space=space, mode=mode)
+        inside = states[50:]
+        np.testing.assert_allclose(NNetModel(path).evaluate(inside), Advisor(policy, 0.0).q_values(inside, mode),
+                                   atol=1e-5)
+    assert MODE_NAMES[int(mode_of(MODE_ADVISORY[3], MODE_SENSE[3]))] == MODE_NAMES[3]

@@ -1,11 +1,17 @@
 """Encounter sets, closed-loop simulation and the alert metrics on known inputs."""
 import numpy as np
 import pytest
-
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC
+from acas_dqn_ros.core.advisor import Advisor, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
-from acas_dqn_ros.core.evaluate import (EncounterSetConfig, alert_statistics, evaluate_policies,
-                                        make_encounter_set, simulate, world_tracks)
+from acas_dqn_ros.core.evaluate import (
+    EncounterSetConfig,
+    alert_statistics,
+    evaluate_policies,
+    make_encounter_set,
+    simulate,
+    world_tracks,
+)
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
 
@@ -13,14 +19,20 @@ A = {n: i for i, n in enumerate(ACTION_NAMES)}
 
 
 class ConstantPolicy:
+    output_space = output_space("memoryless")
+
     def __init__(self, action, name):
         self.action, self.name = action, name
         self.model_config = EncounterModelConfig()
 
-    def q_values(self, states):
+    def values(self, states):
         q = np.zeros((len(states), 6))
         q[:, self.action] = 1.0
         return q
+
+
+def constant(action, name):
+    return Advisor(ConstantPolicy(action, name), coc_margin=0.0)
 
 
 def straight_line_cpa(states):
@@ -54,7 +66,7 @@ def test_sets_are_reproducible_from_their_seed():
 def test_noise_free_straight_flight_meets_the_straight_line_cpa():
     model = EncounterModel(EncounterModelConfig(bank_noise_deg=0, speed_noise_mps=0))
     enc = make_encounter_set(EncounterSetConfig("c", 500, 2), model)
-    roll = simulate(ConstantPolicy(A["STRAIGHT"], "straight"), model, enc.initial_states, enc.noise)
+    roll = simulate(constant(A["STRAIGHT"], "straight"), model, enc.initial_states, enc.noise)
     np.testing.assert_allclose(roll.min_separation_m, enc.miss_m, atol=1e-6)
 
 
@@ -70,13 +82,26 @@ def test_alert_statistics_on_known_sequences():
     np.testing.assert_array_equal(stats["alerted"], [False, True, True, True])
     np.testing.assert_array_equal(stats["onsets"], [0, 2, 2, 1])
     np.testing.assert_array_equal(stats["reversal"], [False, False, True, False])
+    np.testing.assert_array_equal(stats["reversals"], [0, 0, 1, 0])
+    np.testing.assert_array_equal(stats["alert_periods"], [0, 3, 2, 5])
+
+
+def test_paired_nmac_test_counts_discordant_encounters():
+    from acas_dqn_ros.core.evaluate import paired_nmac_test
+    a = np.array([100.0] * 30 + [1000.0] * 70)
+    b = np.array([100.0] * 5 + [1000.0] * 95)
+    t = paired_nmac_test(a, b, 152.4)
+    assert (t["nmac_a"], t["nmac_b"], t["only_a"], t["only_b"]) == (30, 5, 25, 0)
+    assert t["significant_5pct"] and t["z"] == pytest.approx(5.0)
+    same = paired_nmac_test(a, a, 152.4)
+    assert same["only_a"] == same["only_b"] == 0 and not same["significant_5pct"]
 
 
 def test_same_noise_for_every_policy_and_coc_reference():
     model = EncounterModel()
     sets = [EncounterSetConfig("conflict", 3000, 5), EncounterSetConfig("benign", 1000, 6, miss_min_m=1500,
                                                                           miss_max_m=3000, start_inside_range=False)]
-    report = evaluate_policies([ConstantPolicy(COC, "coc_again")], model, sets)
+    report = evaluate_policies([constant(COC, "coc_again")], model, sets)
     coc, again = report["policies"]["COC"], report["policies"]["coc_again"]
     assert again["conflict"]["p_nmac"] == coc["conflict"]["p_nmac"]  # same encounters, same noise
     assert coc["conflict"]["nmac_risk_ratio"] == pytest.approx(1.0)
@@ -87,7 +112,7 @@ def test_same_noise_for_every_policy_and_coc_reference():
 def test_world_tracks_keep_the_relative_geometry():
     model = EncounterModel()
     enc = make_encounter_set(EncounterSetConfig("c", 50, 3), model)
-    roll = simulate(CocPolicy(), model, enc.initial_states, enc.noise, record=True)
+    roll = simulate(Advisor(CocPolicy()), model, enc.initial_states, enc.noise, record=True)
     own, intr = world_tracks(roll.states, model.config.dt_s)
     np.testing.assert_allclose(np.linalg.norm(intr - own, axis=2), roll.states[:, :, 0], rtol=1e-9)
     # The intruder flies straight in the world: its heading never changes between steps.

@@ -3,7 +3,6 @@ import math
 
 import numpy as np
 import pytest
-
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, NUM_ACTIONS, STRAIGHT
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel, relative_state, segment_min_distance, wrap_angle

@@ -6,12 +6,20 @@ import json
 import numpy as np
 import pytest
 import yaml
-
 from acas_dqn_ros.core.actions import COC, NUM_ACTIONS
+from acas_dqn_ros.core.advisor import INITIAL_MODE, Advisor
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.policy import default_table_path, load_policy_file
-from acas_dqn_ros.core.table import (ScoreTablePolicy, TableFileError, TableGridConfig, UniformGrid,
-                                     grid_points_to_states, load_table, save_table, states_to_grid_points)
+from acas_dqn_ros.core.table import (
+    ScoreTablePolicy,
+    TableFileError,
+    TableGridConfig,
+    UniformGrid,
+    grid_points_to_states,
+    load_table,
+    save_table,
+    states_to_grid_points,
+)
 
 from ..conftest import REPO_ROOT
 
@@ -77,7 +85,7 @@ def test_table_policy_reads_the_table(tmp_path):
     pts = grid.points()[::7]
     inside = np.hypot(pts[:, 0], pts[:, 1]) > 0  # theta is undefined at the origin
     states = grid_points_to_states(pts[inside])
-    np.testing.assert_allclose(policy.q_values(states), q.reshape(-1, NUM_ACTIONS)[::7][inside], atol=1e-5)
+    np.testing.assert_allclose(policy.values(states), q.reshape(-1, NUM_ACTIONS)[::7][inside], atol=1e-5)
 
 
 def test_table_file_errors_say_what_is_wrong(tmp_path):
@@ -101,16 +109,20 @@ def test_table_file_errors_say_what_is_wrong(tmp_path):
         load_table(tmp_path / "other.npz")
 
 
-def test_shipped_table_carries_the_config_that_made_it():
-    table = load_table(default_table_path())
-    preset = yaml.safe_load((REPO_ROOT / "config" / "table" / "default.yaml").read_text())
+@pytest.mark.parametrize("variant, preset_name", [("paper", "default"), ("coherent", "coherent")])
+def test_shipped_table_carries_the_config_that_made_it(variant, preset_name):
+    table = load_table(default_table_path(variant))
+    preset = yaml.safe_load((REPO_ROOT / "config" / "table" / f"{preset_name}.yaml").read_text())
     solve_config = table.metadata["solve_config"]
-    for key in ("gamma", "noise_quadrature", "bank_points", "speed_points", "tolerance", "seed"):
+    for key in ("gamma", "noise_quadrature", "bank_points", "speed_points", "tolerance", "seed", "policy_kind"):
         assert solve_config[key] == preset[key], key
     assert {k: solve_config["grid"][k] for k in preset["grid"]} == preset["grid"]
+    if "costs" in preset:
+        assert solve_config["costs"] == preset["costs"]
     assert table.metadata["solve_summary"]["converged"]
-    policy = ScoreTablePolicy(table)
-    head_on_close = np.array([[600.0, 0.0, np.pi, 15.0, 15.0]])
+    assert table.output_space.kind == preset["policy_kind"]
+    advisor = Advisor(ScoreTablePolicy(table), 0.0)
+    head_on_close = np.array([[1200.0, 0.1, np.pi, 15.0, 15.0]])  # 40 s to go, slightly left
     far = np.array([[2900.0, 0.0, 0.0, 15.0, 15.0]])  # ahead, same speed and heading: no threat
-    assert int(np.argmax(policy.q_values(head_on_close))) != COC
-    assert int(np.argmax(policy.q_values(far))) == COC
+    assert advisor.decide(head_on_close, INITIAL_MODE)[0][0] != COC
+    assert advisor.decide(far, INITIAL_MODE)[0][0] == COC

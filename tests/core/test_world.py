@@ -3,13 +3,19 @@ import math
 
 import numpy as np
 import pytest
-
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.scenario import AircraftSpec, Scenario, fly_scenario, load_scenario, scenario_names
-from acas_dqn_ros.core.world import (Kinematics, OwnshipPilot, StraightFlyer, noise_stream,
-                                     period_min_separation, relative_states_at, relative_to)
+from acas_dqn_ros.core.world import (
+    Kinematics,
+    OwnshipPilot,
+    StraightFlyer,
+    noise_stream,
+    period_min_separation,
+    relative_states_at,
+    relative_to,
+)
 
 
 class FixedNoise:
@@ -75,7 +81,7 @@ def test_bad_scenario_is_a_clear_error(tmp_path):
 def test_noise_free_head_on_reference_matches_straight_line_geometry():
     model = EncounterModel(EncounterModelConfig(bank_noise_deg=0, coc_bank_noise_deg=0, speed_noise_mps=0))
     s = Scenario("t", AircraftSpec("own", 0, 0, 0, 15), (AircraftSpec("i", 1800, 40, 180, 15),), 100.0, 0)
-    result = fly_scenario(s, model, policy=None)
+    result = fly_scenario(s, model, advisor=None)
     assert result.min_separation_m["i"] == pytest.approx(40.0, abs=1e-6)
     assert result.advisories == [COC] * 20
 

@@ -9,10 +9,10 @@ import time
 import numpy as np
 import pytest
 import torch
+from acas_dqn_ros.core.advisor import MODE_NAMES, NEXT_MODE, mode_by_name
+from acas_dqn_ros.core.policy import default_table_path, default_weights_path, load_policy_file
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, default_table_path, default_weights_path, load_policy_file
 
 pytestmark = pytest.mark.ros
 
@@ -25,8 +25,9 @@ class Rig:
     count = 0
 
     def __init__(self, node, start_node, params=None, feed_ownship=True, feed_intruder=True):
+        from acas_dqn_ros.qos import ADVISORY_SUB_QOS, STATE_QOS
+
         from acas_msgs_py.msg import Advisory, AircraftState
-        from acas_dqn_ros.qos import ADVISORY_QOS, STATE_QOS
 
         Rig.count += 1
         self.ns = f"/rig{os.getpid()}_{Rig.count}"  # a namespace per rig: no cross-talk between tests
@@ -39,16 +40,17 @@ class Rig:
         self.pub_int = node.create_publisher(AircraftState, f"{self.ns}/intruders/state", STATE_QOS)
         self.advisories: list[tuple[float, object]] = []
         node.create_subscription(Advisory, f"{self.ns}/advisory",
-                                 lambda m: self.advisories.append((time.monotonic(), m)), ADVISORY_QOS)
+                                 lambda m: self.advisories.append((time.monotonic(), m)), ADVISORY_SUB_QOS)
         self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
+        # ready once both state publishers are matched with the node's subscriptions and an
+        # advisory has come from it (a message sent before the endpoints match is lost)
+        matched = lambda: (self.pub_own.get_subscription_count() >= 1  # noqa: E731
+                           and self.pub_int.get_subscription_count() >= 1 and bool(self.advisories))
+        assert node.spin_until(matched, 30.0), self.proc.output()
+        self.t_matched_s = self.now_s()
         self.timer = node.create_timer(0.05, self.feed)
-        # ready once the node demonstrably hears both streams (a message sent before the
-        # endpoints match is lost, which would make the first fuzz example meaningless)
-        if feed_ownship and feed_intruder:
-            ready = lambda: sum(m.valid for _, m in self.advisories) >= 2  # noqa: E731
-        else:
-            ready = lambda: len(self.advisories) >= 3  # noqa: E731
-        assert node.spin_until(ready, 30.0), self.proc.output()
+        if feed_ownship and feed_intruder:  # and the node demonstrably hears both streams
+            assert node.spin_until(lambda: sum(m.valid for _, m in self.advisories) >= 2, 30.0), self.proc.output()
 
     def now_s(self) -> float:
         return self.node.get_clock().now().nanoseconds * 1e-9
@@ -168,28 +170,34 @@ def test_fuzzed_inputs_flag_the_cycle_and_never_kill_the_node(fuzz_rig, case):
 
 def test_valid_advisory_content(test_node, start_node):
     rig = Rig(test_node, start_node)
-    m = [m for m in rig.next_advisories(3) if m.valid][-1]
+    got = [m for m in rig.next_advisories(4) if m.valid]
+    m = got[-1]
     assert list(m.intruder_ids) == ["intruder_1"]
     assert m.code < 6 and len(m.q_values) == 6 and np.isfinite(m.q_values).all()
-    q = np.array(m.q_values, dtype=np.float64)
-    q[m.COC] += DEFAULT_COC_MARGIN  # the node's online cost in favour of COC
-    assert m.code == int(np.argmax(q))
-    assert m.fusion == "max_sum" and m.policy.startswith("dqn:")
+    # q_values are what the node decided on: coherence costs and the COC margin included
+    assert m.code == int(np.argmax(np.array(m.q_values, dtype=np.float64)))
+    assert m.fusion == "max_sum" and m.policy == "dqn:acas_dqn_coherent.pt", m.policy
+    # the mode is carried from cycle to cycle
+    for before, after in zip(got, got[1:]):
+        assert after.mode == NEXT_MODE[before.mode, after.code], (before.mode_name, after.code, after.mode_name)
+        assert after.mode_name == MODE_NAMES[after.mode]
     t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
     assert abs(round(t / PERIOD_S) * PERIOD_S - t) < 1e-3  # stamped with its cycle time
 
 
 def test_missing_topics_are_reported(test_node, start_node):
     rig = Rig(test_node, start_node, feed_ownship=False, feed_intruder=False)
-    m = rig.next_advisories(1)[0]
+    m = rig.next_advisories(1, since_s=rig.t_matched_s + PERIOD_S)[0]  # a cycle after the match, not history
     assert not m.valid
     assert "no ownship state received" in m.reason and "no intruder state received" in m.reason
     rig.feed_ownship = rig.feed_intruder = True
-    assert any(a.valid for a in rig.next_advisories(4))
-    rig.feed_ownship = False  # the ownship topic goes silent
-    test_node.spin_until(lambda: False, 1.5)
-    m = rig.next_advisories(1)[0]
-    assert not m.valid and "ownship state" in m.reason and "old" in m.reason
+    assert any(a.valid for a in rig.next_advisories(4, since_s=rig.now_s()))
+    rig.feed_ownship = False  # the ownship topic goes silent: max_state_age_s (1 s) later it is stale
+    t_silent = rig.now_s()
+    stale = lambda m: not m.valid and "ownship state" in m.reason and "old" in m.reason  # noqa: E731
+    assert test_node.spin_until(lambda: any(
+        stale(m) and m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 >= t_silent + 1.0
+        for _, m in rig.advisories), 15.0), [m.reason for _, m in rig.advisories[-5:]]
 
 
 def test_shutdown_leaves_an_invalid_last_advisory(test_node, start_node):
@@ -249,16 +257,30 @@ def test_wrong_action_order_stops_the_node(start_node, tmp_path):
     assert code != 0 and "action order" in out
 
 
-def test_score_table_policy_runs_in_the_node(test_node, start_node):
-    rig = Rig(test_node, start_node, params={"policy_type": "table"})
+@pytest.mark.parametrize("variant, file_name", [("coherent", "score_table_coherent.npz"),
+                                                ("paper", "score_table_default.npz")])
+def test_score_table_policy_runs_in_the_node(test_node, start_node, variant, file_name):
+    rig = Rig(test_node, start_node, params={"policy_type": "table", "policy_variant": variant})
     m = [m for m in rig.next_advisories(3) if m.valid][-1]
-    assert m.policy == "table:score_table_default.npz", m.policy
+    assert m.policy == f"table:{file_name}", m.policy
     q = np.array(m.q_values, dtype=np.float64)
-    policy = load_policy_file(default_table_path())
+    policy = load_policy_file(default_table_path(variant))
     assert np.isfinite(q).all() and q.shape == (6,)
-    q[m.COC] += DEFAULT_COC_MARGIN
     assert m.code == int(np.argmax(q))
     assert policy.table.n_values > 1_000_000  # the node holds the real table
+
+
+def test_a_restarted_node_starts_from_its_stated_mode(test_node, start_node):
+    rig = Rig(test_node, start_node, params={"initial_mode": "LEFT_10"})
+    assert "starting in mode LEFT_10" in rig.proc.output()
+    first = next(m for _, m in rig.advisories if m.valid)
+    assert first.mode == NEXT_MODE[mode_by_name("LEFT_10"), first.code], (first.code, first.mode_name)
+
+
+def test_bad_initial_mode_stops_the_node(start_node):
+    proc = start_node("advisory_node", {"use_sim_time": False, "initial_mode": "LEFT_30"})
+    proc.proc.wait(timeout=60)
+    assert proc.proc.returncode != 0 and "initial_mode" in proc.output() and "COC/none" in proc.output()
 
 
 def test_table_file_errors_stop_the_node(start_node, tmp_path):
@@ -281,3 +303,46 @@ def test_bad_parameter_stops_the_node(start_node):
     proc = start_node("advisory_node", {"use_sim_time": False, "fusion_mode": "average"})
     proc.proc.wait(timeout=60)
     assert proc.proc.returncode != 0 and "fusion_mode" in proc.output()
+
+
+def test_a_refused_parameter_set_changes_nothing(rclpy_context):
+    """Validation happens before any change is applied: an atomic set with a read-only
+    parameter in it is refused whole, and the cycles keep the old values."""
+    from acas_dqn_ros.nodes.advisory_node import AdvisoryNode
+    from rclpy.parameter import Parameter
+
+    threads = torch.get_num_threads()  # the node sets one thread for itself
+    node = AdvisoryNode(context=rclpy_context, parameter_overrides=[Parameter("use_sim_time", value=False)])
+    try:
+        before = node.advisor.coc_margin
+        refused = node.set_parameters_atomically([Parameter("coc_margin", value=0.5),
+                                                  Parameter("policy_type", value="table")])
+        assert not refused.successful and "policy_type" in refused.reason
+        assert node.advisor.coc_margin == before == node.get_parameter("coc_margin").value
+        refused = node.set_parameters_atomically([Parameter("fusion_mode", value="max_min"),
+                                                  Parameter("coc_margin", value=50.0)])  # out of range
+        assert not refused.successful and node.advisor.fusion == "max_sum"
+        accepted = node.set_parameters_atomically([Parameter("coc_margin", value=0.5),
+                                                   Parameter("fusion_mode", value="max_min")])
+        assert accepted.successful and node.advisor.coc_margin == 0.5 and node.advisor.fusion == "max_min"
+    finally:
+        node.destroy_node()
+        torch.set_num_threads(threads)
+
+
+def test_every_problem_of_a_message_is_in_the_reason():
+    from acas_dqn_ros.nodes.advisory_node import MAX_REASON_CHARS, bounded_reason, check_state
+
+    from acas_msgs_py.msg import AircraftState
+
+    msg = AircraftState()
+    msg.header.frame_id = "odom"
+    msg.position.x, msg.position.y = math.nan, 1e300
+    msg.heading_rad, msg.ground_speed_mps = math.inf, -3.0
+    problems = check_state(msg, "map", (8.0, 22.0), 1e6)
+    text = "; ".join(problems)
+    for expected in ("unknown frame", "non-finite position.x", "position.y 1e+300 m beyond", "non-finite heading_rad",
+                     "ground speed -3 m/s outside"):
+        assert expected in text, text
+    long = bounded_reason([f"intruder_{i}: unknown frame 'x' (expected 'map')" for i in range(200)])
+    assert len(long) <= MAX_REASON_CHARS and long.endswith("more problem(s)")

@@ -10,13 +10,13 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 
 import pytest
-
 from acas_dqn_ros.core.actions import ACTION_NAMES
+from acas_dqn_ros.core.advisor import Advisor
+from acas_dqn_ros.core.evaluate import alert_statistics
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, default_table_path, default_weights_path, load_policy_file
+from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
 
 from .conftest import ros_env
@@ -35,11 +35,11 @@ def acas_sim(tmp_path, scenario, *extra):
     return json.loads(out.read_text()), proc.stdout
 
 
-def reference(scenario, fusion="max_sum", equipped=True, policy_type="dqn"):
-    path = default_table_path() if policy_type == "table" else default_weights_path()
-    policy = load_policy_file(path, policy_type, coc_margin=DEFAULT_COC_MARGIN)  # the node's defaults
-    return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), policy if equipped else None,
-                        fusion, start_time_s=START_S)
+def reference(scenario, fusion="max_sum", equipped=True, policy_type="dqn", variant="coherent"):
+    policy = load_policy_file(default_policy_path(policy_type, variant), policy_type)
+    advisor = Advisor(policy, fusion=fusion)  # the node's defaults
+    return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), advisor if equipped else None,
+                        start_time_s=START_S)
 
 
 @pytest.mark.parametrize("scenario", ["head_on", "crossing"])
@@ -47,7 +47,6 @@ def test_advisories_increase_separation_and_match_the_core_model(tmp_path, scena
     echo = subprocess.Popen([sys.executable, "-m", "acas_dqn_ros.tools.echo", "advisory", "--count", "3",
                              "--timeout", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=ros_env())
-    time.sleep(0.5)
     equipped, printed = acas_sim(tmp_path, scenario)
     echo_out, echo_err = echo.communicate(timeout=120)
     assert echo.returncode == 0, echo_err
@@ -88,13 +87,25 @@ def test_other_scenarios_run_and_match_the_core_model(tmp_path, scenario):
     assert [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)] == [ACTION_NAMES[c] for c in ref.advisories]
 
 
-def test_score_table_in_the_same_graph(tmp_path):
-    """The same ROS graph flies the score-table baseline (policy_type table)."""
-    summary, printed = acas_sim(tmp_path, "head_on", "--policy-type", "table")
+@pytest.mark.parametrize("variant, file_name", [("coherent", "score_table_coherent.npz"),
+                                                ("paper", "score_table_default.npz")])
+def test_score_table_in_the_same_graph(tmp_path, variant, file_name):
+    """The same ROS graph flies the score-table baseline (policy_type table), both variants."""
+    summary, printed = acas_sim(tmp_path, "head_on", "--policy-type", "table", "--policy-variant", variant)
     assert summary["clean_exit"] and summary["invalid_advisories"] == 0
-    assert summary["alert_onsets"] >= 1 and "table:score_table_default.npz" in printed
-    ref = reference("head_on", policy_type="table")
+    assert summary["alert_onsets"] >= 1 and f"table:{file_name}" in printed
+    ref = reference("head_on", policy_type="table", variant=variant)
     assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
     assert summary["overall_min_separation_m"] > reference("head_on", equipped=False).overall_min_separation_m
     graph_codes = [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)]
     assert graph_codes == [ACTION_NAMES[c] for c in ref.advisories]
+
+
+def test_head_on_demo_gives_one_alert_and_no_reversal(tmp_path):
+    """What ./setup.sh shows a new user: the shipped (coherent) policy, the head-on scenario."""
+    summary, printed = acas_sim(tmp_path, "head_on")
+    assert summary["alert_onsets"] == 1 and summary["reversals"] == 0, printed
+    codes = [a["code"] for a in summary["advisories"] if a["valid"]]
+    stats = alert_statistics(codes)  # the monitor's counts are the evaluator's
+    assert int(stats["onsets"][0]) == summary["alert_onsets"] and int(stats["reversals"][0]) == summary["reversals"]
+    assert "mode " in printed

@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS
 
 from .conftest import ros_env, yaml_value

@@ -1,5 +1,4 @@
 import pytest
-
 from acas_trainer.config import TrainConfig
 
 

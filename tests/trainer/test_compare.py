@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from acas_dqn_ros.core.model import EncounterModel
 from acas_trainer.compare import agreement, conflict_region_states, main, range_rate_mps
 

@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 import torch
-
+from acas_dqn_ros.core.advisor import INITIAL_MODE, NUM_MODES, Advisor, mode_by_name
 from acas_dqn_ros.core.checkpoint import load_weights
 from acas_dqn_ros.core.model import EncounterModel
 from acas_trainer.config import TrainConfig
@@ -34,9 +34,10 @@ def test_actions_random_during_initial_fill_then_greedy():
     learner = QLearner(cfg, model, torch.device("cpu"))
     rng = np.random.default_rng(0)
     states = model.random_states(600, rng)
-    first = learner.act(states, rng)
+    modes = np.full(600, INITIAL_MODE)
+    first = learner.act(states, modes, rng)
     assert len(np.unique(first)) == 6  # random phase
-    again = learner.act(states, rng)  # epsilon 0: purely greedy now
+    again = learner.act(states, modes, rng)  # epsilon 0: purely greedy now
     with torch.no_grad():
         greedy = learner.online(torch.as_tensor(states, dtype=torch.float32)).argmax(1).numpy()
     np.testing.assert_array_equal(again, greedy)
@@ -155,7 +156,72 @@ def test_help_documents_every_field():
     out = subprocess.run([sys.executable, "-m", "acas_trainer.train", "--help"], capture_output=True, text=True)
     assert out.returncode == 0
     for f in dataclasses.fields(TrainConfig):
-        if f.name != "model":
+        if f.name not in ("model", "costs"):
             assert f"--{f.name}" in out.stdout
-    assert "Target_Freq" in out.stdout and "--model.r_min_m" in out.stdout
+    assert "Target_Freq" in out.stdout and "--model.r_min_m" in out.stdout and "--costs.reversal" in out.stdout
     assert "Minimum allowable separation" in " ".join(out.stdout.split())
+
+
+def test_config_defaults_are_the_documented_fast_preset():
+    import yaml
+
+    from tests.conftest import REPO_ROOT
+
+    preset = yaml.safe_load((REPO_ROOT / "config" / "train" / "fast.yaml").read_text())
+    defaults = TrainConfig().to_dict()
+    for key, value in preset.items():
+        if key != "model":
+            assert defaults[key] == value, key
+
+
+def test_coherent_training_learns_one_value_per_mode_and_resumes_exactly(tmp_path, tiny_config):
+    from acas_dqn_ros.core.export import NNetModel
+    from acas_dqn_ros.core.policy import QNetworkPolicy
+
+    cfg = dataclasses.replace(tiny_config, policy_kind="coherent", checkpoint_every_updates=60)
+    full = train(cfg, tmp_path / "full", progress=False)
+    train(dataclasses.replace(cfg, total_updates=60), tmp_path / "half", progress=False, export=False)
+    resumed = train(cfg, tmp_path / "half", resume=True, progress=False, export=False)
+    for x, y in zip(_weights_tensors(full), _weights_tensors(resumed)):
+        torch.testing.assert_close(x, y, rtol=0, atol=0)  # trajectory modes are restored too
+    policy = QNetworkPolicy.from_file(full)
+    assert policy.output_space.kind == "coherent" and policy.network.n_outputs == NUM_MODES
+    assert policy.metadata["outputs"]["costs"] == cfg.costs.to_dict()
+    advisor = Advisor(policy, 0.0)
+    states = EncounterModel().random_states(200, np.random.default_rng(2))
+    mode = mode_by_name("STRAIGHT/left")
+    nnet = NNetModel(full.with_name("weights.mode_STRAIGHT_left.nnet"))
+    np.testing.assert_allclose(nnet.evaluate(states), advisor.q_values(states, mode), atol=1e-5)
+
+
+def test_a_kill_between_replay_and_checkpoint_keeps_the_pair_consistent(tmp_path, tiny_config, monkeypatch):
+    """The replay memory of a checkpoint is the one saved with it, whatever moment a kill hits."""
+    import acas_trainer.train as train_module
+
+    cfg = dataclasses.replace(tiny_config, checkpoint_every_updates=60)
+    run = tmp_path / "run"
+    train(dataclasses.replace(cfg, total_updates=60), run, progress=False, export=False)
+    saved = torch.load(run / "checkpoint.pt", weights_only=True)
+    real_save = torch.save
+
+    class Killed(Exception):
+        pass
+
+    def killed_while_saving_the_checkpoint(obj, path, *args, **kwargs):
+        if str(path).endswith("checkpoint.pt.tmp"):
+            raise Killed  # the new replay file is on disk, the new checkpoint is not
+        return real_save(obj, path, *args, **kwargs)
+
+    monkeypatch.setattr(train_module.torch, "save", killed_while_saving_the_checkpoint)
+    with pytest.raises(Killed):
+        train(cfg, run, resume=True, progress=False, export=False)
+    monkeypatch.setattr(train_module.torch, "save", real_save)
+    state = torch.load(run / "checkpoint.pt", weights_only=True)
+    assert state["learner"]["updates"] == saved["learner"]["updates"] == 60
+    replay = np.load(run / state["replay_file"])
+    assert len(replay["actions"]) == min(state["learner"]["samples"], cfg.replay_capacity)
+    # and the run resumes to the weights of an uninterrupted one
+    resumed = train(cfg, run, resume=True, progress=False, export=False)
+    full = train(cfg, tmp_path / "full", progress=False, export=False)
+    for x, y in zip(_weights_tensors(full), _weights_tensors(resumed)):
+        torch.testing.assert_close(x, y, rtol=0, atol=0)

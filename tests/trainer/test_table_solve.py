@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 import torch
-
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, NUM_ACTIONS
+from acas_dqn_ros.core.advisor import MODE_ADVISORY, Advisor, CoherenceCosts
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, evaluate_policies
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig, load_table
@@ -26,7 +26,7 @@ def _state_index(solver, x, y, psi, v_own, v_int):
 
 
 def test_first_backup_is_the_hand_computed_reward():
-    solver = TableSolver(SolveConfig(grid=TINY), progress=False)
+    solver = TableSolver(SolveConfig(grid=TINY, policy_kind="memoryless"), progress=False)
     row, _ = _state_index(solver, 1000.0, 0.0, math.pi, 10.0, 10.0)  # head-on, 1000 m ahead
     q = solver.backup(torch.zeros(solver.grid.size, NUM_ACTIONS)).numpy()[row]
     # closing at 20 m/s for 5 s: the segment's closest point is 900 m
@@ -51,35 +51,39 @@ def _naive_interpolate(axes, values, point):
     return total
 
 
+@pytest.mark.parametrize("kind", ["memoryless", "coherent"])
 @pytest.mark.parametrize("state", [(1000.0, 1000.0, math.pi / 2, 20.0, 10.0), (-2000.0, 0.0, 0.0, 10.0, 20.0),
                                    (0.0, -1000.0, -math.pi, 20.0, 20.0)])
-def test_backup_matches_the_expectation_written_out(state):
+def test_backup_matches_the_expectation_written_out(state, kind):
     """E over every bank x own-speed x intruder-speed sigma point, successors through the
     core model's transition and interpolated corner by corner, against the solver's
-    factored sparse backup."""
-    config = SolveConfig(grid=TINY, gamma=0.9)
+    factored sparse backup. Coherent: output m is backed up under its advisory, and the
+    successor's utility is max over a' of R_c[m, a'] + G(s', next mode)."""
+    config = SolveConfig(grid=TINY, gamma=0.9, policy_kind=kind)
     solver = TableSolver(config, progress=False)
     model = EncounterModel(config.model)
-    q = np.random.default_rng(3).uniform(-1.0, 0.0, size=(solver.grid.size, NUM_ACTIONS)).astype(np.float32)
+    space = solver.space
+    q = np.random.default_rng(3).uniform(-1.0, 0.0, size=(solver.grid.size, space.n_outputs)).astype(np.float32)
     q[~solver.active] = 0.0
     got = solver.backup(torch.from_numpy(q.copy())).numpy()
     row, flat = _state_index(solver, *state)
-    utility = q.max(axis=1)
-    utility[~solver.active] = 0.0
-    utility = utility.reshape(solver.grid.shape)
     axes = solver.grid.axes()
     x, y, psi, vo, vi = solver.grid.points()[flat]
     s = np.array([math.hypot(x, y), math.atan2(y, x), psi, vo, vi])
     zb, wb = noise_quadrature("sigma", config.bank_points, None)
     zs, ws = noise_quadrature("sigma", config.speed_points, None)
-    for a in range(NUM_ACTIONS):
+    for j in range(space.n_outputs):
+        a = int(MODE_ADVISORY[j]) if kind == "coherent" else j
+        utility = (q[:, space.column[j]] + space.rewards[j]).max(axis=1)  # column[j]: identity when memoryless
+        utility[~solver.active] = 0.0
+        utility = utility.reshape(solver.grid.shape)
         expected = 0.0
         for (z1, w1), (z2, w2), (z3, w3) in itertools.product(zip(zb, wb), zip(zs, ws), zip(zs, ws)):
             nxt, reward, _, terminal = model.transition(s, a, z1, z2, z3)
             value = 0.0 if terminal else _naive_interpolate(
                 axes, utility, (nxt[0] * math.cos(nxt[1]), nxt[0] * math.sin(nxt[1]), nxt[2], nxt[3], nxt[4]))
             expected += w1 * w2 * w3 * (float(reward) + config.gamma * value)
-        assert got[row, a] == pytest.approx(expected, abs=2e-5), ACTION_NAMES[a]
+        assert got[row, j] == pytest.approx(expected, abs=2e-5), space.output_names[j]
 
 
 def test_speed_transition_is_a_probability_and_keeps_the_mean_inside():
@@ -107,17 +111,33 @@ def test_killed_solve_resumes_to_the_same_table(tmp_path):
         solve(changed, tmp_path / "resumed", progress=False)
 
 
-def test_solved_table_beats_coc_in_the_closed_loop(tmp_path):
-    config = SolveConfig(grid=TableGridConfig(n_xy=25, n_psi=19, n_v_own=2, n_v_int=2))
+@pytest.mark.parametrize("kind", ["coherent", "memoryless"])
+def test_solved_table_beats_coc_in_the_closed_loop(tmp_path, kind):
+    config = SolveConfig(grid=TableGridConfig(n_xy=25, n_psi=19, n_v_own=2, n_v_int=2), policy_kind=kind)
     summary = solve(config, tmp_path / "table", progress=False)
-    assert summary["converged"]
+    assert summary["converged"] and summary["policy_kind"] == kind
     policy = ScoreTablePolicy.from_file(tmp_path / "table" / "table.npz")
+    assert policy.output_space.kind == kind
     model = EncounterModel(policy.model_config)
     sets = [EncounterSetConfig("conflict", 3000, 11), EncounterSetConfig(
         "benign", 3000, 12, miss_min_m=1500.0, miss_max_m=3000.0, start_inside_range=False)]
-    report = evaluate_policies([policy], model, sets)["policies"]
+    report = evaluate_policies([Advisor(policy, 0.0)], model, sets)["policies"]
     assert report["table"]["conflict"]["p_nmac"] < 0.25 * report["COC"]["conflict"]["p_nmac"]
     assert report["table"]["benign"]["alert_rate"] < 0.5
+    if kind == "coherent":
+        assert report["table"]["conflict"]["reversal_rate"] < 0.05
+        assert report["table"]["conflict"]["alerts_per_encounter"] < 1.3
+
+
+def test_coherent_solve_without_costs_is_the_memoryless_solve(tmp_path):
+    """With every coherence cost 0 the mode cannot matter: G(s, m) = Q(s, advisory of m)."""
+    grid = TableGridConfig(n_xy=13, n_psi=9, n_v_own=2, n_v_int=2)
+    free = CoherenceCosts(reversal=0, alert_onset=0, strengthen=0, weaken=0, coc_reward=0)
+    solve(SolveConfig(grid=grid, policy_kind="coherent", costs=free, tolerance=1e-6), tmp_path / "c", progress=False)
+    solve(SolveConfig(grid=grid, policy_kind="memoryless", tolerance=1e-6), tmp_path / "m", progress=False)
+    g = load_table(tmp_path / "c" / "table.npz").q_values
+    q = load_table(tmp_path / "m" / "table.npz").q_values
+    np.testing.assert_allclose(g, q[..., MODE_ADVISORY], atol=2e-4)
 
 
 def test_sigkilled_solve_resumes_from_its_checkpoint(tmp_path):

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-
+from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, evaluate_policies
 from acas_dqn_ros.core.export import NNetModel
 from acas_dqn_ros.core.model import EncounterModel
@@ -22,7 +22,7 @@ def test_short_training_run_beats_coc(tmp_path):
     weights = train(cfg, tmp_path / "run", progress=False)
     policy = QNetworkPolicy.from_file(weights, name="short_run")
     model = EncounterModel(policy.model_config)
-    report = evaluate_policies([policy], model, [EncounterSetConfig("conflict", 4000, 21)])
+    report = evaluate_policies([Advisor(policy, 0.0)], model, [EncounterSetConfig("conflict", 4000, 21)])
     coc = report["policies"]["COC"]["conflict"]
     dqn = report["policies"]["short_run"]["conflict"]
     assert dqn["p_nmac"] < 0.6 * coc["p_nmac"], json.dumps(report["policies"], indent=1)
@@ -30,7 +30,7 @@ def test_short_training_run_beats_coc(tmp_path):
     # the run's exports (written by train) give the network's Q-values
     import onnxruntime as ort
     states = model.random_states(256, np.random.default_rng(0))
-    q = policy.q_values(states)
+    q = policy.values(states)
     sess = ort.InferenceSession(str(weights.with_suffix(".onnx")), providers=["CPUExecutionProvider"])
     np.testing.assert_allclose(sess.run(["q_values"], {"state": states.astype(np.float32)})[0], q, atol=1e-5)
     np.testing.assert_allclose(NNetModel(weights.with_suffix(".nnet")).evaluate(states), q, atol=1e-5)

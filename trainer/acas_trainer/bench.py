@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
+from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, make_encounter_set, simulate
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import QNetworkPolicy
@@ -62,7 +62,7 @@ def bench_evaluator(weights: Path, n_encounters: int) -> tuple[float, float]:
     model = EncounterModel(policy.model_config)
     enc = make_encounter_set(EncounterSetConfig("conflict", n_encounters, 1), model)
     start = time.perf_counter()
-    simulate(policy, model, enc.initial_states, enc.noise)
+    simulate(Advisor(policy), model, enc.initial_states, enc.noise)
     elapsed = time.perf_counter() - start
     return n_encounters / elapsed, elapsed
 

@@ -20,13 +20,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
 from acas_dqn_ros.core.actions import IS_ALERT, PSI, RANGE, THETA, TURN_SENSE, V_INT, V_OWN  # noqa: E402
+from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, INITIAL_MODE, Advisor  # noqa: E402
 from acas_dqn_ros.core.checkpoint import WeightsFileError  # noqa: E402
 from acas_dqn_ros.core.evaluate import default_sets, evaluate_policies, format_report  # noqa: E402
 from acas_dqn_ros.core.model import EncounterModel  # noqa: E402
-from acas_dqn_ros.core.policy import (DEFAULT_COC_MARGIN, QNetworkPolicy, advise, default_table_path,  # noqa: E402
-                                      default_weights_path)
+from acas_dqn_ros.core.policy import QNetworkPolicy, default_table_path, default_weights_path  # noqa: E402
 from acas_dqn_ros.core.table import ScoreTablePolicy  # noqa: E402
 
 from .plot import plot_policy_maps  # noqa: E402
@@ -77,8 +76,9 @@ def agreement(codes_a: np.ndarray, codes_b: np.ndarray) -> dict[str, float]:
     }
 
 
-def policy_codes(policy, states: np.ndarray, coc_margin: float) -> np.ndarray:
-    return advise(policy.q_values(states), states, policy.model_config.range_max_m, coc_margin)
+def policy_codes(policy, states: np.ndarray, coc_margin: float, mode: int = INITIAL_MODE) -> np.ndarray:
+    """The advisories of a policy with this COC margin, in one mode (the encounter's first)."""
+    return Advisor(policy, coc_margin).decide(states, mode)[0]
 
 
 def display_path(path: Path) -> str:
@@ -125,11 +125,11 @@ def time_figures(dqn: QNetworkPolicy, table: ScoreTablePolicy) -> dict:
 
 
 def lookup_speed(policy, states: np.ndarray, repeats: int = 3) -> float:
-    """States per second through q_values, best of a few runs."""
+    """States per second through the policy's values, best of a few runs."""
     best = float("inf")
     for _ in range(repeats):
         t = time.perf_counter()
-        policy.q_values(states)
+        policy.values(states)
         best = min(best, time.perf_counter() - t)
     return len(states) / best
 
@@ -284,17 +284,21 @@ def compare(weights: Path, table_path: Path, out: Path, n_encounters: int, n_sta
     lookup = {"dqn": lookup_speed(dqn, probe), "table": lookup_speed(table, probe)}
     policies = []
     for margin in margins:
-        suffix = f"+coc{margin:g}" if margin else ""
-        policies.append(QNetworkPolicy(dqn.network, dqn.model_config, "dqn" + suffix, dqn.metadata, margin))
-        policies.append(ScoreTablePolicy(table.table, "table" + suffix, margin))
+        for policy in (dqn, table):
+            default = DEFAULT_COC_MARGIN[policy.output_space.kind]
+            name = policy.name if margin is None or margin == default else f"{policy.name}+coc{margin:g}"
+            if name not in {p.name for p in policies}:
+                policies.append(Advisor(policy, margin, name=name))
     t0 = time.perf_counter()
     report = evaluate_policies(policies, model, default_sets(n_encounters, seed + 1))
     eval_s = time.perf_counter() - t0
     pngs = {
         "agreement": plot_agreement(agree, out / "agreement.png"),
         "closed_loop": plot_closed_loop(report, out / "closed_loop.png"),
-        "head_on": plot_policy_maps([dqn, table], 180.0, "head-on (paper Fig. 2)", out / "policy_head_on.png"),
-        "crossing": plot_policy_maps([dqn, table], 90.0, "90 deg crossing (paper Fig. 4)", out / "policy_crossing.png"),
+        "head_on": plot_policy_maps([Advisor(dqn, 0.0), Advisor(table, 0.0)], 180.0, "head-on (paper Fig. 2)",
+                                    out / "policy_head_on.png"),
+        "crossing": plot_policy_maps([Advisor(dqn, 0.0), Advisor(table, 0.0)], 90.0, "90 deg crossing (paper Fig. 4)",
+                                     out / "policy_crossing.png"),
         "convergence": plot_convergence(table, out / "table_convergence.png"),
     }
     figures = {
@@ -322,13 +326,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--encounters", type=int, default=100_000, help="encounters per closed-loop set")
     parser.add_argument("--states", type=int, default=200_000, help="states per agreement region")
     parser.add_argument("--seed", type=int, default=2024, help="seed of the agreement states and encounter sets")
-    parser.add_argument("--coc-margin", type=float, nargs="+", default=[0.0, DEFAULT_COC_MARGIN], metavar="Q",
-                        help="closed-loop runs of both policies with these online costs in favour of COC")
+    parser.add_argument("--coc-margin", type=float, nargs="+", default=[0.0], metavar="Q",
+                        help="closed-loop runs of both policies with these online costs in favour of COC, "
+                             "beside the advisory node's default for each policy's kind")
     args = parser.parse_args(argv)
     command = "acas-compare " + " ".join(argv if argv is not None else sys.argv[1:])
     try:
         figures = compare(args.weights, args.table, args.out, args.encounters, args.states, args.seed,
-                          args.coc_margin, command.strip())
+                          [None] + args.coc_margin, command.strip())
     except (WeightsFileError, OSError, ValueError) as exc:
         print(f"acas-compare: error: {exc}", file=sys.stderr)
         return 2

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-
+from acas_dqn_ros.core.advisor import POLICY_KINDS, CoherenceCosts
 from acas_dqn_ros.core.config import EncounterModelConfig
 
 
@@ -38,19 +38,20 @@ class DictConfig:
 
 @dataclass
 class TrainConfig(DictConfig):
-    """DQN training run (paper section III-V, Table 1)."""
+    """DQN training run (paper section III-V, Table 1). The defaults are the `fast` preset
+    (config/train/fast.yaml); config/train/paper.yaml is Table 1."""
 
     config_kind = "training config"
 
     seed: int = 0
     """Seed of every random generator of the run (numpy, torch); one seed, one result."""
-    total_updates: int = 60_000
+    total_updates: int = 40_000
     """Gradient updates to run; the run ends there."""
-    hidden_sizes: list = field(default_factory=lambda: [128, 128, 128])
+    hidden_sizes: list = field(default_factory=lambda: [64, 64, 64])
     """Widths of the hidden ReLU layers, input to output."""
     replay_initial_samples: int = 50_000
     """D_Initial_Size: samples generated with random actions before training starts."""
-    replay_capacity: int = 500_000
+    replay_capacity: int = 400_000
     """D_Max_Size: replay memory capacity; the oldest samples go first."""
     samples_per_update: int = 20
     """Train_Freq: new samples generated between two updates (one per parallel trajectory)."""
@@ -58,7 +59,7 @@ class TrainConfig(DictConfig):
     """Batch_Size: samples per gradient update."""
     n_successors: int = 16
     """Num_Traj: sampled successors per sample for the expected loss, equation (10)."""
-    target_update_every: int = 1_500
+    target_update_every: int = 1_000
     """Target_Freq: gradient updates between copies of the online network to the target."""
     gamma: float = 0.97
     """Discount factor."""
@@ -66,7 +67,7 @@ class TrainConfig(DictConfig):
     """Exploration rate when epsilon-greedy action choice starts."""
     epsilon_final: float = 0.1
     """Final_Epsilon: exploration rate after the annealing."""
-    epsilon_decay_samples: int = 800_000
+    epsilon_decay_samples: int = 500_000
     """Final_Exploration: generated samples (counted from the first) over which epsilon anneals linearly."""
     optimizer: str = "adamax"
     """Optimizer: adamax (paper), adam or sgd."""
@@ -90,12 +91,18 @@ class TrainConfig(DictConfig):
     """Updates between logged scalars (CSV, TensorBoard)."""
     eval_encounters: int = 20_000
     """Conflict and benign encounters of the closed-loop evaluation at the end of the run (0: skip)."""
+    policy_kind: str = "memoryless"
+    """memoryless (the paper's MDP) or coherent (the advisory mode is part of the state, coherence costs apply)."""
     model: EncounterModelConfig = field(default_factory=EncounterModelConfig)
     """Encounter model (reward and dynamics); override fields as --model.NAME."""
+    costs: CoherenceCosts = field(default_factory=CoherenceCosts)
+    """Coherence costs of the coherent model (reward units per advisory period); override as --costs.NAME."""
 
     def __post_init__(self) -> None:
         if isinstance(self.model, dict):
             self.model = EncounterModelConfig.from_dict(self.model)
+        if isinstance(self.costs, dict):
+            self.costs = CoherenceCosts.from_dict(self.costs)
         self.hidden_sizes = [int(h) for h in self.hidden_sizes]
         problems = []
         positive = ("total_updates", "replay_capacity", "samples_per_update", "batch_size",
@@ -119,6 +126,8 @@ class TrainConfig(DictConfig):
             problems.append(f"device must be auto, cpu or cuda (got {self.device!r})")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             problems.append("hidden_sizes must be positive widths")
+        if self.policy_kind not in POLICY_KINDS:
+            problems.append(f"policy_kind must be one of {POLICY_KINDS} (got {self.policy_kind!r})")
         if problems:
             raise ValueError("invalid training config: " + "; ".join(problems))
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 import torch.nn.functional as F
-
 from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE, STATE_DIM
+from acas_dqn_ros.core.advisor import INITIAL_MODE, NEXT_MODE, NUM_MODES, output_space
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
 
@@ -19,13 +19,23 @@ def epsilon_at(sample_count: int, config: TrainConfig) -> float:
 
 
 class QLearner:
-    """Q: online and target networks, epsilon-greedy action choice, the train step."""
+    """Q: online and target networks, epsilon-greedy action choice, the train step.
+
+    The networks output G(s, j) for the policy's output space (core.advisor): one value per
+    advisory (memoryless, the paper) or per next mode (coherent). A sample trains the output
+    j = column[mode, action] it took, towards the expected r + gamma * max_a' Q(s', j, a')
+    with Q(s', j, a') = R_c[j, a'] + G_target(s', column[j, a']) (for the memoryless space
+    column[j] is the identity and R_c is 0: the paper's target)."""
 
     def __init__(self, config: TrainConfig, model: EncounterModel, device: torch.device):
         self.config = config
         self.device = device
-        self.online = QNetwork(config.hidden_sizes, model.state_mean, model.state_range).to(device)
-        self.target = QNetwork(config.hidden_sizes, model.state_mean, model.state_range).to(device)
+        self.space = output_space(config.policy_kind, config.costs)
+        n_out = self.space.n_outputs
+        self.online = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, n_out).to(device)
+        self.target = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, n_out).to(device)
+        self._column = torch.as_tensor(self.space.column, device=device)
+        self._coherence = torch.as_tensor(self.space.rewards, dtype=torch.float32, device=device)
         self.target.load_state_dict(self.online.state_dict())
         self.target.requires_grad_(False)
         params = self.online.parameters()
@@ -38,8 +48,8 @@ class QLearner:
         self.updates = 0
         self.samples = 0  # Algorithm 2's count: actions generated so far
 
-    def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """GETACTION for a batch of states; counts each state as one generated sample."""
+    def act(self, states: np.ndarray, modes: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """GETACTION for a batch of states in their modes; counts each state as one sample."""
         n = len(states)
         first = self.samples
         self.samples += n
@@ -49,8 +59,8 @@ class QLearner:
             return random_actions
         explore = (rng.random(n) < epsilon_at(counts, self.config)) | (counts <= self.config.replay_initial_samples)
         with torch.no_grad():
-            q = self.online(torch.as_tensor(states, dtype=torch.float32, device=self.device))
-        greedy = q.argmax(dim=1).cpu().numpy()
+            g = self.online(torch.as_tensor(states, dtype=torch.float32, device=self.device)).cpu().numpy()
+        greedy = self.space.q_from_values(g, modes).argmax(axis=1)
         return np.where(explore, random_actions, greedy)
 
     def train_step(self, states, actions, rewards, next_states, terminal) -> dict:
@@ -64,7 +74,9 @@ class QLearner:
         done = torch.as_tensor(terminal, device=dev)
         with torch.no_grad():
             batch, k = r.shape
-            q_next = self.target(s_next.reshape(batch * k, STATE_DIM)).reshape(batch, k, NUM_ACTIONS)
+            g_next = self.target(s_next.reshape(batch * k, STATE_DIM)).reshape(batch, k, -1)
+            columns = self._column[a].unsqueeze(1).expand(batch, k, NUM_ACTIONS)  # output j is the next mode
+            q_next = torch.gather(g_next, 2, columns) + self._coherence[a].unsqueeze(1)
             bootstrap = q_next.max(dim=2).values.masked_fill(done, 0.0)
             target = (r + cfg.gamma * bootstrap).mean(dim=1)
         q = self.online(s).gather(1, a.unsqueeze(1)).squeeze(1)
@@ -98,27 +110,40 @@ class SampleGenerator:
     """G: parallel trajectories through the encounter model.
 
     Each trajectory advances along its first sampled successor (Algorithm 1, line 12);
-    an intruder past range_max_m restarts that trajectory from a random state.
+    an intruder past range_max_m restarts that trajectory from a random state. For the
+    coherent model each trajectory also carries its advisory mode; a restart draws a random
+    mode, so every mode is explored.
     """
 
     def __init__(self, model: EncounterModel, n_trajectories: int, n_successors: int,
-                 rng: np.random.Generator):
+                 rng: np.random.Generator, coherent: bool = False):
         self.model = model
         self.n_successors = n_successors
+        self.coherent = coherent
         self.states = model.random_states(n_trajectories, rng)
+        self.modes = self._random_modes(n_trajectories, rng)
+
+    def _random_modes(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        if not self.coherent:
+            return np.full(n, INITIAL_MODE, dtype=np.int64)
+        return rng.integers(0, NUM_MODES, size=n)
 
     def generate(self, learner: QLearner, rng: np.random.Generator, random_actions: bool = False):
-        """One new sample per trajectory; random_actions refills memory without counting."""
-        states = self.states
+        """One new sample per trajectory (state, output index trained, rewards, successors,
+        terminal); random_actions refills memory without counting."""
+        states, modes = self.states, self.modes
         if random_actions:
             actions = rng.integers(0, NUM_ACTIONS, size=len(states))
         else:
-            actions = learner.act(states, rng)
+            actions = learner.act(states, modes, rng)
+        outputs = learner.space.column[modes, actions]
         nxt, rewards, terminal = self.model.sample_successors(states, actions, self.n_successors, rng)
         follow = nxt[:, 0, :].copy()
+        next_modes = NEXT_MODE[modes, actions] if self.coherent else modes.copy()
         restart = follow[:, RANGE] > self.model.config.range_max_m
         if restart.any():
             follow[restart] = self.model.random_states(int(restart.sum()), rng)
-        self.states = follow
-        return (states.astype(np.float32), actions, rewards.astype(np.float32),
+            next_modes[restart] = self._random_modes(int(restart.sum()), rng)
+        self.states, self.modes = follow, next_modes
+        return (states.astype(np.float32), outputs, rewards.astype(np.float32),
                 nxt.astype(np.float32), terminal)

@@ -7,16 +7,22 @@ import sys
 import time
 from pathlib import Path
 
+from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
 from acas_dqn_ros.core.checkpoint import WeightsFileError
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, default_sets, evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import DEFAULT_COC_MARGIN, load_policy_file
+from acas_dqn_ros.core.policy import load_policy_file
 
 
-def load_policy(path: Path, coc_margin: float = 0.0):
-    """A DQN weights file (.pt) or a score table (.npz), named after its run folder or file."""
-    name = _policy_name(path) + (f"+coc{coc_margin:g}" if coc_margin else "")
-    return load_policy_file(path, name=name, coc_margin=coc_margin)
+def load_advisor(path: Path, coc_margin: float | None = None) -> Advisor:
+    """A DQN weights file (.pt) or a score table (.npz) with the decision rule; coc_margin
+    None is the advisory node's default for the policy's kind. Named after its run folder
+    or file, plus the margin when it is not the default."""
+    policy = load_policy_file(path, name=_policy_name(path))
+    advisor = Advisor(policy, coc_margin)
+    if coc_margin is not None and coc_margin != DEFAULT_COC_MARGIN[policy.output_space.kind]:
+        advisor.name = f"{advisor.name}+coc{coc_margin:g}"
+    return advisor
 
 
 def _policy_name(path: Path) -> str:
@@ -24,7 +30,10 @@ def _policy_name(path: Path) -> str:
 
 
 def evaluate_run(weights: Path, out_json: Path, n_encounters: int, seed: int = 12345) -> dict:
-    policies = [load_policy(weights, m) for m in (0.0, DEFAULT_COC_MARGIN)]
+    """The end-of-run report: the policy with the node's default decision rule, and greedy."""
+    policies = [load_advisor(weights)]
+    if policies[0].coc_margin != 0.0:
+        policies.append(load_advisor(weights, 0.0))
     model = EncounterModel(policies[0].model_config)
     report = evaluate_policies(policies, model, default_sets(n_encounters, seed))
     out_json.write_text(json.dumps(report, indent=2))
@@ -45,13 +54,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="straight-line miss distance of conflicts")
     parser.add_argument("--benign-miss", type=float, nargs=2, default=(1500.0, 3000.0), metavar=("MIN_M", "MAX_M"),
                         help="straight-line miss distance of benign encounters")
-    parser.add_argument("--coc-margin", type=float, nargs="+", default=[0.0, DEFAULT_COC_MARGIN], metavar="Q",
+    parser.add_argument("--coc-margin", type=float, nargs="+", default=None, metavar="Q",
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
-                             f"paper; {DEFAULT_COC_MARGIN}: the advisory node's default)")
+                             "paper); default: the advisory node's default for the policy's kind "
+                             f"({', '.join(f'{k} {v:g}' for k, v in DEFAULT_COC_MARGIN.items())})")
     parser.add_argument("--json", type=Path, default=None, help="write the report here")
     args = parser.parse_args(argv)
     try:
-        policies = [load_policy(p, m) for p in args.weights for m in args.coc_margin]
+        policies = [load_advisor(p, m) for p in args.weights for m in (args.coc_margin or [None])]
     except (WeightsFileError, ValueError, OSError) as exc:
         print(f"acas-eval: error: {exc}", file=sys.stderr)
         return 2
@@ -66,6 +76,11 @@ def main(argv: list[str] | None = None) -> int:
         EncounterSetConfig("benign", args.encounters, args.seed + 1, t_lo, t_hi, *args.benign_miss,
                            start_inside_range=False),
     ]
+    names = [p.name for p in policies]
+    if len(set(names)) != len(names):
+        print(f"acas-eval: error: two policies share a name ({names}); put them in differently named files",
+              file=sys.stderr)
+        return 2
     start = time.perf_counter()
     report = evaluate_policies(policies, model, sets)
     elapsed = time.perf_counter() - start

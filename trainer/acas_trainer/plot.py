@@ -15,13 +15,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, NUM_ACTIONS  # noqa: E402
+from acas_dqn_ros.core.advisor import INITIAL_MODE, MODE_NAMES, NUM_MODES, Advisor  # noqa: E402
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, make_encounter_set, simulate, world_tracks  # noqa: E402
 from acas_dqn_ros.core.model import EncounterModel  # noqa: E402
-from acas_dqn_ros.core.policy import CocPolicy, advise  # noqa: E402
+from acas_dqn_ros.core.policy import CocPolicy  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 # Close to the paper's palette: greens right, white straight, blues/grey left, yellow COC.
 ADVISORY_COLORS = ("#1b7f3b", "#8fd18f", "#f4f4f4", "#8fb8e8", "#5a5a8c", "#f2d94e")
@@ -35,30 +35,41 @@ def advisory_legend(ax, **kwargs) -> None:
     ax.legend(handles=handles, fontsize=7, **kwargs)
 
 
-def policy_map(policy, psi_deg: float, v_own: float, v_int: float, extent_m: float = 3000.0, n: int = 301):
-    """Best advisory for an intruder at each (x, y) around the ownship (heading +x)."""
+def policy_map(advisor: Advisor, psi_deg: float, v_own: float, v_int: float, extent_m: float = 3000.0, n: int = 301,
+               mode: int = INITIAL_MODE):
+    """The advisor's advisory for an intruder at each (x, y) around the ownship (heading +x),
+    with `mode` in force (COC and no sense by default: the first advisory of an encounter)."""
     xs = np.linspace(-extent_m, extent_m, n)
     gx, gy = np.meshgrid(xs, xs)
     states = np.stack([np.hypot(gx, gy), np.arctan2(gy, gx), np.full(gx.shape, np.deg2rad(psi_deg)),
                        np.full(gx.shape, v_own), np.full(gx.shape, v_int)], axis=-1).reshape(-1, 5)
-    codes = advise(policy.q_values(states), states, policy.model_config.range_max_m)
+    codes = advisor.decide(states, mode)[0]
     return xs, codes.reshape(gx.shape)
 
 
-def plot_policy_maps(policies: list, psi_deg: float, title: str, path: Path, v_own=10.0, v_int=10.0,
-                     extent_m=3000.0) -> Path:
-    fig, axes = plt.subplots(1, len(policies), figsize=(6.2 * len(policies), 6), squeeze=False)
+def plot_policy_maps(policies: list[Advisor], psi_deg: float, title: str, path: Path, v_own=10.0, v_int=10.0,
+                     extent_m=3000.0, modes: list[int] | None = None) -> Path:
+    """One map per advisor (the mode COC/none in force), or, with `modes`, one map per mode
+    of the first advisor: what it advises while that mode is in force."""
+    panels = [(p, INITIAL_MODE) for p in policies] if modes is None else [(policies[0], m) for m in modes]
+    n_cols = min(len(panels), 5)
+    n_rows = -(-len(panels) // n_cols)
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(6.2 * n_cols, 6 * n_rows), squeeze=False)
     cmap = ListedColormap(ADVISORY_COLORS)
-    for ax, policy in zip(axes[0], policies):
-        xs, codes = policy_map(policy, psi_deg, v_own, v_int, extent_m)
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    for ax, (policy, mode) in zip(axes.ravel(), panels):
+        xs, codes = policy_map(policy, psi_deg, v_own, v_int, extent_m, mode=mode)
         ax.imshow(codes, origin="lower", extent=(xs[0], xs[-1], xs[0], xs[-1]), cmap=cmap,
                   vmin=-0.5, vmax=NUM_ACTIONS - 0.5, interpolation="nearest")
         ax.plot(0, 0, marker=">", color="k", markersize=10)
         ang = np.deg2rad(psi_deg)
         ax.annotate("", xy=(0.9 * extent_m + 300 * np.cos(ang), 0.85 * extent_m + 300 * np.sin(ang)),
                     xytext=(0.9 * extent_m, 0.85 * extent_m), arrowprops=dict(arrowstyle="->", lw=2))
-        margin = getattr(policy, "coc_margin", 0.0)
-        ax.set_title(f"{policy.name}: {title}" + (f", COC margin {margin:g}" if margin else ""), fontsize=10)
+        margin = policy.coc_margin
+        in_force = f", in force: {MODE_NAMES[mode]}" if policy.space.kind == "coherent" else ""
+        ax.set_title(f"{policy.name}: {title}{in_force}" + (f", COC margin {margin:g}" if margin else ""),
+                     fontsize=10)
         ax.set_xlabel("x, along ownship heading (m)")
         ax.set_ylabel("y, left of ownship (m)")
         advisory_legend(ax, loc="lower left")
@@ -121,7 +132,7 @@ def plot_sample_encounters(policy, model: EncounterModel, path: Path, n: int = 4
     enc = make_encounter_set(EncounterSetConfig("sample", n, seed, miss_max_m=100.0), model)
     fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 4.8), squeeze=False)
     for col, ax in enumerate(axes[0]):
-        for pol, style in ((CocPolicy(model.config), ":"), (policy, "-")):
+        for pol, style in ((Advisor(CocPolicy(model.config)), ":"), (policy, "-")):
             roll = simulate(pol, model, enc.initial_states[col:col + 1], enc.noise[:, col:col + 1], record=True)
             own, intr = world_tracks(roll.states, model.config.dt_s)
             own, intr = own[:, 0], intr[:, 0]
@@ -153,10 +164,10 @@ def plot_sample_encounters(policy, model: EncounterModel, path: Path, n: int = 4
 
 def make_all(weights: Path, out_dir: Path, train_log: Path | None = None, target_update_every: int | None = None,
              extra_policies: list | None = None) -> list[Path]:
-    from .evaluate_cli import load_policy
+    from .evaluate_cli import load_advisor
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    policy = load_policy(weights)
+    policy = load_advisor(weights)
     model = EncounterModel(policy.model_config)
     policies = [policy] + list(extra_policies or [])
     made = [
@@ -165,6 +176,11 @@ def make_all(weights: Path, out_dir: Path, train_log: Path | None = None, target
         plot_reward_shape(model, out_dir / "reward_shape.png"),
         plot_sample_encounters(policy, model, out_dir / "sample_encounters.png"),
     ]
+    if policy.space.kind == "coherent":
+        made += [plot_policy_maps([policy], 180.0, "head-on", out_dir / "policy_modes_head_on.png",
+                                  modes=list(range(NUM_MODES))),
+                 plot_policy_maps([policy], 90.0, "90 deg crossing", out_dir / "policy_modes_crossing.png",
+                                  modes=list(range(NUM_MODES)))]
     if train_log is not None and train_log.exists():
         made.append(plot_training_loss(train_log, out_dir / "training_loss.png", target_update_every))
     return made
@@ -178,7 +194,8 @@ def main(argv: list[str] | None = None) -> int:
     src = args.source
     train_log, target_every = None, None
     if src.is_dir():
-        weights, train_log = src / "weights.pt", src / "train_log.csv"
+        weights = src / "weights.pt" if (src / "weights.pt").exists() else src / "table.npz"
+        train_log = src / "train_log.csv"
         try:
             import yaml
             target_every = int(yaml.safe_load((src / "config.yaml").read_text())["target_update_every"])

@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm import tqdm
-
 from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE
+from acas_dqn_ros.core.advisor import MODE_ADVISORY, POLICY_KINDS, CoherenceCosts, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.table import TableGridConfig, UniformGrid, grid_points_to_states, save_table
+from tqdm import tqdm
 
 from .config import DictConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
 from .train import code_version
@@ -68,19 +68,27 @@ class SolveConfig(DictConfig):
     """torch CPU threads for the sweeps; 0 uses all cores."""
     build_chunk_states: int = 65_536
     """States per chunk while building the transition matrix (bounds the temporary memory)."""
+    policy_kind: str = "coherent"
+    """coherent (the advisory mode is part of the state, coherence costs apply) or memoryless (the paper's MDP)."""
     grid: TableGridConfig = field(default_factory=TableGridConfig)
     """Table resolution"""
     model: EncounterModelConfig = field(default_factory=EncounterModelConfig)
     """Encounter model (reward and dynamics)"""
+    costs: CoherenceCosts = field(default_factory=CoherenceCosts)
+    """Coherence costs of the coherent model (reward units per advisory period)"""
 
     def __post_init__(self) -> None:
         if isinstance(self.grid, dict):
             self.grid = TableGridConfig(**self.grid)
+        if isinstance(self.costs, dict):
+            self.costs = CoherenceCosts.from_dict(self.costs)
         if isinstance(self.model, dict):
             self.model = EncounterModelConfig.from_dict(self.model)
         problems = []
         if not 0 < self.gamma < 1:
             problems.append("gamma must be in (0, 1) for value iteration to converge")
+        if self.policy_kind not in POLICY_KINDS:
+            problems.append(f"policy_kind must be one of {POLICY_KINDS} (got {self.policy_kind!r})")
         if self.noise_quadrature not in ("sigma", "sampled"):
             problems.append(f"noise_quadrature must be sigma or sampled (got {self.noise_quadrature!r})")
         for name in ("bank_points", "speed_points", "max_sweeps", "build_chunk_states"):
@@ -115,11 +123,18 @@ def speed_transition(model: EncounterModel, speeds_mps: np.ndarray, nodes: np.nd
 
 
 class TableSolver:
-    """Value iteration Q <- R + gamma * E[max_a' Q(s', a')] on the grid."""
+    """Value iteration on the grid.
+
+    Memoryless (the paper): Q(s, a) <- R(s, a) + gamma * E[max_a' Q(s', a')].
+    Coherent: G(s, m) <- R(s, adv(m)) + gamma * E[max_a' (R_c[m, a'] + G(s', m(m, a')))], one
+    value per state and mode (core.advisor); the kinematics, and so the transition matrices,
+    are the memoryless ones.
+    """
 
     def __init__(self, config: SolveConfig, progress: bool = True):
         self.config = config
         self.model = EncounterModel(config.model)
+        self.space = output_space(config.policy_kind, config.costs)
         self.grid = config.grid.grid(config.model)
         self.grid_xy_psi = UniformGrid(self.grid.lows[:3], self.grid.highs[:3], self.grid.counts[:3])
         self.n_speed_cells = int(self.grid.counts[3] * self.grid.counts[4])
@@ -133,18 +148,23 @@ class TableSolver:
         # Grid nodes beyond range_max_m (the square's corners) are terminal: utility 0.
         self.active = states[:, RANGE] <= config.model.range_max_m
         self.active_index = np.flatnonzero(self.active)
+        # output j of the table is backed up under advisory action_of_output[j]
+        self.action_of_output = (MODE_ADVISORY if self.space.kind == "coherent" else np.arange(NUM_ACTIONS))
         self._build(states[self.active_index], progress)
+
+    @property
+    def n_outputs(self) -> int:
+        return self.space.n_outputs
 
     def _build(self, states: np.ndarray, progress: bool) -> None:
         cfg = self.config
         n = len(states)
         k = len(self.bank_nodes)
         per_row = k * 8
-        rows = n * NUM_ACTIONS
-        nnz = rows * per_row
+        nnz = n * per_row  # per action
         index_dtype = np.int32 if nnz < 2 ** 31 - 1 and self.grid.size < 2 ** 31 - 1 else np.int64
-        cols = np.empty(nnz, dtype=index_dtype)
-        vals = np.empty(nnz, dtype=np.float32)
+        cols = np.empty((NUM_ACTIONS, nnz), dtype=index_dtype)
+        vals = np.empty((NUM_ACTIONS, nnz), dtype=np.float32)
         rewards = np.empty((n, NUM_ACTIONS), dtype=np.float32)
         speed_cell = (self.active_index % self.n_speed_cells).astype(np.int64)
         actions = np.arange(NUM_ACTIONS)
@@ -164,36 +184,57 @@ class TableSolver:
             index = index3.reshape(m, NUM_ACTIONS, k, 8) * self.n_speed_cells + speed_cell[start:start + m, None, None, None]
             w = (w3.reshape(m, NUM_ACTIONS, k, 8) * self.bank_weights[None, None, :, None]
                  * ~terminal[..., None])
-            lo, hi = start * NUM_ACTIONS * per_row, (start + m) * NUM_ACTIONS * per_row
-            cols[lo:hi] = index.ravel()
-            vals[lo:hi] = w.ravel()
+            lo, hi = start * per_row, (start + m) * per_row
+            cols[:, lo:hi] = index.transpose(1, 0, 2, 3).reshape(NUM_ACTIONS, -1)
+            vals[:, lo:hi] = w.transpose(1, 0, 2, 3).reshape(NUM_ACTIONS, -1)
             bar.update(m)
         bar.close()
-        crow = (np.arange(rows + 1, dtype=np.int64) * per_row).astype(index_dtype)
+        crow = torch.from_numpy((np.arange(n + 1, dtype=np.int64) * per_row).astype(index_dtype))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # torch's "sparse CSR is beta" notice
-            self.transition = torch.sparse_csr_tensor(torch.from_numpy(crow), torch.from_numpy(cols),
-                                                      torch.from_numpy(vals), size=(rows, self.grid.size))
-        self.rewards = torch.from_numpy(rewards)
+            self.transitions = [torch.sparse_csr_tensor(crow, torch.from_numpy(cols[a]), torch.from_numpy(vals[a]),
+                                                        size=(n, self.grid.size)) for a in range(NUM_ACTIONS)]
+        self.rewards = torch.from_numpy(rewards[:, self.action_of_output])
         self._active_mask = torch.from_numpy(self.active.astype(np.float32))
         self._t_own = torch.from_numpy(self.t_own.astype(np.float32))
-        self._t_int_T = torch.from_numpy(self.t_int.T.astype(np.float32))
-        self.nnz = nnz
-        self.matrix_bytes = cols.nbytes + vals.nbytes + crow.nbytes
+        self._t_int = torch.from_numpy(self.t_int.astype(np.float32))
+        self._outputs_of_action = [torch.from_numpy(np.flatnonzero(self.action_of_output == a))
+                                   for a in range(NUM_ACTIONS)]
+        self._column = torch.from_numpy(self.space.column)  # (modes, 6)
+        self._coherence = torch.from_numpy(self.space.rewards.astype(np.float32))
+        self.nnz = nnz * NUM_ACTIONS
+        self.matrix_bytes = cols.nbytes + vals.nbytes + crow.numpy().nbytes
 
     def initial_q(self) -> np.ndarray:
-        return np.zeros((self.grid.size, NUM_ACTIONS), dtype=np.float32)
+        return np.zeros((self.grid.size, self.n_outputs), dtype=np.float32)
+
+    def utility(self, q: torch.Tensor) -> torch.Tensor:
+        """U(s', j) = max_a' Q(s', j, a') for every grid node, (size, utilities): one column
+        for the memoryless model, one per mode for the coherent one."""
+        if self.space.kind == "memoryless":
+            u = q.max(dim=1, keepdim=True).values
+        else:
+            # Q(s', m, a') = R_c[m, a'] + G(s', m(m, a')), for every mode m: (size, modes, 6)
+            u = (q[:, self._column] + self._coherence).max(dim=2).values
+        return u * self._active_mask[:, None]  # terminal corners count 0
 
     def expected_utility(self, q: torch.Tensor) -> torch.Tensor:
-        """E[max_a' Q(s', a')] for every active state and action, (n_active, 6)."""
-        utility = q.max(dim=1).values * self._active_mask  # terminal corners count 0
+        """E[U(s', .)] after each output's advisory, for every active state, (n_active, n_outputs)."""
+        u = self.utility(q)
         n_xy_psi = self.grid.size // self.n_speed_cells
-        u = utility.reshape(n_xy_psi, int(self.grid.counts[3]), int(self.grid.counts[4]))
-        w = torch.matmul(torch.matmul(self._t_own, u), self._t_int_T)  # speed expectation on both axes
-        return (self.transition @ w.reshape(-1)).reshape(-1, NUM_ACTIONS)
+        c = u.shape[1]
+        u = u.reshape(n_xy_psi, int(self.grid.counts[3]), int(self.grid.counts[4]), c)
+        w = torch.einsum("ij,pjkc,lk->pilc", self._t_own, u, self._t_int).reshape(self.grid.size, c)
+        out = torch.empty((len(self.active_index), self.n_outputs), dtype=q.dtype)
+        for a, outputs in enumerate(self._outputs_of_action):
+            if len(outputs) == 0:
+                continue
+            cols = w if c == 1 else w[:, outputs]
+            out[:, outputs] = self.transitions[a] @ cols
+        return out
 
     def backup(self, q: torch.Tensor) -> torch.Tensor:
-        """One Bellman backup of the active states' Q-values."""
+        """One Bellman backup of the active states' values."""
         return self.rewards + self.config.gamma * self.expected_utility(q)
 
 
@@ -287,7 +328,8 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
         "grid_shape": list(solver.grid.shape),
         "n_states": solver.grid.size,
         "n_active_states": int(len(solver.active_index)),
-        "n_values": solver.grid.size * NUM_ACTIONS,
+        "policy_kind": solver.space.kind,
+        "n_values": solver.grid.size * solver.n_outputs,
         "transition_nonzeros": int(solver.nnz),
         "transition_matrix_mb": round(solver.matrix_bytes / 2 ** 20, 1),
         "build_s": round(build_s, 2),
@@ -300,8 +342,8 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
         "peak_rss_mb": round(_peak_rss_mb(), 1),
         "threads": torch.get_num_threads(),
     }
-    table_path = save_table(out_dir / "table.npz", qt.numpy().reshape(solver.grid.shape + (NUM_ACTIONS,)),
-                            config.grid, config.model, quantize=config.quantize,
+    table_path = save_table(out_dir / "table.npz", qt.numpy().reshape(solver.grid.shape + (solver.n_outputs,)),
+                            config.grid, config.model, quantize=config.quantize, outputs=solver.space.metadata(),
                             solve_config=config.to_dict(), solve_summary=summary,
                             residuals=[float(f"{r:.4g}") for r in residuals])
     summary["table_file_mb"] = round(table_path.stat().st_size / 2 ** 20, 2)

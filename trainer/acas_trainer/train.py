@@ -12,11 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm import tqdm
-
 from acas_dqn_ros.core import __version__
 from acas_dqn_ros.core.checkpoint import save_weights
 from acas_dqn_ros.core.model import EncounterModel
+from tqdm import tqdm
 
 from .config import TrainConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
 from .dqn import QLearner, SampleGenerator, epsilon_at
@@ -94,20 +93,29 @@ class RunLogger:
 
 def _save_checkpoint(out_dir: Path, learner: QLearner, generator: SampleGenerator, replay: ReplayMemory,
                      rng: np.random.Generator, wall_s: float, config: TrainConfig) -> None:
-    if config.save_replay:
-        replay.save(out_dir / "replay.npz")
+    # The replay memory goes to a file of its own generation, named in the checkpoint, and
+    # older generations are removed only once the new checkpoint is in place: a kill at any
+    # point leaves a checkpoint whose replay file is the one saved with it.
+    replay_name = f"replay.{learner.updates}.npz" if config.save_replay else ""
+    if replay_name:
+        replay.save(out_dir / replay_name)
     state = {
         "learner": learner.state_dict(),
         "trajectory_states": torch.from_numpy(generator.states.copy()),
+        "trajectory_modes": torch.from_numpy(generator.modes.copy()),
         "numpy_rng": rng.bit_generator.state,
         "torch_rng": torch.get_rng_state(),
         "wall_s": wall_s,
         "replay_saved": config.save_replay,
+        "replay_file": replay_name,
         "config": config.to_dict(),
     }
     tmp = out_dir / "checkpoint.pt.tmp"
     torch.save(state, tmp)
     os.replace(tmp, out_dir / "checkpoint.pt")
+    for old in out_dir.glob("replay*.npz"):
+        if old.name != replay_name:
+            old.unlink()
 
 
 def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bool = True,
@@ -121,18 +129,22 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
     model = EncounterModel(config.model)
     learner = QLearner(config, model, device)
     replay = ReplayMemory(config.replay_capacity, config.n_successors)
-    generator = SampleGenerator(model, config.samples_per_update, config.n_successors, rng)
+    generator = SampleGenerator(model, config.samples_per_update, config.n_successors, rng,
+                                coherent=config.policy_kind == "coherent")
     logger = RunLogger(out_dir, resume)
     wall_before = 0.0
     if resume:
         state = torch.load(out_dir / "checkpoint.pt", map_location=device, weights_only=True)
         learner.load_state_dict(state["learner"])
         generator.states = state["trajectory_states"].numpy().copy()
+        if "trajectory_modes" in state:
+            generator.modes = state["trajectory_modes"].numpy().copy()
         rng.bit_generator.state = state["numpy_rng"]
         torch.set_rng_state(state["torch_rng"])
         wall_before = float(state["wall_s"])
-        if state["replay_saved"] and (out_dir / "replay.npz").exists():
-            replay.load(out_dir / "replay.npz")
+        replay_file = out_dir / state.get("replay_file", "replay.npz")
+        if state["replay_saved"] and replay_file.is_file():
+            replay.load(replay_file)
         logger.truncate_after(learner.updates)
         print(f"resumed {out_dir} at update {learner.updates:,} ({learner.samples:,} samples, "
               f"replay {'restored' if len(replay) else 'to be refilled'})", file=sys.stderr)
@@ -190,7 +202,7 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
     wall_s = wall_before + time.monotonic() - start
     _save_checkpoint(out_dir, learner, generator, replay, rng, wall_s, config)
     weights = save_weights(
-        out_dir / "weights.pt", learner.online.cpu(), config.model,
+        out_dir / "weights.pt", learner.online.cpu(), config.model, outputs=learner.space.metadata(),
         train_config=config.to_dict(), seed=config.seed, code_version=code_version(),
         training={"updates": learner.updates, "samples": learner.samples, "wall_s": round(wall_s, 1),
                   "target_updates": learner.updates // config.target_update_every,
@@ -204,19 +216,32 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
     return weights
 
 
-def export_all(weights: Path) -> tuple[Path, Path]:
-    """Write the ONNX and NNet exports next to a weights file."""
-    from acas_dqn_ros.core.checkpoint import load_weights, model_config_of
+def export_all(weights: Path) -> tuple[Path, list[Path]]:
+    """Write the ONNX and NNet exports next to a weights file: one NNet for a memoryless
+    network, one per mode (`NAME.mode_<MODE>.nnet`) for a coherent one. The ONNX's
+    `advisory` output uses the advisory node's default COC margin for the policy kind."""
+    from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, MODE_NAMES
     from acas_dqn_ros.core.export import export_nnet, export_onnx
+    from acas_dqn_ros.core.policy import QNetworkPolicy
 
-    network, meta = load_weights(weights)
-    model = EncounterModel(model_config_of(meta))
+    policy = QNetworkPolicy.from_file(weights)
+    network, meta, space = policy.network, policy.metadata, policy.output_space
+    model = EncounterModel(policy.model_config)
     onnx_path = export_onnx(network, weights.with_suffix(".onnx"), {
         "dt_s": meta["dt_s"], "seed": meta.get("seed"), "code_version": meta.get("code_version", ""),
-        "model_config": meta["model_config"]})
-    nnet_path = export_nnet(network, weights.with_suffix(".nnet"), model.state_low, model.state_high,
-                            comment=f"dt_s={meta['dt_s']} seed={meta.get('seed')} {meta.get('code_version', '')}")
-    return onnx_path, nnet_path
+        "model_config": meta["model_config"]}, space=space, coc_margin=DEFAULT_COC_MARGIN[space.kind],
+        range_max_m=model.config.range_max_m)
+    comment = f"dt_s={meta['dt_s']} seed={meta.get('seed')} {meta.get('code_version', '')}"
+    if space.kind == "memoryless":
+        return onnx_path, [export_nnet(network, weights.with_suffix(".nnet"), model.state_low, model.state_high,
+                                       comment=comment)]
+    paths = []
+    for mode, name in enumerate(MODE_NAMES):
+        safe = name.replace("/", "_")
+        paths.append(export_nnet(network, weights.with_name(f"{weights.stem}.mode_{safe}.nnet"), model.state_low,
+                                 model.state_high, comment=f"{comment}\nQ(s, mode {name}, a): coherence costs "
+                                 "included", space=space, mode=mode))
+    return onnx_path, paths
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,7 +15,7 @@ from typing import Any
 
 import torch
 
-from .actions import ACTION_BANK_DEG, ACTION_NAMES, STATE_NAMES, STATE_UNITS, action_table
+from .actions import ACTION_BANK_DEG, ACTION_NAMES, NUM_ACTIONS, STATE_NAMES, STATE_UNITS, action_table
 from .config import EncounterModelConfig
 from .network import QNetwork
 
@@ -43,7 +43,8 @@ def layout_metadata(format_name: str, format_version: int, model_config: Encount
 def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **extra: Any) -> dict:
     meta = layout_metadata(FORMAT_NAME, FORMAT_VERSION, model_config)
     meta.update({
-        "architecture": {"type": "mlp_relu", "hidden_sizes": list(network.hidden_sizes)},
+        "architecture": {"type": "mlp_relu", "hidden_sizes": list(network.hidden_sizes),
+                         "n_outputs": int(network.n_outputs)},
         "normalization": {
             "mean": [float(v) for v in network.state_mean],
             "range": [float(v) for v in network.state_range],
@@ -118,7 +119,8 @@ def load_weights(path: str | os.PathLike) -> tuple[QNetwork, dict]:
     meta = {k: v for k, v in payload.items() if k != "state_dict"}
     norm = payload["normalization"]
     try:
-        network = QNetwork(payload["architecture"]["hidden_sizes"], norm["mean"], norm["range"])
+        network = QNetwork(payload["architecture"]["hidden_sizes"], norm["mean"], norm["range"],
+                           int(payload["architecture"].get("n_outputs", NUM_ACTIONS)))
         network.load_state_dict(payload["state_dict"])
     except (KeyError, RuntimeError, ValueError, TypeError) as exc:
         raise WeightsFileError(f"{path}: tensors do not fit the declared architecture: {exc}") from exc

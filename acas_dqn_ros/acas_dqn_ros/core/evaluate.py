@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .actions import IS_ALERT, NUM_ACTIONS, PSI, RANGE, STATE_DIM, THETA, TURN_SENSE, V_OWN
+from .advisor import INITIAL_MODE, Advisor
 from .model import EncounterModel, wrap_angle
-from .policy import advise
 
 
 @dataclass(frozen=True)
@@ -100,27 +100,32 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
 class Rollout:
     min_separation_m: np.ndarray  # (N,)
     actions: np.ndarray  # (T, N) advisory codes
-    total_reward: np.ndarray  # (N,)
+    total_reward: np.ndarray  # (N,) the paper's reward (coherence costs not included)
     states: np.ndarray | None = None  # (T + 1, N, 5) when recorded
+    modes: np.ndarray | None = None  # (T + 1, N) advisory modes when recorded
 
 
-def simulate(policy, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
+def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
              record: bool = False, chunk_size: int = 50_000) -> Rollout:
-    """Fly every encounter closed loop: advise, step the model with the given noise."""
+    """Fly every encounter closed loop from COC: advise (the advisor's rule, its mode
+    carried from period to period), step the model with the given noise."""
     n = len(initial_states)
     n_steps = noise.shape[2]
     min_sep = np.empty(n)
     actions = np.empty((n_steps, n), dtype=np.int8)
     total_reward = np.zeros(n)
     history = np.empty((n_steps + 1, n, STATE_DIM)) if record else None
+    mode_history = np.empty((n_steps + 1, n), dtype=np.int8) if record else None
     for lo in range(0, n, chunk_size):
         hi = min(lo + chunk_size, n)
         states = np.asarray(initial_states[lo:hi], dtype=np.float64)
+        modes = np.full(hi - lo, INITIAL_MODE, dtype=np.int64)
         sep = states[:, RANGE].copy()
         if record:
             history[0, lo:hi] = states
+            mode_history[0, lo:hi] = modes
         for t in range(n_steps):
-            a = advise(policy.q_values(states), states, model.config.range_max_m, getattr(policy, "coc_margin", 0.0))
+            a, modes, _ = advisor.decide(states, modes)
             states, reward, r_sep, _ = model.transition(states, a, noise[0, lo:hi, t], noise[1, lo:hi, t],
                                                         noise[2, lo:hi, t])
             np.minimum(sep, r_sep, out=sep)
@@ -128,23 +133,31 @@ def simulate(policy, model: EncounterModel, initial_states: np.ndarray, noise: n
             actions[t, lo:hi] = a
             if record:
                 history[t + 1, lo:hi] = states
+                mode_history[t + 1, lo:hi] = modes
         min_sep[lo:hi] = sep
-    return Rollout(min_sep, actions, total_reward, history)
+    return Rollout(min_sep, actions, total_reward, history, mode_history)
 
 
 def alert_statistics(actions: np.ndarray) -> dict[str, np.ndarray]:
-    """Per-encounter alert flags, alert onsets and reversals from (T, N) advisory codes."""
+    """Per-encounter alert metrics from (T, N) advisory codes (T periods, N encounters):
+    alerted (any alert), onsets (COC -> alert transitions, the first period counting as after
+    COC), alert_periods, reversals (count of turns against the last turn sense), reversal
+    (at least one). The one definition the evaluator and the encounter monitor use."""
+    actions = np.asarray(actions)
+    if actions.ndim == 1:
+        actions = actions[:, None]
     alert = IS_ALERT[actions]
     onset = alert.copy()
     onset[1:] &= ~alert[:-1]
     sense = TURN_SENSE[actions]
     last = np.zeros(actions.shape[1], dtype=np.int8)
-    reversal = np.zeros(actions.shape[1], dtype=bool)
+    reversals = np.zeros(actions.shape[1], dtype=np.int64)
     for t in range(actions.shape[0]):
         s = sense[t]
-        reversal |= (s != 0) & (last != 0) & (s != last)
+        reversals += (s != 0) & (last != 0) & (s != last)
         last = np.where(s != 0, s, last)
-    return {"alerted": alert.any(axis=0), "onsets": onset.sum(axis=0), "reversal": reversal}
+    return {"alerted": alert.any(axis=0), "onsets": onset.sum(axis=0), "alert_periods": alert.sum(axis=0),
+            "reversals": reversals, "reversal": reversals > 0}
 
 
 def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
@@ -157,6 +170,8 @@ def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
         "alert_rate": float(np.mean(stats["alerted"])),
         "alerts_per_encounter": float(np.mean(stats["onsets"])),
         "reversal_rate": float(np.mean(stats["reversal"])),
+        "mean_alert_duration_s": (float(stats["alert_periods"].sum() / stats["onsets"].sum() * model.config.dt_s)
+                                  if stats["onsets"].sum() else 0.0),
         "mean_min_separation_m": float(np.mean(sep)),
         "median_min_separation_m": float(np.median(sep)),
         "mean_total_reward": float(np.mean(rollout.total_reward)),
@@ -165,23 +180,47 @@ def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
     }
 
 
+def paired_nmac_test(sep_a: np.ndarray, sep_b: np.ndarray, nmac_m: float) -> dict:
+    """McNemar's test of two policies flown on the same encounters and noise: NMACs only
+    one of them had (discordant pairs) decide whether their NMAC rates differ."""
+    a, b = sep_a < nmac_m, sep_b < nmac_m
+    only_a, only_b = int(np.sum(a & ~b)), int(np.sum(b & ~a))
+    n = only_a + only_b
+    z = (only_a - only_b) / math.sqrt(n) if n else 0.0
+    p_value = math.erfc(abs(z) / math.sqrt(2.0))
+    return {"nmac_a": int(a.sum()), "nmac_b": int(b.sum()), "only_a": only_a, "only_b": only_b,
+            "z": round(z, 3), "p_value": p_value, "significant_5pct": bool(p_value < 0.05)}
+
+
 def _ratio(value: float, reference: float) -> float | None:
     return None if reference == 0 else value / reference
 
 
-def evaluate_policies(policies: list, model: EncounterModel, sets: list[EncounterSetConfig]) -> dict:
-    """Compare policies on the same encounter sets; COC is always included as reference."""
+def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list[EncounterSetConfig]) -> dict:
+    """Compare advisors on the same encounter sets; COC is always included as reference."""
     from .policy import CocPolicy
 
+    policies = list(advisors)
     if not any(p.name == "COC" for p in policies):
-        policies = [CocPolicy(model.config)] + list(policies)
+        policies = [Advisor(CocPolicy(model.config))] + policies
     report = {"model_config": model.config.to_dict(),
-              "sets": {s.name: dataclasses.asdict(s) for s in sets}, "policies": {}}
+              "sets": {s.name: dataclasses.asdict(s) for s in sets}, "policies": {}, "paired_nmac": {}}
     for set_cfg in sets:
         encounters = make_encounter_set(set_cfg, model)
+        separations = {}
         for policy in policies:
-            summary = summarize(simulate(policy, model, encounters.initial_states, encounters.noise), model)
+            rollout = simulate(policy, model, encounters.initial_states, encounters.noise)
+            separations[policy.name] = rollout.min_separation_m
+            summary = summarize(rollout, model)
+            summary["coherent"] = policy.space.kind == "coherent"
+            summary["coc_margin"] = policy.coc_margin
             report["policies"].setdefault(policy.name, {})[set_cfg.name] = summary
+        if set_cfg.name == "conflict":
+            names = [p.name for p in policies if p.name != "COC"]
+            for i, a in enumerate(names):
+                for b in names[i + 1:]:
+                    report["paired_nmac"][f"{a} vs {b}"] = paired_nmac_test(
+                        separations[a], separations[b], model.config.nmac_m)
     coc = report["policies"]["COC"]
     for name, per_set in report["policies"].items():
         if "conflict" in per_set and "conflict" in coc:
@@ -200,6 +239,7 @@ def format_report(report: dict) -> str:
             ("LoS risk ratio", "conflict", "los_risk_ratio", "{:.4f}"),
             ("alert rate", "conflict", "alert_rate", "{:.3f}"),
             ("alerts / encounter", "conflict", "alerts_per_encounter", "{:.2f}"),
+            ("mean alert length (s)", "conflict", "mean_alert_duration_s", "{:.1f}"),
             ("reversal rate", "conflict", "reversal_rate", "{:.3f}"),
             ("mean min sep (m)", "conflict", "mean_min_separation_m", "{:.0f}"),
             ("false-alert rate", "benign", "false_alert_rate", "{:.3f}"),

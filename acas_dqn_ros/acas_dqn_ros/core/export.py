@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES, STATE_UNITS
+from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS
+from .advisor import MODE_LOOKUP, OutputSpace, output_space
 from .network import QNetwork
 
 
@@ -17,16 +18,25 @@ def _layers(network: QNetwork) -> list[tuple[np.ndarray, np.ndarray]]:
             for m in network.linear_layers()]
 
 
-def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | None = None) -> Path:
-    """Write an ONNX model: input `state` float32 [N, 5] raw SI units, output `q_values`
-    float32 [N, 6] in the paper's action order (highest best).
+def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | None = None,
+                space: OutputSpace | None = None, coc_margin: float = 0.0, range_max_m: float = 3000.0) -> Path:
+    """Write an ONNX model of a policy and its decision rule (core.advisor.Advisor).
 
-    The graph is built node by node (Sub, Div, then Gemm/Relu), so it does not depend on a
-    tracing exporter and is exactly the network's arithmetic.
+    Memoryless (the paper's contract): input `state` float32 [N, 5] raw SI units; outputs
+    `q_values` float32 [N, 6] (the network's Q-values, highest best) and `advisory` int64 [N].
+    Coherent: inputs `state`, `prev_advisory` int64 [N] (0-5) and `last_sense` int64 [N] (+1
+    left, -1 right, 0 none); outputs `q_values` [N, 6] with the coherence costs and the COC
+    margin included, and `advisory` [N]. In both, `advisory` is what the advisory node issues
+    for those inputs with coc_margin: argmax, and COC beyond range_max_m or for a non-finite
+    range. The graph is built node by node (no tracing exporter), exactly the arithmetic of
+    the network and the advisor.
     """
     import onnx
     from onnx import TensorProto, helper, numpy_helper
 
+    space = space or output_space("memoryless")
+    if space.n_outputs != network.n_outputs:
+        raise ValueError(f"a {space.kind} export needs {space.n_outputs} network outputs, not {network.n_outputs}")
     path = Path(path)
     inits = [
         numpy_helper.from_array(network.state_mean.cpu().numpy().astype(np.float32), "state_mean"),
@@ -36,19 +46,52 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
              helper.make_node("Div", ["centered", "state_range"], ["h0"])]
     layers = _layers(network)
     current = "h0"
+    net_out = "q_values" if space.kind == "memoryless" else "g_values"
     for i, (w, b) in enumerate(layers):
         inits.append(numpy_helper.from_array(w.astype(np.float32), f"W{i}"))
         inits.append(numpy_helper.from_array(b.astype(np.float32), f"b{i}"))
         last = i == len(layers) - 1
-        out = "q_values" if last else f"z{i + 1}"
+        out = net_out if last else f"z{i + 1}"
         nodes.append(helper.make_node("Gemm", [current, f"W{i}", f"b{i}"], [out], transB=1))
         if not last:
             nodes.append(helper.make_node("Relu", [out], [f"h{i + 1}"]))
             current = f"h{i + 1}"
+    margin = np.zeros(NUM_ACTIONS, dtype=np.float32)
+    margin[COC] = coc_margin
+    inputs = [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["N", STATE_DIM])]
+    if space.kind == "memoryless":
+        inits.append(numpy_helper.from_array(margin, "coc_margin"))
+        nodes.append(helper.make_node("Add", ["q_values", "coc_margin"], ["decision_q"]))
+    else:
+        inputs += [helper.make_tensor_value_info("prev_advisory", TensorProto.INT64, ["N"]),
+                   helper.make_tensor_value_info("last_sense", TensorProto.INT64, ["N"])]
+        inits += [numpy_helper.from_array(np.array(3, dtype=np.int64), "three"),
+                  numpy_helper.from_array(np.array(1, dtype=np.int64), "one"),
+                  numpy_helper.from_array(MODE_LOOKUP.reshape(-1).astype(np.int64), "mode_lookup"),
+                  numpy_helper.from_array(space.column.astype(np.int64), "mode_columns"),
+                  numpy_helper.from_array((space.rewards + margin).astype(np.float32), "mode_rewards")]
+        nodes += [helper.make_node("Mul", ["prev_advisory", "three"], ["prev3"]),
+                  helper.make_node("Add", ["last_sense", "one"], ["sense1"]),
+                  helper.make_node("Add", ["prev3", "sense1"], ["mode_key"]),
+                  helper.make_node("Gather", ["mode_lookup", "mode_key"], ["mode"], axis=0),
+                  helper.make_node("Gather", ["mode_columns", "mode"], ["columns"], axis=0),
+                  helper.make_node("Gather", ["mode_rewards", "mode"], ["rewards"], axis=0),
+                  helper.make_node("GatherElements", ["g_values", "columns"], ["g_taken"], axis=1),
+                  helper.make_node("Add", ["g_taken", "rewards"], ["q_values"]),
+                  helper.make_node("Identity", ["q_values"], ["decision_q"])]
+    inits += [numpy_helper.from_array(np.array([RANGE], dtype=np.int64), "range_index"),
+              numpy_helper.from_array(np.array([range_max_m], dtype=np.float32), "range_max"),
+              numpy_helper.from_array(np.array(COC, dtype=np.int64), "coc_code")]
+    nodes += [helper.make_node("ArgMax", ["decision_q"], ["greedy"], axis=1, keepdims=0),
+              helper.make_node("Gather", ["state", "range_index"], ["range_col"], axis=1),
+              helper.make_node("Squeeze", ["range_col", "one_axis"], ["range_m"]),
+              helper.make_node("LessOrEqual", ["range_m", "range_max"], ["in_range"]),
+              helper.make_node("Where", ["in_range", "greedy", "coc_code"], ["advisory"])]
+    inits.append(numpy_helper.from_array(np.array([1], dtype=np.int64), "one_axis"))
     graph = helper.make_graph(
-        nodes, "acas_dqn",
-        [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["N", STATE_DIM])],
-        [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS])],
+        nodes, f"acas_dqn_{space.kind}", inputs,
+        [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
+         helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])],
         initializer=inits)
     model = helper.make_model(graph, producer_name="acas-dqn", opset_imports=[helper.make_opsetid("", 17)])
     model.ir_version = 8
@@ -56,9 +99,16 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
         "action_order": json.dumps(list(ACTION_NAMES)),
         "state_order": json.dumps(list(STATE_NAMES)),
         "state_units": json.dumps(list(STATE_UNITS)),
-        "output": "Q-value per action in action_order, highest is best",
+        "policy_kind": space.kind,
+        "output": ("Q-value per action in action_order, highest is best; advisory: the decision with "
+                   f"coc_margin {coc_margin} and COC beyond {range_max_m} m"),
         "sign_convention": "positive bank is a left turn; theta counter-clockwise from the ownship heading",
+        "coc_margin": json.dumps(coc_margin),
+        "outputs": json.dumps(space.metadata()),
     }
+    if space.kind == "coherent":
+        meta["inputs"] = ("state [N,5] raw SI; prev_advisory [N] int64 advisory code in force (0-5); "
+                          "last_sense [N] int64 +1 left, -1 right, 0 none")
     for key, value in (metadata or {}).items():
         meta[key] = value if isinstance(value, str) else json.dumps(value)
     for key, value in meta.items():
@@ -71,11 +121,22 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
 
 
 def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max,
-                comment: str = "") -> Path:
+                comment: str = "", space: OutputSpace | None = None, mode: int | None = None) -> Path:
     """Write the NNet text format (Julian's ACAS Xu format): header, sizes, input bounds,
-    means and ranges (inputs then output), then each layer's weights row by row and biases."""
+    means and ranges (inputs then output), then each layer's weights row by row and biases.
+
+    A coherent network is written for one mode: its last layer is composed with that mode's
+    selection of outputs and its coherence rewards, so the file's six outputs are Q(s, mode, a)
+    (one file per mode, as the ACAS Xu networks are one per previous advisory)."""
     path = Path(path)
     layers = _layers(network)
+    if space is not None and space.kind == "coherent":
+        if mode is None:
+            raise ValueError("a coherent network is exported one mode per NNet file: give mode")
+        w, b = layers[-1]
+        select = np.zeros((NUM_ACTIONS, w.shape[0]))
+        select[np.arange(NUM_ACTIONS), space.column[mode]] = 1.0
+        layers[-1] = (select @ w, select @ b + space.rewards[mode])
     sizes = [STATE_DIM] + [w.shape[0] for w, _ in layers]
     mean = [float(v) for v in network.state_mean] + [0.0]
     rng = [float(v) for v in network.state_range] + [1.0]

@@ -1,7 +1,8 @@
 """The Q-network: a fully connected ReLU network with the state normalization inside.
 
-It takes raw SI states in the order of `actions.STATE_NAMES` and returns one Q-value per
-action in the paper's order. Keeping the normalization in the module means the weights
+It takes raw SI states in the order of `actions.STATE_NAMES` and returns one value per
+output: a Q-value per action in the paper's order (memoryless, 6 outputs), or the value
+G(s, m) of each next mode (coherent, 10 outputs; see `core.advisor`). Keeping the normalization in the module means the weights
 file, the ONNX graph and every caller agree on it by construction.
 """
 from __future__ import annotations
@@ -16,8 +17,9 @@ from .actions import NUM_ACTIONS, STATE_DIM
 
 class QNetwork(nn.Module):
     def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],
-                 state_range: Sequence[float]):
+                 state_range: Sequence[float], n_outputs: int = NUM_ACTIONS):
         super().__init__()
+        self.n_outputs = int(n_outputs)
         self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             raise ValueError(f"hidden_sizes must be a non-empty list of positive ints, got {hidden_sizes}")
@@ -28,7 +30,7 @@ class QNetwork(nn.Module):
         for h in self.hidden_sizes:
             layers += [nn.Linear(width, h), nn.ReLU()]
             width = h
-        layers.append(nn.Linear(width, NUM_ACTIONS))
+        layers.append(nn.Linear(width, self.n_outputs))
         self.layers = nn.Sequential(*layers)
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:

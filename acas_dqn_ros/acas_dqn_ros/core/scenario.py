@@ -16,9 +16,9 @@ import numpy as np
 import yaml
 
 from .actions import COC
+from .advisor import INITIAL_MODE, Advisor
 from .evaluate import EncounterSetConfig, make_encounter_set
 from .model import EncounterModel
-from .policy import fused_advisory
 from .world import Kinematics, OwnshipPilot, StraightFlyer, noise_stream, period_min_separation, relative_to
 
 
@@ -121,15 +121,17 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
 class ScenarioResult:
     min_separation_m: dict[str, float]
     advisories: list[int]
+    modes: list[int] = field(default_factory=list)
+    """The mode after each period's advisory (core.advisor.MODES)."""
 
     @property
     def overall_min_separation_m(self) -> float:
         return min(self.min_separation_m.values())
 
 
-def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion: str = "max_sum",
-                 start_time_s: float = 0.0) -> ScenarioResult:
-    """Fly a scenario closed loop in the world frame; policy None is unequipped (COC).
+def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | None = None,
+                 fusion: str | None = None, start_time_s: float = 0.0, initial_mode: int = INITIAL_MODE) -> ScenarioResult:
+    """Fly a scenario closed loop in the world frame; advisor None is unequipped (COC).
 
     Advisory k is chosen from the state at the start of period k and held for the period,
     as the ROS graph does; noise comes from the scenario seed's per-aircraft streams.
@@ -141,11 +143,14 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion:
     n_periods = int(np.ceil(scenario.duration_s / c.dt_s - 1e-9))
     min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
     advisories = []
+    modes = []
+    mode = int(initial_mode)
     for k in range(n_periods):
         code = COC
-        if policy is not None:
+        if advisor is not None:
             states = np.stack([relative_to(own.state, i.state) for i in intruders])
-            code, _ = fused_advisory(policy.q_values(states), states, c.range_max_m, fusion, getattr(policy, "coc_margin", 0.0))
+            code, mode, _ = advisor.decide_fused(states, mode, fusion)
+        modes.append(mode)
         own.begin_period(code)
         for spec, intr in zip(scenario.intruders, intruders):
             sep = period_min_separation(own.state, intr.state, c.dt_s)
@@ -154,4 +159,4 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, policy=None, fusion:
         own.end_period()
         for intr in intruders:
             intr.end_period()
-    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories)
+    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, modes)

@@ -20,7 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from .actions import NUM_ACTIONS, PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
+from .actions import PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
+from .advisor import output_space_from_metadata
 from .checkpoint import WeightsFileError, layout_metadata, validate_layout
 from .config import EncounterModelConfig
 
@@ -153,7 +154,8 @@ def grid_points_to_states(points: np.ndarray) -> np.ndarray:
 
 @dataclass
 class ScoreTable:
-    """Q-values (grid shape + (6,)) on a grid, with what made them."""
+    """Policy values (grid shape + (n_outputs,)) on a grid, with what made them: a Q-value per
+    advisory (memoryless) or G(s, m) per next mode (coherent, see core.advisor)."""
 
     grid_config: TableGridConfig
     model_config: EncounterModelConfig
@@ -162,10 +164,16 @@ class ScoreTable:
 
     def __post_init__(self) -> None:
         self.grid = self.grid_config.grid(self.model_config)
-        expected = self.grid.shape + (NUM_ACTIONS,)
+        try:
+            self.output_space = output_space_from_metadata(self.metadata.get("outputs"), "score table")
+        except ValueError as exc:
+            raise TableFileError(str(exc)) from exc
+        n_out = self.output_space.n_outputs
+        expected = self.grid.shape + (n_out,)
         if tuple(self.q_values.shape) != expected:
-            raise TableFileError(f"score table has shape {tuple(self.q_values.shape)}, its grid needs {expected}")
-        self._flat = np.ascontiguousarray(self.q_values.reshape(self.grid.size, NUM_ACTIONS), dtype=np.float32)
+            raise TableFileError(f"score table has shape {tuple(self.q_values.shape)}, its grid and "
+                                 f"{self.output_space.kind} outputs need {expected}")
+        self._flat = np.ascontiguousarray(self.q_values.reshape(self.grid.size, n_out), dtype=np.float32)
 
     @property
     def n_values(self) -> int:
@@ -177,7 +185,7 @@ class ScoreTable:
         return int(self._flat.nbytes)
 
     def lookup(self, states: np.ndarray) -> np.ndarray:
-        """Interpolated Q-values (N, 6) of MDP states (N, 5)."""
+        """Interpolated values (N, n_outputs) of MDP states (N, 5)."""
         return self.grid.interpolate(self._flat, states_to_grid_points(states)).astype(np.float64)
 
 
@@ -266,18 +274,18 @@ def load_table(path: str | os.PathLike) -> ScoreTable:
 
 
 class ScoreTablePolicy:
-    """A score table used as a policy: interpolated Q-values, same interface as QNetworkPolicy."""
+    """A score table used as a policy: interpolated values, same interface as QNetworkPolicy."""
 
-    def __init__(self, table: ScoreTable, name: str = "table", coc_margin: float = 0.0):
+    def __init__(self, table: ScoreTable, name: str = "table"):
         self.table = table
         self.model_config = table.model_config
         self.metadata = table.metadata
+        self.output_space = table.output_space
         self.name = name
-        self.coc_margin = float(coc_margin)
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike, name: str | None = None, coc_margin: float = 0.0):
-        return cls(load_table(path), name or Path(path).stem, coc_margin)
+    def from_file(cls, path: str | os.PathLike, name: str | None = None):
+        return cls(load_table(path), name or Path(path).stem)
 
-    def q_values(self, states: np.ndarray) -> np.ndarray:
+    def values(self, states: np.ndarray) -> np.ndarray:
         return self.table.lookup(states)

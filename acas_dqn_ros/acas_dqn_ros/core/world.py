@@ -126,3 +126,33 @@ def period_min_separation(own: Kinematics, intruder: Kinematics, dt_s: float) ->
 def alert_bank(code: int) -> float:
     """Commanded bank of an advisory in degrees; NaN under COC."""
     return float(BANK_MEAN_DEG[code]) if IS_ALERT[code] else float("nan")
+
+
+def period_boundary_at_or_after(t_s: float, dt_s: float) -> float:
+    """The advisory timing, one definition for every node: advisory periods start at whole
+    multiples of dt_s on the (sim) clock; this is the first boundary at or after t_s."""
+    return float(np.ceil(t_s / dt_s - 1e-9) * dt_s)
+
+
+def period_start_at(t_s: float, dt_s: float) -> float:
+    """Start of the advisory period that contains t_s (see period_boundary_at_or_after)."""
+    return float(np.floor(t_s / dt_s + 1e-9) * dt_s)
+
+
+def check_encounter_start(start_s: float, dt_s: float) -> None:
+    """An encounter starts on an advisory period boundary (0: at the first clock reading)."""
+    if start_s > 0.0 and abs(period_boundary_at_or_after(start_s, dt_s) - start_s) > 1e-6:
+        raise ValueError(f"encounter_start_s {start_s:g} s is not a multiple of the advisory period {dt_s:g} s: "
+                         f"advisories are issued at multiples of the period; use "
+                         f"{period_boundary_at_or_after(start_s, dt_s):g}")
+
+
+def closest_approach(own: Kinematics, intruder: Kinematics) -> tuple[float, float]:
+    """Straight-line time (s, from own.t_s) and distance (m) of closest approach of two
+    aircraft at the same time."""
+    px, py = intruder.x_m - own.x_m, intruder.y_m - own.y_m
+    vx = intruder.speed_mps * np.cos(intruder.heading_rad) - own.speed_mps * np.cos(own.heading_rad)
+    vy = intruder.speed_mps * np.sin(intruder.heading_rad) - own.speed_mps * np.sin(own.heading_rad)
+    v2 = vx * vx + vy * vy
+    t = 0.0 if v2 < 1e-12 else -(px * vx + py * vy) / v2
+    return float(t), float(np.hypot(px + vx * max(t, 0.0), py + vy * max(t, 0.0)))

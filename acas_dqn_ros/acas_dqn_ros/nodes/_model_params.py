@@ -7,6 +7,7 @@ from ..common import declare
 from ..core.config import EncounterModelConfig
 from ..core.model import EncounterModel
 from ..core.scenario import load_scenario
+from ..core.world import check_encounter_start
 
 
 def declare_model(node) -> EncounterModelConfig:
@@ -35,7 +36,8 @@ def declare_flight(node, noise: str):
     node.frame_id = declare(node, "frame_id", "map", "local ENU frame of the published states", read_only=True)
     seed = declare(node, "seed", -1, f"{noise} seed; -1: the scenario's", read_only=True,
                    min_value=-1, max_value=2**31 - 1)
-    node.start_s = declare(node, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s; "
-                           "0: the advisory period in progress at the first clock reading",
+    node.start_s = declare(node, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s: a "
+                           "multiple of the advisory period; 0: the period in progress at the first clock reading",
                            read_only=True, min_value=0.0, max_value=1.0e10)
+    check_encounter_start(node.start_s, model.config.dt_s)
     return model, scenario, (scenario.seed if seed < 0 else seed)

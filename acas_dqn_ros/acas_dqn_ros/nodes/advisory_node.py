@@ -18,49 +18,92 @@ from rclpy.node import Node
 
 from acas_msgs_py.msg import Advisory, AircraftState
 
-from ..common import (EXECUTOR_KINDS, TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_OWNSHIP_STATE, StartupError, declare,
-                      now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
+from ..common import (
+    EXECUTOR_KINDS,
+    TOPIC_ADVISORY,
+    TOPIC_INTRUDER_STATES,
+    TOPIC_OWNSHIP_STATE,
+    StartupError,
+    declare,
+    now_s,
+    reject_runtime_changes,
+    run_node,
+    s_to_stamp,
+    stamp_to_s,
+)
 from ..core.actions import ACTION_NAMES, COC, NUM_ACTIONS
+from ..core.advisor import DEFAULT_COC_MARGIN, FUSION_MODES, INITIAL_MODE, MODE_NAMES, MODE_SENSE, Advisor, mode_by_name
 from ..core.checkpoint import WeightsFileError
-from ..core.policy import (DEFAULT_COC_MARGIN, FUSION_MODES, POLICY_TYPES, default_table_path, default_weights_path,
-                           fused_advisory, load_policy_file)
-from ..core.world import Kinematics, alert_bank, relative_states_at
+from ..core.policy import POLICY_TYPES, POLICY_VARIANTS, default_policy_path, load_policy_file
+from ..core.world import Kinematics, alert_bank, period_boundary_at_or_after, relative_states_at
 from ..qos import ADVISORY_QOS, STATE_QOS
 
 INVALID_CODE = Advisory.INVALID
+RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s")
 
 
-def check_state(msg: AircraftState, frame_id: str, speed_range: tuple[float, float], max_position_m: float):
-    """Reason a state message cannot be used, or None."""
+MAX_REASON_CHARS = 1000
+"""Bound of an invalid advisory's reason: every problem is listed up to here, then a count."""
+
+
+def bounded_reason(problems: list[str], limit: int = MAX_REASON_CHARS) -> str:
+    """Problems joined with '; ', cut at whole problems to stay under limit characters."""
+    problems = list(dict.fromkeys(problems))
+    out: list[str] = []
+    used = 0
+    for i, p in enumerate(problems):
+        more = f"; and {len(problems) - i} more problem(s)"
+        if used + len(p) + 2 > limit - len(more):
+            return "; ".join(out) + more if out else (p[:limit - len(more) - 3] + "..." + more)
+        out.append(p)
+        used += len(p) + 2
+    return "; ".join(out)
+
+
+def check_state(msg: AircraftState, frame_id: str, speed_range: tuple[float, float], max_position_m: float) -> list[str]:
+    """Every reason a state message cannot be used (empty: usable)."""
+    problems = []
     if msg.header.frame_id != frame_id:
-        return f"unknown frame {msg.header.frame_id!r} (expected {frame_id!r})"
-    for name, value in (("position.x", msg.position.x), ("position.y", msg.position.y),
-                        ("heading_rad", msg.heading_rad), ("ground_speed_mps", msg.ground_speed_mps)):
+        problems.append(f"unknown frame {msg.header.frame_id[:64]!r} (expected {frame_id!r})")
+    values = {"position.x": msg.position.x, "position.y": msg.position.y,
+              "heading_rad": msg.heading_rad, "ground_speed_mps": msg.ground_speed_mps}
+    for name, value in values.items():
         if not math.isfinite(value):
-            return f"non-finite {name} ({value})"
-    if abs(msg.position.x) > max_position_m or abs(msg.position.y) > max_position_m:
-        return f"position ({msg.position.x:.6g}, {msg.position.y:.6g}) m beyond +-{max_position_m:.0f} m"
+            problems.append(f"non-finite {name} ({value})")
+    for name in ("position.x", "position.y"):
+        if math.isfinite(values[name]) and abs(values[name]) > max_position_m:
+            problems.append(f"{name} {values[name]:.6g} m beyond +-{max_position_m:.0f} m")
     lo, hi = speed_range
-    if not lo <= msg.ground_speed_mps <= hi:
-        return f"ground speed {msg.ground_speed_mps:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s"
-    return None
+    speed = msg.ground_speed_mps
+    if math.isfinite(speed) and not lo <= speed <= hi:
+        problems.append(f"ground speed {speed:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s")
+    return problems
 
 
 class AdvisoryNode(Node):
-    def __init__(self):
-        super().__init__("advisory_node")
+    def __init__(self, **node_kwargs):
+        super().__init__("advisory_node", **node_kwargs)
         try:
             self._declare_parameters()
         except ValueError as exc:
             raise StartupError(f"advisory_node: {exc}") from exc
         # a cycle is a batch of a few states: one thread, no thread-pool wake-ups in the tail
         torch.set_num_threads(1)
-        default_path = default_table_path() if self.policy_type == "table" else default_weights_path()
-        path = self.weights_path or str(default_path)
+        path = self.weights_path or str(default_policy_path(self.policy_type, self.policy_variant))
         try:
             self.policy = load_policy_file(path, self.policy_type)
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use {self.policy_type} weights_path {path!r}: {exc}") from exc
+        kind = self.policy.output_space.kind
+        try:
+            self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN[kind],
+                                      "online cost favouring COC: alert only when it beats COC by this much Q "
+                                      f"(default for a {kind} policy: {DEFAULT_COC_MARGIN[kind]})",
+                                      min_value=0.0, max_value=10.0)
+            self.advisor = Advisor(self.policy, self.coc_margin, self.fusion)
+        except ValueError as exc:
+            raise StartupError(f"advisory_node: {exc}") from exc
+        self.mode = self.initial_mode if kind == "coherent" else INITIAL_MODE
         mc = self.policy.model_config
         if self.period_s <= 0.0:
             self.period_s = mc.dt_s
@@ -84,8 +127,9 @@ class AdvisoryNode(Node):
         self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
         # cycles normally run on the message that completes them; the timer catches max_wait_s
         self.create_timer(min(self.period_s / 10.0, 0.05), self._on_timer)
-        self.get_logger().info(f"advisory node ready: {self.policy_name}, period {self.period_s} s, "
-                               f"fusion {self.fusion}, frame {self.frame_id!r}")
+        self.get_logger().info(f"advisory node ready: {self.policy_name} ({kind}), period {self.period_s} s, "
+                               f"fusion {self.fusion}, COC margin {self.coc_margin}, frame {self.frame_id!r}, "
+                               f"starting in mode {MODE_NAMES[self.mode]}")
 
     def _declare_parameters(self) -> None:
         self.weights_path = declare(self, "weights_path", "",
@@ -94,9 +138,14 @@ class AdvisoryNode(Node):
         self.policy_type = declare(self, "policy_type", "dqn",
                                    "policy behind the advisories: dqn (the network) or table (the score table)",
                                    read_only=True, choices=POLICY_TYPES)
-        self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN,
-                                  "online cost favouring COC: alert only when it beats COC by this much Q",
-                                  min_value=0.0, max_value=10.0)
+        self.policy_variant = declare(self, "policy_variant", "coherent",
+                                      "shipped policy used when weights_path is empty: coherent (advisory mode in "
+                                      "the state) or paper (the paper's memoryless MDP)",
+                                      read_only=True, choices=tuple(POLICY_VARIANTS))
+        initial = declare(self, "initial_mode", MODE_NAMES[INITIAL_MODE],
+                          "mode a (re)started node assumes in force until its first advisory: "
+                          + ", ".join(MODE_NAMES), read_only=True, choices=MODE_NAMES)
+        self.initial_mode = mode_by_name(initial)
         self.fusion = declare(self, "fusion_mode", "max_sum", "multi-intruder fusion of pairwise Q-values",
                               choices=FUSION_MODES)
         self.period_s = declare(self, "advisory_period_s", 0.0, "advisory period in s; 0: the policy's dt",
@@ -119,25 +168,32 @@ class AdvisoryNode(Node):
         self.executor_kind = declare(self, "executor", "events",
                                      "rclpy executor: events (C++, lowest latency) or single_threaded",
                                      read_only=True, choices=EXECUTOR_KINDS)
-        reject_runtime_changes(self, allowed=("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s"))
-        self.add_on_set_parameters_callback(self._on_params)
+        reject_runtime_changes(self, allowed=RUNTIME_PARAMETERS)
+        self.add_on_set_parameters_callback(self._check_params)
+        # Applied only once every set callback accepted the whole set (a refused set changes nothing).
+        self.add_post_set_parameters_callback(self._apply_params)
 
-    def _on_params(self, params):
+    def _check_params(self, params):
         from rcl_interfaces.msg import SetParametersResult
         for p in params:
+            if p.name == "fusion_mode" and p.value not in FUSION_MODES:
+                return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
+        return SetParametersResult(successful=True)
+
+    def _apply_params(self, params) -> None:
+        for p in params:
             if p.name == "fusion_mode":
-                if p.value not in FUSION_MODES:
-                    return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
                 self.fusion = p.value
+                self.advisor.fusion = p.value
             elif p.name == "coc_margin":
                 self.coc_margin = float(p.value)
+                self.advisor = Advisor(self.policy, self.coc_margin, self.fusion)
             elif p.name == "max_state_age_s":
                 self.max_age_s = float(p.value)
             elif p.name == "max_wait_s":
                 self.max_wait_s = float(p.value)
             elif p.name == "intruder_timeout_s":
                 self.intruder_timeout_s = float(p.value)
-        return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ input
     def _accept(self, msg: AircraftState, role: str) -> tuple[str, Kinematics] | None:
@@ -146,18 +202,16 @@ class AdvisoryNode(Node):
             if role != "ownship" and not who:
                 self.rejected.append("intruder state with an empty aircraft_id")
                 return None
-            reason = check_state(msg, self.frame_id, self.accept_speed, self.max_position_m)
+            problems = check_state(msg, self.frame_id, self.accept_speed, self.max_position_m)
             t = stamp_to_s(msg.header.stamp)
-            if reason is None:
-                last = self.last_stamp.get(who)
-                if last is not None and t < last:
-                    reason = f"out-of-order stamp {t:.3f} s (latest {last:.3f} s)"
-                else:
-                    now = now_s(self)
-                    if now > 0.0 and t > now + self.max_future_s:  # now 0: the clock not yet received
-                        reason = f"stamp {t:.3f} s ahead of the clock ({now:.3f} s)"
-            if reason is not None:
-                self.rejected.append(f"{who}: {reason}")
+            last = self.last_stamp.get(who)
+            now = now_s(self)
+            if last is not None and t < last:
+                problems.append(f"out-of-order stamp {t:.3f} s (latest {last:.3f} s)")
+            elif now > 0.0 and t > now + self.max_future_s:  # now 0: the clock not yet received
+                problems.append(f"stamp {t:.3f} s ahead of the clock ({now:.3f} s)")
+            if problems:
+                self.rejected.extend(f"{who[:64]}: {p}" for p in problems)
                 return None
             self.last_stamp[who] = t
             speed = float(np.clip(msg.ground_speed_mps, *self.model_speed))
@@ -189,7 +243,7 @@ class AdvisoryNode(Node):
             if now <= 0.0:
                 return  # sim time not started
             if self.next_cycle_s is None:
-                self.next_cycle_s = math.ceil(now / self.period_s - 1e-9) * self.period_s
+                self.next_cycle_s = period_boundary_at_or_after(now, self.period_s)
             t_c = self.next_cycle_s
             if now < t_c:
                 return
@@ -200,7 +254,7 @@ class AdvisoryNode(Node):
             self._run_cycle(t_c)
             self.next_cycle_s = t_c + self.period_s
             if now >= self.next_cycle_s + self.period_s:  # fell behind (paused clock, jump): skip ahead
-                self.next_cycle_s = math.ceil(now / self.period_s - 1e-9) * self.period_s
+                self.next_cycle_s = period_boundary_at_or_after(now, self.period_s)
         except Exception as exc:
             self.get_logger().error(f"advisory cycle failed: {exc!r}")
             self._publish_invalid(self.next_cycle_s or now_s(self), f"internal error: {exc!r}", [])
@@ -224,7 +278,7 @@ class AdvisoryNode(Node):
             if age > self.max_age_s:
                 reasons.append(f"{who}: state {age:.2f} s old (max {self.max_age_s} s)")
         if reasons:
-            self._publish_invalid(t_c, "; ".join(reasons), ids)
+            self._publish_invalid(t_c, bounded_reason(reasons), ids)
             return
         msg = Advisory()
         s_to_stamp(t_c, msg.header.stamp)
@@ -235,10 +289,10 @@ class AdvisoryNode(Node):
         msg.valid = True
         if ids:
             states = relative_states_at(self.ownship, [self.intruders[i] for i in ids], t_c)
-            q = self.policy.q_values(states)
-            code, fused = fused_advisory(q, states, self.range_max_m, self.fusion, self.coc_margin)
+            code, self.mode, fused = self.advisor.decide_fused(states, self.mode)
         else:
-            code, fused = COC, None
+            code, self.mode, fused = COC, INITIAL_MODE, None
+        self._fill_mode(msg)
         msg.code = int(code)
         msg.commanded_bank_deg = alert_bank(code)
         msg.q_values = (np.full(NUM_ACTIONS, np.nan) if fused is None else fused).astype(np.float32)
@@ -248,8 +302,16 @@ class AdvisoryNode(Node):
             self.get_logger().info(f"t={t_c:.1f} s advisory {ACTION_NAMES[code]} against {', '.join(ids) or 'none'}")
         self.last_code = code
 
+    def _fill_mode(self, msg: Advisory) -> None:
+        msg.mode = int(self.mode)
+        msg.mode_name = MODE_NAMES[self.mode]
+        msg.last_sense = int(MODE_SENSE[self.mode])
+
     def _publish_invalid(self, t_s: float, reason: str, ids: list[str]) -> None:
+        """An advisory that must not be followed; the mode in force stays as it was."""
         msg = Advisory()
+        if hasattr(self, "mode"):
+            self._fill_mode(msg)
         s_to_stamp(max(t_s, 0.0), msg.header.stamp)
         msg.header.frame_id = self.frame_id
         msg.code = INVALID_CODE
@@ -257,7 +319,7 @@ class AdvisoryNode(Node):
         msg.q_values = np.full(NUM_ACTIONS, np.nan, dtype=np.float32)
         msg.intruder_ids = list(ids)
         msg.valid = False
-        msg.reason = reason
+        msg.reason = reason[:MAX_REASON_CHARS]
         msg.policy = getattr(self, "policy_name", "")
         msg.fusion = getattr(self, "fusion", "")
         self.pub.publish(msg)

@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 from geometry_msgs.msg import Point
 from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
@@ -13,26 +14,30 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from acas_msgs_py.msg import Advisory, AircraftState, EncounterStatus, IntruderSeparation
 
-from ..common import (TOPIC_ADVISORY, TOPIC_INTRUDER_STATES, TOPIC_MARKERS, TOPIC_OWNSHIP_STATE, TOPIC_STATUS,
-                      StartupError, declare, now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s)
-from ..core.actions import ACTION_NAMES, IS_ALERT, NUM_ACTIONS, TURN_SENSE
+from ..common import (
+    TOPIC_ADVISORY,
+    TOPIC_INTRUDER_STATES,
+    TOPIC_MARKERS,
+    TOPIC_OWNSHIP_STATE,
+    TOPIC_STATUS,
+    StartupError,
+    declare,
+    now_s,
+    reject_runtime_changes,
+    run_node,
+    s_to_stamp,
+    stamp_to_s,
+)
+from ..core.actions import ACTION_NAMES, NUM_ACTIONS
 from ..core.config import EncounterModelConfig
+from ..core.evaluate import alert_statistics
 from ..core.model import segment_min_distance
-from ..core.world import Kinematics
-from ..qos import ADVISORY_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
+from ..core.scenario import load_scenario
+from ..core.world import Kinematics, check_encounter_start, closest_approach
+from ..qos import ADVISORY_SUB_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
 
 ADVISORY_RGB = {0: (0.1, 0.5, 0.23), 1: (0.56, 0.82, 0.56), 2: (0.95, 0.95, 0.95), 3: (0.56, 0.72, 0.91),
                 4: (0.35, 0.35, 0.55), 5: (0.95, 0.85, 0.3)}
-
-
-def closest_approach(own: Kinematics, intr: Kinematics) -> tuple[float, float]:
-    """Straight-line time (s) and distance (m) of closest approach from now."""
-    px, py = intr.x_m - own.x_m, intr.y_m - own.y_m
-    vx = intr.speed_mps * math.cos(intr.heading_rad) - own.speed_mps * math.cos(own.heading_rad)
-    vy = intr.speed_mps * math.sin(intr.heading_rad) - own.speed_mps * math.sin(own.heading_rad)
-    v2 = vx * vx + vy * vy
-    t = 0.0 if v2 < 1e-12 else -(px * vx + py * vy) / v2
-    return t, math.hypot(px + vx * max(t, 0.0), py + vy * max(t, 0.0))
 
 
 class EncounterMonitor(Node):
@@ -47,18 +52,29 @@ class EncounterMonitor(Node):
                                   read_only=True, min_value=0.0, max_value=1e5)
             self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
                                    read_only=True, min_value=0.0, max_value=1e10)
-            self.duration_s = declare(self, "duration_s", 0.0, "encounter length, s; 0: until shutdown",
+            self.duration_s = declare(self, "duration_s", 0.0, "encounter length, s; 0: the scenario's, in whole "
+                                      "advisory periods (no scenario: until shutdown)",
                                       read_only=True, min_value=0.0, max_value=1e6)
             self.summary_path = declare(self, "summary_path", "", "write the encounter summary JSON here",
                                         read_only=True)
-            self.scenario = declare(self, "scenario_name", "", "scenario name recorded in the summary",
-                                    read_only=True)
+            scenario = declare(self, "scenario", "", "scenario name or YAML path (its name goes in the summary, "
+                               "its duration is the default duration_s)", read_only=True)
+            self.exit_when_done = declare(self, "exit_when_done", False,
+                                          "exit (status 0) once the encounter has ended and its summary is out",
+                                          read_only=True)
             self.period_s = declare(self, "advisory_period_s", defaults.dt_s,
                                     "period at whose boundaries aircraft turn (the model's dt), s",
                                     read_only=True, min_value=0.01, max_value=600.0)
             self.marker_period_s = declare(self, "marker_period_s", 0.5, "simulated seconds between marker updates",
                                            read_only=True, min_value=0.01, max_value=60.0)
-        except ValueError as exc:
+            self.scenario = ""
+            if scenario:
+                spec = load_scenario(scenario)
+                self.scenario = spec.name
+                if self.duration_s == 0.0:
+                    self.duration_s = math.ceil(spec.duration_s / self.period_s - 1e-9) * self.period_s
+            check_encounter_start(self.start_s, self.period_s)
+        except (ValueError, FileNotFoundError) as exc:
             raise StartupError(f"encounter_monitor: {exc}") from exc
         reject_runtime_changes(self)
         self.own: Kinematics | None = None
@@ -69,12 +85,13 @@ class EncounterMonitor(Node):
         self.tracks: dict[str, list[tuple[float, float]]] = {"ownship": []}
         self.advisories: list[dict] = []
         self.finished = False
+        self.done = False  # run_node stops spinning once set
         self.last_marker_s = -math.inf
         self.pub_status = self.create_publisher(EncounterStatus, TOPIC_STATUS, STATUS_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, TOPIC_MARKERS, MARKER_QOS)
         self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_own, STATE_QOS)
         self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
-        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_QOS)
+        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(0.1, self._on_timer)
 
     @staticmethod
@@ -210,11 +227,9 @@ class EncounterMonitor(Node):
             self.finish()
 
     def summary(self) -> dict:
-        codes = [a["code"] for a in self.advisories if a["valid"]]
-        alert = [c < NUM_ACTIONS and bool(IS_ALERT[c]) for c in codes]
-        onsets = sum(1 for i, a in enumerate(alert) if a and (i == 0 or not alert[i - 1]))
-        senses = [int(TURN_SENSE[c]) for c in codes if TURN_SENSE[c] != 0]
-        reversals = sum(1 for a, b in zip(senses, senses[1:]) if a != b)
+        codes = np.array([a["code"] for a in self.advisories if a["valid"] and a["code"] < NUM_ACTIONS],
+                         dtype=np.int64)
+        stats = alert_statistics(codes)  # the evaluator's definitions
         overall = min(self.min_sep.values(), default=math.inf)
         return {
             "scenario": self.scenario,
@@ -224,9 +239,9 @@ class EncounterMonitor(Node):
             "nmac": overall < self.nmac_m,
             "advisories_issued": len(self.advisories),
             "invalid_advisories": sum(1 for a in self.advisories if not a["valid"]),
-            "alert_onsets": onsets,
-            "alert_periods": int(sum(alert)),
-            "reversals": reversals,
+            "alert_onsets": int(stats["onsets"][0]),
+            "alert_periods": int(stats["alert_periods"][0]),
+            "reversals": int(stats["reversals"][0]),
             "advisories": self.advisories,
         }
 
@@ -241,8 +256,14 @@ class EncounterMonitor(Node):
             tmp = path.with_name(path.name + ".tmp")
             tmp.write_text(json.dumps(summary, indent=2))
             tmp.replace(path)
-        self.get_logger().info(f"encounter ended: min separation {summary['overall_min_separation_m']} m, "
-                               f"NMAC {summary['nmac']}, {summary['alert_onsets']} alert(s)")
+        seps = ", ".join(f"{k} {v:.0f} m" for k, v in summary["min_separation_m"].items())
+        self.get_logger().info(
+            f"encounter ended: scenario {summary['scenario']}: minimum separation {seps}; NMAC "
+            f"{'YES' if summary['nmac'] else 'no'}, loss of separation {'yes' if summary['loss_of_separation'] else 'no'}; "
+            f"{summary['alert_onsets']} alert(s) over {summary['alert_periods']} period(s), {summary['reversals']} "
+            f"reversal(s), {summary['invalid_advisories']} invalid")
+        if self.exit_when_done:
+            self.done = True
 
 
 def main(args=None) -> int:

@@ -2,15 +2,13 @@
 published on intruders/state at publish_rate_hz (ROS clock)."""
 from __future__ import annotations
 
-import math
-
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from acas_msgs_py.msg import AircraftState
 
 from ..common import TOPIC_INTRUDER_STATES, StartupError, fill_state_msg, now_s, reject_runtime_changes, run_node
-from ..core.world import StraightFlyer, noise_stream
+from ..core.world import StraightFlyer, noise_stream, period_start_at
 from ..qos import STATE_QOS
 from ._model_params import declare_flight
 
@@ -48,7 +46,7 @@ class IntruderSim(Node):
         now = now_s(self)
         if not self.intruders and now > 0.0:
             dt = self.model.config.dt_s
-            self._start(math.floor(now / dt) * dt)
+            self._start(period_start_at(now, dt))
         if not self.intruders or now < self.start_s:
             return
         dt = self.model.config.dt_s

@@ -13,11 +13,20 @@ from rclpy.node import Node
 
 from acas_msgs_py.msg import Advisory, AircraftState
 
-from ..common import (TOPIC_ADVISORY, TOPIC_OWNSHIP_STATE, StartupError, declare, fill_state_msg, now_s,
-                      reject_runtime_changes, run_node, stamp_to_s)
+from ..common import (
+    TOPIC_ADVISORY,
+    TOPIC_OWNSHIP_STATE,
+    StartupError,
+    declare,
+    fill_state_msg,
+    now_s,
+    reject_runtime_changes,
+    run_node,
+    stamp_to_s,
+)
 from ..core.actions import COC, NUM_ACTIONS
-from ..core.world import OwnshipPilot, noise_stream
-from ..qos import ADVISORY_QOS, STATE_QOS
+from ..core.world import OwnshipPilot, noise_stream, period_start_at
+from ..qos import ADVISORY_SUB_QOS, STATE_QOS
 from ._model_params import declare_flight
 
 
@@ -39,7 +48,7 @@ class OwnshipDynamics(Node):
         if self.start_s > 0.0:
             self._start(self.start_s)
         self.pub = self.create_publisher(AircraftState, TOPIC_OWNSHIP_STATE, STATE_QOS)
-        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_QOS)
+        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(1.0 / self.rate_hz, self._on_timer)
         # While the sim clock holds at the start, repeat the initial state on the wall clock,
         # so a subscriber that matches late still has the state that opens the first cycle.
@@ -85,7 +94,7 @@ class OwnshipDynamics(Node):
         now = now_s(self)
         if self.pilot is None and now > 0.0:
             dt = self.model.config.dt_s
-            self._start(float(np.floor(now / dt) * dt))
+            self._start(period_start_at(now, dt))
         if self.pilot is None or now < self.start_s:
             return
         self._advance_to(now)

@@ -7,8 +7,20 @@ import time
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from ..common import StartupError, declare, reject_runtime_changes, run_node, s_to_stamp
-from ..qos import CLOCK_QOS
+from acas_msgs_py.msg import Advisory
+
+from ..common import (
+    TOPIC_ADVISORY,
+    TOPIC_INTRUDER_STATES,
+    TOPIC_OWNSHIP_STATE,
+    StartupError,
+    declare,
+    reject_runtime_changes,
+    run_node,
+    s_to_stamp,
+    stamp_to_s,
+)
+from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS
 
 
 class SimClock(Node):
@@ -26,15 +38,52 @@ class SimClock(Node):
             self.hold_s = declare(self, "hold_real_s", 1.0,
                                   "real seconds at start_s before the clock advances (lets subscribers connect)",
                                   read_only=True, min_value=0.0, max_value=60.0)
+            self.wait_for_graph = declare(self, "wait_for_graph", False,
+                                          "hold at start_s until the encounter's streams are connected (states, "
+                                          "and when equipped the advisory of the start's cycle), then hold_real_s",
+                                          read_only=True)
+            self.equipped = declare(self, "equipped", True, "an advisory node takes part (wait_for_graph)",
+                                    read_only=True)
         except ValueError as exc:
             raise StartupError(f"sim_clock: {exc}") from exc
         reject_runtime_changes(self)
         self.pub = self.create_publisher(Clock, "/clock", CLOCK_QOS)
-        self.t0_real = time.monotonic() + self.hold_s
+        self.t0_real = None if self.wait_for_graph else time.monotonic() + self.hold_s
         self.start_s = self.t_s
+        self.first_cycle_done = False
+        if self.wait_for_graph and self.equipped:
+            # The advisory node computes the start's cycle while the clock holds, once it has
+            # every state stamped at the start: that advisory says the graph carries data.
+            self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(self.step_s / self.scale, self._tick)
 
+    def _on_advisory(self, msg: Advisory) -> None:
+        if msg.valid and stamp_to_s(msg.header.stamp) >= self.start_s - 1e-6:
+            self.first_cycle_done = True
+
+    def graph_ready(self) -> bool:
+        """Every stream of the encounter has its publisher and subscribers (relative names:
+        the graph in this node's namespace)."""
+        n = int(self.equipped)
+        ready = (self.count_publishers(TOPIC_OWNSHIP_STATE) >= 1
+                 and self.count_subscribers(TOPIC_OWNSHIP_STATE) >= 1 + n
+                 and self.count_publishers(TOPIC_INTRUDER_STATES) >= 1
+                 and self.count_subscribers(TOPIC_INTRUDER_STATES) >= 1 + n)
+        if self.equipped:  # ownship_dynamics and the monitor listen to the advisories
+            ready = (ready and self.first_cycle_done and self.count_publishers(TOPIC_ADVISORY) >= 1
+                     and self.count_subscribers(TOPIC_ADVISORY) >= 3)  # and this node
+        return ready
+
     def _tick(self) -> None:
+        if self.t0_real is None:
+            if not self.graph_ready():
+                msg = Clock()
+                s_to_stamp(self.start_s, msg.clock)
+                self.pub.publish(msg)
+                return
+            self.get_logger().info(f"graph connected: starting the clock at {self.start_s:g} s after "
+                                   f"{self.hold_s:g} s, {self.scale:g}x real time")
+            self.t0_real = time.monotonic() + self.hold_s
         elapsed = max(0.0, time.monotonic() - self.t0_real)
         # time follows the wall clock times the scale, in whole steps, so a slow tick
         # does not stretch simulated time

@@ -97,7 +97,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     from acas_msgs_py.msg import Advisory, AircraftState
 
     from ..common import s_to_stamp
-    from ..qos import ADVISORY_QOS, STATE_QOS
+    from ..qos import ADVISORY_SUB_QOS, STATE_QOS
 
     proc = subprocess.Popen([sys.executable, "-m", "acas_dqn_ros.nodes.advisory_node", "--ros-args",
                              "-p", "use_sim_time:=false", "-p", f"advisory_period_s:={period_s}",
@@ -116,7 +116,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
             lat.append(time.perf_counter() - sent.pop(key))
             valid[0] += bool(msg.valid)
 
-    node.create_subscription(Advisory, "advisory", on_adv, ADVISORY_QOS)
+    node.create_subscription(Advisory, "advisory", on_adv, ADVISORY_SUB_QOS)
     # one executor for the whole run: rclpy.spin_once(node) would rebuild one per call and add
     # that overhead to every latency sample
     bench_executor = rclpy.executors.SingleThreadedExecutor()
@@ -170,13 +170,15 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
 
 
 def encounter_wall(time_scales: list[float]) -> list[dict]:
+    from ..core.advisor import Advisor
     from ..core.model import EncounterModel
-    from ..core.policy import DEFAULT_COC_MARGIN, QNetworkPolicy, default_weights_path
+    from ..core.policy import QNetworkPolicy, default_weights_path
     from ..core.scenario import fly_scenario, load_scenario
     from .sim import run_encounter
 
-    policy = QNetworkPolicy.from_file(default_weights_path(), coc_margin=DEFAULT_COC_MARGIN)
-    ref = fly_scenario(load_scenario("head_on"), EncounterModel(policy.model_config), policy, start_time_s=10.0)
+    policy = QNetworkPolicy.from_file(default_weights_path())
+    ref = fly_scenario(load_scenario("head_on"), EncounterModel(policy.model_config), Advisor(policy),
+                       start_time_s=10.0)
     rows = []
     for scale in time_scales:
         s = run_encounter("head_on", time_scale=scale, echo=lambda line: None)

@@ -30,7 +30,7 @@ def node_command(name: str, params_file: Path | None, overrides: dict, namespace
     merged: dict = {}
     if params_file is not None:
         base = yaml.safe_load(params_file.read_text()) or {}
-        for section in ("/**", name):
+        for section in ("/**", name, f"/**/{name}"):
             merged.update((base.get(section) or {}).get("ros__parameters", {}))
     merged.update(overrides)
     path = work / f"{name}.params.yaml"
@@ -51,7 +51,7 @@ def default_params_file() -> Path | None:
 
 
 def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "", policy_type: str = "dqn",
-                  fusion: str = "max_sum", equipped: bool = True, seed: int = -1, namespace: str = "",
+                  policy_variant: str = "coherent", fusion: str = "max_sum", equipped: bool = True, seed: int = -1, namespace: str = "",
                   params_file: Path | None = None, model_overrides: dict | None = None, echo=print,
                   log_dir: Path | None = None, start_s: float = 10.0, timeout_s: float | None = None) -> dict:
     """Fly one scenario in a ROS graph; returns the monitor's summary (plus timing)."""
@@ -63,7 +63,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     from ..core.actions import ACTION_NAMES, NUM_ACTIONS
     from ..core.config import EncounterModelConfig
     from ..core.scenario import load_scenario
-    from ..qos import ADVISORY_QOS
+    from ..qos import ADVISORY_SUB_QOS
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     spec = load_scenario(scenario)
@@ -79,10 +79,10 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         "intruder_sim": {**common, **model, "seed": seed},
         "ownship_dynamics": {**common, **model, "seed": seed, "follow_advisories": equipped},
         "advisory_node": {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
-                          "fusion_mode": fusion},
+                          "policy_variant": policy_variant, "fusion_mode": fusion},
         "encounter_monitor": {"use_sim_time": True, "encounter_start_s": start_s, "duration_s": duration_s,
                               "advisory_period_s": dt_s,
-                              "summary_path": str(summary_path), "scenario_name": spec.name},
+                              "summary_path": str(summary_path), "scenario": spec.source},
     }
     names = [n for n in NODES if equipped or n != "advisory_node"]
     procs: dict[str, subprocess.Popen] = {}
@@ -102,10 +102,10 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         name = ACTION_NAMES[msg.code] if msg.valid and msg.code < NUM_ACTIONS else "INVALID"
         issued.append((t, name))
         bank = "" if math.isnan(msg.commanded_bank_deg) else f" bank {msg.commanded_bank_deg:+.0f} deg"
-        extra = "" if msg.valid else f" ({msg.reason})"
+        extra = f"  mode {msg.mode_name}" if msg.valid else f" ({msg.reason})"
         echo(f"t = {t:6.1f} s  {name:<8}{bank:<14} vs {', '.join(msg.intruder_ids)}{extra}")
 
-    node.create_subscription(Advisory, "advisory", on_advisory, ADVISORY_QOS)
+    node.create_subscription(Advisory, "advisory", on_advisory, ADVISORY_SUB_QOS)
     wall_start = time.monotonic()
     try:
         for name in names:
@@ -135,7 +135,8 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         else:
             raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
         clock_overrides = {"time_scale": time_scale, "start_s": start_s, "use_sim_time": False,
-                           "end_s": start_s + duration_s + 5.0, "hold_real_s": 3.0}
+                           "end_s": start_s + duration_s + 5.0, "hold_real_s": 3.0, "wait_for_graph": True,
+                           "equipped": equipped}
         # hold: endpoints seen from here need not yet be matched with each other
         logs["sim_clock"] = open(log_dir / "sim_clock.log", "w")
         procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace, work),
@@ -187,6 +188,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--weights", default="", help="policy file (default: the shipped weights)")
     parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"),
                         help="the advisory node's policy: dqn (the network) or table (the score-table baseline)")
+    parser.add_argument("--policy-variant", default="coherent", choices=("coherent", "paper"),
+                        help="shipped policy when --weights is not given: coherent (the default: the advisory "
+                             "in force is part of the state) or paper (the paper's memoryless MDP)")
     parser.add_argument("--fusion", default="max_sum", choices=("max_sum", "max_min"))
     parser.add_argument("--unequipped", action="store_true", help="no advisory node: the ownship flies COC")
     parser.add_argument("--seed", type=int, default=-1, help="noise seed (default: the scenario's)")
@@ -201,7 +205,8 @@ def main(argv: list[str] | None = None) -> int:
           f"time scale {args.time_scale}x, ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}", flush=True)
     try:
         summary = run_encounter(args.scenario, time_scale=args.time_scale, weights=args.weights,
-                                policy_type=args.policy_type, fusion=args.fusion, equipped=not args.unequipped,
+                                policy_type=args.policy_type, policy_variant=args.policy_variant,
+                                fusion=args.fusion, equipped=not args.unequipped,
                                 seed=args.seed, namespace=args.namespace,
                                 echo=lambda line: print(line, flush=True))
     except (RuntimeError, FileNotFoundError, ValueError) as exc:

@@ -1,0 +1,287 @@
+"""Coherent advisories: the advisory mode, its transition, the cost table and the decision rule.
+
+The paper's MDP has no memory of the advisory in force, so nothing in it can price
+changing that advisory: its policies flicker and reverse. As in ACAS Xu and HorizontalCAS,
+the coherent model adds the *mode* to the state: the advisory in force and the last turn
+sense of the encounter (STRAIGHT and COC carry no sense of their own, so a reversal through
+them is still seen). Ten modes cover it:
+
+    RIGHT_20, RIGHT_10, LEFT_10, LEFT_20              (sense implied by the advisory)
+    STRAIGHT and COC, each with last sense none, left or right
+
+Kinematics do not depend on the mode, so the Q-value of advisory a in mode p splits as
+
+    Q(s, p, a) = R_c[p, a] + G(s, m(p, a))
+
+with m(p, a) the next mode and R_c the coherence rewards (minus the costs of alerting,
+reversing, strengthening and weakening). A policy therefore holds G: one value per state
+and next mode (10 outputs). The memoryless (paper) policy is the special case of 6 outputs,
+one per advisory, and no coherence rewards.
+
+`Advisor` is the one decision rule every part calls (evaluator, scenario runner, acas-sim,
+plots, advisory node): policy values, fusion over intruders, coherence rewards added once,
+the online COC margin, COC beyond the modelled range, and the mode update.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .actions import ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, RANGE, STATE_DIM, STRAIGHT, TURN_SENSE
+
+SENSE_NONE, SENSE_LEFT, SENSE_RIGHT = 0, 1, -1
+SENSE_NAMES = {SENSE_NONE: "none", SENSE_LEFT: "left", SENSE_RIGHT: "right"}
+
+MODES: tuple[tuple[int, int], ...] = (
+    (0, SENSE_RIGHT),  # RIGHT_20
+    (1, SENSE_RIGHT),  # RIGHT_10
+    (STRAIGHT, SENSE_NONE), (STRAIGHT, SENSE_LEFT), (STRAIGHT, SENSE_RIGHT),
+    (3, SENSE_LEFT),  # LEFT_10
+    (4, SENSE_LEFT),  # LEFT_20
+    (COC, SENSE_NONE), (COC, SENSE_LEFT), (COC, SENSE_RIGHT),
+)
+"""(advisory in force, last turn sense) of each mode; the index is the mode code."""
+
+NUM_MODES = len(MODES)
+MODE_ADVISORY = np.array([a for a, _ in MODES], dtype=np.int64)
+MODE_SENSE = np.array([s for _, s in MODES], dtype=np.int64)
+MODE_NAMES: tuple[str, ...] = tuple(
+    ACTION_NAMES[a] if TURN_SENSE[a] != 0 else f"{ACTION_NAMES[a]}/{SENSE_NAMES[s]}" for a, s in MODES)
+INITIAL_MODE = MODES.index((COC, SENSE_NONE))
+"""The mode of an aircraft with no intruder in range: COC, no sense yet."""
+
+# MODE_LOOKUP[advisory, sense + 1]: the mode of an (advisory, last sense) pair; a turning
+# advisory implies its own sense whatever sense is given with it.
+MODE_LOOKUP = np.empty((NUM_ACTIONS, 3), dtype=np.int64)
+for _a in range(NUM_ACTIONS):
+    for _s in (SENSE_RIGHT, SENSE_NONE, SENSE_LEFT):
+        _sense = TURN_SENSE[_a] if TURN_SENSE[_a] != 0 else _s
+        MODE_LOOKUP[_a, _s + 1] = MODES.index((_a, int(_sense)))
+
+# NEXT_MODE[p, a]: the mode after issuing advisory a in mode p.
+NEXT_MODE = np.array([[MODE_LOOKUP[a, MODE_SENSE[p] + 1] for a in range(NUM_ACTIONS)] for p in range(NUM_MODES)],
+                     dtype=np.int64)
+
+
+def mode_of(prev_advisory, last_sense) -> np.ndarray:
+    """Mode codes of (advisory in force 0-5, last sense +1 left / -1 right / 0 none) pairs."""
+    prev = np.asarray(prev_advisory, dtype=np.int64)
+    sense = np.asarray(last_sense, dtype=np.int64)
+    if np.any((prev < 0) | (prev >= NUM_ACTIONS)):
+        raise ValueError(f"prev_advisory must be an advisory code 0-{NUM_ACTIONS - 1}, got {prev}")
+    if np.any((sense < -1) | (sense > 1)):
+        raise ValueError(f"last_sense must be +1 (left), -1 (right) or 0 (none), got {sense}")
+    return MODE_LOOKUP[prev, sense + 1]
+
+
+def mode_by_name(name: str) -> int:
+    """A mode from its name (`COC/none`, `LEFT_10`, ...); case-insensitive."""
+    for i, n in enumerate(MODE_NAMES):
+        if n.lower() == str(name).strip().lower():
+            return i
+    raise ValueError(f"unknown mode {name!r}; expected one of {', '.join(MODE_NAMES)}")
+
+
+@dataclass(frozen=True)
+class CoherenceCosts:
+    """Costs, in reward units per advisory period, charged when an advisory is issued in a
+    mode (on top of the paper's reward). They make alerts coherent: one alert per conflict,
+    no reversals, few changes of strength."""
+
+    reversal: float = 1.0
+    """Issuing a turn against the encounter's last turn sense."""
+    alert_onset: float = 1.0
+    """Issuing any alert while COC is in force."""
+    strengthen: float = 0.01
+    """Alert to a stronger alert of the same sense (STRAIGHT to a turn included)."""
+    weaken: float = 0.005
+    """Alert to a weaker alert of the same sense (a turn to STRAIGHT included)."""
+    coc_reward: float = 0.03
+    """Reward for issuing COC (shortens alerts that linger after closest approach)."""
+
+    def __post_init__(self) -> None:
+        bad = [f"{f.name} must be >= 0 (got {getattr(self, f.name)})" for f in dataclasses.fields(self)
+               if not getattr(self, f.name) >= 0]
+        if bad:
+            raise ValueError("invalid coherence costs: " + "; ".join(bad))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "CoherenceCosts":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown coherence cost field(s): {', '.join(unknown)}")
+        return cls(**{k: float(v) for k, v in values.items()})
+
+    def reward_table(self) -> np.ndarray:
+        """R_c[p, a] (NUM_MODES, 6): minus the costs of issuing a in mode p."""
+        r = np.zeros((NUM_MODES, NUM_ACTIONS))
+        strength = np.abs(BANK_MEAN_DEG)
+        for p, (prev, last_sense) in enumerate(MODES):
+            for a in range(NUM_ACTIONS):
+                if a == COC:
+                    r[p, a] += self.coc_reward
+                    continue
+                sense = TURN_SENSE[a]
+                if sense != 0 and last_sense != 0 and sense != last_sense:
+                    r[p, a] -= self.reversal
+                elif prev == COC:
+                    pass
+                elif strength[a] > strength[prev]:
+                    r[p, a] -= self.strengthen
+                elif strength[a] < strength[prev]:
+                    r[p, a] -= self.weaken
+                if prev == COC:
+                    r[p, a] -= self.alert_onset
+        return r
+
+
+POLICY_KINDS = ("coherent", "memoryless")
+
+
+@dataclass(frozen=True)
+class OutputSpace:
+    """How a policy's outputs G(s, .) make Q(s, p, a) = rewards[p, a] + G(s, column[p, a])."""
+
+    kind: str
+    column: np.ndarray  # (NUM_MODES, 6) int64
+    rewards: np.ndarray  # (NUM_MODES, 6) float64
+    costs: CoherenceCosts | None
+
+    @property
+    def n_outputs(self) -> int:
+        return NUM_MODES if self.kind == "coherent" else NUM_ACTIONS
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        return MODE_NAMES if self.kind == "coherent" else ACTION_NAMES
+
+    def q_from_values(self, values: np.ndarray, modes) -> np.ndarray:
+        """Q (N, 6) from policy outputs (N, n_outputs) in modes (N,) (or one mode for all)."""
+        values = np.asarray(values, dtype=np.float64).reshape(-1, self.n_outputs)
+        modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), values.shape[:1])
+        return self.rewards[modes] + np.take_along_axis(values, self.column[modes], axis=1)
+
+    def metadata(self) -> dict:
+        out = {"kind": self.kind, "names": list(self.output_names)}
+        if self.costs is not None:
+            out["costs"] = self.costs.to_dict()
+            out["modes"] = [{"code": i, "name": n, "advisory": int(MODE_ADVISORY[i]), "last_sense": int(MODE_SENSE[i])}
+                            for i, n in enumerate(MODE_NAMES)]
+        return out
+
+
+def output_space(kind: str = "memoryless", costs: CoherenceCosts | None = None) -> OutputSpace:
+    if kind == "memoryless":
+        return OutputSpace("memoryless", np.tile(np.arange(NUM_ACTIONS), (NUM_MODES, 1)),
+                           np.zeros((NUM_MODES, NUM_ACTIONS)), None)
+    if kind == "coherent":
+        costs = costs or CoherenceCosts()
+        return OutputSpace("coherent", NEXT_MODE.copy(), costs.reward_table(), costs)
+    raise ValueError(f"unknown policy kind {kind!r}; expected one of {POLICY_KINDS}")
+
+
+def output_space_from_metadata(outputs: dict | None, source: str = "policy file") -> OutputSpace:
+    """The output space a policy file records (files without the record are memoryless)."""
+    if not outputs:
+        return output_space("memoryless")
+    kind = outputs.get("kind")
+    if kind == "memoryless":
+        return output_space("memoryless")
+    if kind == "coherent":
+        if list(outputs.get("names", [])) != list(MODE_NAMES):
+            raise ValueError(f"{source}: mode order {outputs.get('names')} does not match this code's "
+                             f"{list(MODE_NAMES)}")
+        return output_space("coherent", CoherenceCosts.from_dict(outputs.get("costs", {})))
+    raise ValueError(f"{source}: unknown policy kind {kind!r}; expected one of {POLICY_KINDS}")
+
+
+DEFAULT_COC_MARGIN = {"coherent": 0.0, "memoryless": 0.08}
+"""Online cost in favour of COC by policy kind: an alert is issued only when it beats COC by
+more than this many Q units. The memoryless policy needs it against nuisance alerts (chosen
+on a tuning set, seed 999); the coherent policy prices alerting in its costs already."""
+
+FUSION_MODES = ("max_sum", "max_min")
+
+
+def fuse(values: np.ndarray, mode: str) -> np.ndarray:
+    """Fuse per-intruder rows (K, n) into one row (n,): sum (Ong and Kochenderfer) or min."""
+    values = np.asarray(values, dtype=np.float64)
+    if mode == "max_sum":
+        return values.sum(axis=0)
+    if mode == "max_min":
+        return values.min(axis=0)
+    raise ValueError(f"unknown fusion mode {mode!r}; expected one of {FUSION_MODES}")
+
+
+class Advisor:
+    """The decision rule: a policy, its output space, the online COC margin and the mode.
+
+    `decide` serves many single-intruder encounters at once (the evaluator); `decide_fused`
+    serves one ownship against several intruders (the node, scenarios). Both reduce to the
+    same `_choose`, so the two cannot disagree.
+    """
+
+    def __init__(self, policy, coc_margin: float | None = None, fusion: str = "max_sum",
+                 name: str | None = None):
+        self.policy = policy
+        self.name = name or policy.name
+        self.space: OutputSpace = policy.output_space
+        self.range_max_m = float(policy.model_config.range_max_m)
+        self.coc_margin = DEFAULT_COC_MARGIN[self.space.kind] if coc_margin is None else float(coc_margin)
+        if not self.coc_margin >= 0:
+            raise ValueError(f"coc_margin must be >= 0 (got {coc_margin})")
+        if fusion not in FUSION_MODES:
+            raise ValueError(f"unknown fusion mode {fusion!r}; expected one of {FUSION_MODES}")
+        self.fusion = fusion
+        self._margin = np.zeros(NUM_ACTIONS)
+        self._margin[COC] = self.coc_margin
+
+    @property
+    def model_config(self):
+        return self.policy.model_config
+
+    def q_values(self, states: np.ndarray, modes) -> np.ndarray:
+        """Q(s, p, .) (N, 6) with the coherence rewards and the COC margin, one intruder per row."""
+        return self.space.q_from_values(self.policy.values(states), modes) + self._margin
+
+    def _choose(self, q: np.ndarray, modes: np.ndarray, in_range: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        codes = np.where(in_range, np.argmax(q, axis=-1), COC)
+        next_modes = np.where(in_range, NEXT_MODE[modes, codes], INITIAL_MODE)
+        return codes, next_modes
+
+    def decide(self, states: np.ndarray, modes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advisories of N single-intruder encounters: (codes (N,), next modes (N,), Q (N, 6)).
+
+        An intruder beyond the modelled range (or a non-finite state) gets COC and resets the
+        mode: the encounter is over."""
+        states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
+        modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), states.shape[:1])
+        q = self.q_values(states, modes)
+        codes, next_modes = self._choose(q, modes, states[:, RANGE] <= self.range_max_m)
+        return codes, next_modes, q
+
+    def decide_fused(self, states: np.ndarray, mode: int, fusion: str | None = None):
+        """One advisory against several intruders (K, 5) in mode `mode`.
+
+        The policy values of the intruders inside the modelled range are fused (per output,
+        then arranged per advisory), the coherence rewards and the margin added once.
+        Returns (code, next_mode, fused Q (6,) or None when no intruder is in range)."""
+        states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
+        inside = states[:, RANGE] <= self.range_max_m
+        mode = int(mode)
+        if not inside.any():
+            return COC, INITIAL_MODE, None
+        values = self.policy.values(states[inside])
+        per_intruder = np.take_along_axis(np.asarray(values, dtype=np.float64).reshape(-1, self.space.n_outputs),
+                                          np.broadcast_to(self.space.column[mode], (int(inside.sum()), NUM_ACTIONS)),
+                                          axis=1)
+        q = fuse(per_intruder, fusion or self.fusion) + self.space.rewards[mode] + self._margin
+        codes, next_modes = self._choose(q[None, :], np.array([mode]), np.array([True]))
+        return int(codes[0]), int(next_modes[0]), q
+

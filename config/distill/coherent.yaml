@@ -1,0 +1,12 @@
+# coherent: the shipped default network. The coherent score table (config/table/coherent.yaml,
+# solved by acas-solve-table) compressed into a small ReLU network by regression of its values
+# (one per next mode) on states drawn afresh every step, as the ACAS Xu networks were made.
+table: acas_dqn_ros/acas_dqn_ros/weights/score_table_coherent.npz
+seed: 0
+hidden_sizes: [128, 128, 128, 128]
+total_steps: 30000
+batch_size: 2048
+near_fraction: 0.5
+near_range_m: 1500.0
+learning_rate: 0.002
+lr_final: 1.0e-5

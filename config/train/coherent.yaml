@@ -1,0 +1,28 @@
+# coherent: the fast preset (config/train/fast.yaml) on the coherent model. The advisory in
+# force and the encounter's last turn sense are part of the state (core/advisor.py: ten
+# modes); the network outputs one value per next mode and issuing an advisory costs what it
+# changes. Costs as config/table/coherent.yaml.
+seed: 0
+policy_kind: coherent
+total_updates: 40000
+hidden_sizes: [64, 64, 64]
+replay_initial_samples: 50000
+replay_capacity: 400000
+samples_per_update: 20
+batch_size: 512
+n_successors: 16
+target_update_every: 1000
+gamma: 0.97
+epsilon_start: 1.0
+epsilon_final: 0.1
+epsilon_decay_samples: 500000
+optimizer: adamax
+learning_rate: 0.002
+loss: mse
+costs:
+  reversal: 1.0
+  alert_onset: 1.0
+  strengthen: 0.01
+  weaken: 0.005
+  coc_reward: 0.03
+model: {}

@@ -1,0 +1,112 @@
+"""The advisory mode, its transition, the coherence costs and the one decision rule."""
+import numpy as np
+import pytest
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC, STRAIGHT
+from acas_dqn_ros.core.advisor import (
+    INITIAL_MODE,
+    MODE_ADVISORY,
+    MODE_NAMES,
+    MODE_SENSE,
+    NEXT_MODE,
+    NUM_MODES,
+    SENSE_LEFT,
+    SENSE_NONE,
+    SENSE_RIGHT,
+    Advisor,
+    CoherenceCosts,
+    mode_by_name,
+    mode_of,
+    output_space,
+)
+from acas_dqn_ros.core.config import EncounterModelConfig
+
+A = {n: i for i, n in enumerate(ACTION_NAMES)}
+
+
+def test_ten_modes_cover_advisory_and_last_sense():
+    assert NUM_MODES == 10 and len(set(MODE_NAMES)) == 10
+    assert MODE_NAMES[INITIAL_MODE] == "COC/none"
+    for a in (A["RIGHT_20"], A["RIGHT_10"], A["LEFT_10"], A["LEFT_20"]):
+        sense = SENSE_LEFT if a > STRAIGHT else SENSE_RIGHT
+        # a turn implies its sense, whatever sense comes with it
+        assert {int(mode_of(a, s)) for s in (-1, 0, 1)} == {int(mode_of(a, sense))}
+    for a in (STRAIGHT, COC):
+        assert len({int(mode_of(a, s)) for s in (-1, 0, 1)}) == 3
+    with pytest.raises(ValueError, match="last_sense"):
+        mode_of(COC, 2)
+    with pytest.raises(ValueError, match="prev_advisory"):
+        mode_of(6, 0)
+    assert mode_by_name("straight/LEFT") == int(mode_of(STRAIGHT, SENSE_LEFT))
+
+
+def test_the_last_sense_survives_straight_and_coc():
+    m = INITIAL_MODE
+    for a, sense in (("LEFT_10", SENSE_LEFT), ("STRAIGHT", SENSE_LEFT), ("COC", SENSE_LEFT), ("RIGHT_20", SENSE_RIGHT),
+                     ("COC", SENSE_RIGHT)):
+        m = NEXT_MODE[m, A[a]]
+        assert MODE_ADVISORY[m] == A[a] and MODE_SENSE[m] == sense
+
+
+def test_coherence_rewards_price_each_change():
+    c = CoherenceCosts(reversal=1.0, alert_onset=0.5, strengthen=0.01, weaken=0.005, coc_reward=0.03)
+    r = c.reward_table()
+    m = {n: i for i, n in enumerate(MODE_NAMES)}
+    assert r[m["COC/none"], A["LEFT_10"]] == pytest.approx(-0.5)  # onset
+    assert r[m["COC/left"], A["RIGHT_10"]] == pytest.approx(-1.5)  # onset against the last sense: reversal too
+    assert r[m["LEFT_10"], A["RIGHT_20"]] == pytest.approx(-1.0)  # reversal
+    assert r[m["STRAIGHT/left"], A["RIGHT_10"]] == pytest.approx(-1.0)  # a reversal through STRAIGHT
+    assert r[m["LEFT_10"], A["LEFT_20"]] == pytest.approx(-0.01)  # strengthen
+    assert r[m["STRAIGHT/none"], A["LEFT_10"]] == pytest.approx(-0.01)
+    assert r[m["LEFT_20"], A["LEFT_10"]] == pytest.approx(-0.005)  # weaken
+    assert r[m["LEFT_10"], A["LEFT_10"]] == 0.0  # keeping the advisory is free
+    assert np.all(r[:, COC] == pytest.approx(0.03))
+    with pytest.raises(ValueError, match="reversal"):
+        CoherenceCosts(reversal=-1.0)
+    with pytest.raises(ValueError, match="unknown"):
+        CoherenceCosts.from_dict({"reversals": 1.0})
+
+
+class TablePolicy:
+    """Outputs fixed per call: values[i] for the i-th state."""
+
+    def __init__(self, values, kind):
+        self.values_ = np.asarray(values, dtype=np.float64)
+        self.output_space = output_space(kind)
+        self.model_config = EncounterModelConfig()
+        self.name = kind
+
+    def values(self, states):
+        return np.broadcast_to(self.values_, (len(np.asarray(states).reshape(-1, 5)), self.values_.shape[-1]))
+
+
+def test_memoryless_advisor_is_argmax_with_the_coc_margin():
+    q = np.array([0.0, 0.1, 0.2, 0.3, 0.35, 0.3])
+    s = np.array([[1000.0, 0.5, 3.0, 15.0, 15.0]])
+    assert Advisor(TablePolicy(q, "memoryless"), 0.0).decide(s, INITIAL_MODE)[0][0] == A["LEFT_20"]
+    assert Advisor(TablePolicy(q, "memoryless"), 0.08).decide(s, INITIAL_MODE)[0][0] == COC
+    assert Advisor(TablePolicy(q, "memoryless")).coc_margin == 0.08  # the node's default for the kind
+
+
+def test_coherent_advisor_adds_costs_once_for_several_intruders():
+    g = np.linspace(-1.0, -0.1, NUM_MODES)
+    policy = TablePolicy(g, "coherent")
+    advisor = Advisor(policy, 0.0)
+    space = advisor.space
+    one = np.array([[1000.0, 0.5, 3.0, 15.0, 15.0]])
+    for mode in range(NUM_MODES):
+        code, next_mode, q = advisor.decide(one, mode)
+        code_f, next_f, q_f = advisor.decide_fused(one, mode)
+        assert code[0] == code_f and next_mode[0] == next_f
+        np.testing.assert_allclose(q[0], q_f)
+        np.testing.assert_allclose(q_f, space.rewards[mode] + g[space.column[mode]])
+        _, _, q_two = advisor.decide_fused(np.repeat(one, 2, axis=0), mode, "max_sum")
+        np.testing.assert_allclose(q_two, space.rewards[mode] + 2 * g[space.column[mode]])
+
+
+def test_out_of_range_gives_coc_and_resets_the_mode():
+    advisor = Advisor(TablePolicy(np.zeros(NUM_MODES), "coherent"), 0.0)
+    far = np.array([[3500.0, 0.0, 3.0, 15.0, 15.0], [np.nan, 0.0, 0.0, 15.0, 15.0]])
+    codes, modes, _ = advisor.decide(far, int(mode_of(A["LEFT_10"], SENSE_LEFT)))
+    assert (codes == COC).all() and (modes == INITIAL_MODE).all()
+    assert advisor.decide_fused(far, 3) == (COC, INITIAL_MODE, None)
+    assert MODE_SENSE[INITIAL_MODE] == SENSE_NONE

@@ -1,0 +1,206 @@
+"""The real ROS 2 client against the install: `ros2 launch`, `ros2 run`, `ros2 topic echo`,
+`ros2 param`, `ros2 interface`, as a ROS user types them (upstream wheels, see
+../shared/ros2-cli). Marked ros2cli: skipped with a reason where the wheels are not installed,
+a failure in CI (ACAS_REQUIRE_ROS2_CLI=1)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
+from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
+
+from .conftest import ros_env
+
+pytestmark = [pytest.mark.ros, pytest.mark.ros2cli]
+PREFIX = Path(sys.prefix)
+ROS2 = str(PREFIX / "bin" / "ros2")
+EXECUTABLES = ("advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock")
+
+
+def user_env(**extra) -> dict:
+    """What a user's shell has: the ament prefix of the install, DDS on loopback, a domain
+    of the suite's own, and NO activated venv (PATH without the venv's bin)."""
+    env = ros_env(**extra)
+    env.pop("VIRTUAL_ENV", None)
+    env["PATH"] = os.pathsep.join(p for p in env["PATH"].split(os.pathsep) if p != str(PREFIX / "bin")) or "/usr/bin:/bin"
+    env["AMENT_PREFIX_PATH"] = str(PREFIX)
+    return env
+
+
+def ros2(*args, timeout=60, **extra) -> subprocess.CompletedProcess:
+    return subprocess.run([ROS2, *args], capture_output=True, text=True, timeout=timeout, env=user_env(**extra))
+
+
+def launch(tmp_path, *args, timeout=240) -> tuple[subprocess.CompletedProcess, dict | None]:
+    summary = tmp_path / f"summary-{time.monotonic_ns()}.json"
+    proc = ros2("launch", "acas_dqn_ros", "encounter.launch.py", *args, f"summary_path:={summary}", timeout=timeout)
+    return proc, (json.loads(summary.read_text()) if summary.exists() else None)
+
+
+def core_reference(scenario: str, variant: str = "coherent", policy_type: str = "dqn"):
+    from acas_dqn_ros.core.advisor import Advisor
+
+    policy = load_policy_file(default_policy_path(policy_type, variant))
+    return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), Advisor(policy),
+                        start_time_s=10.0)
+
+
+def _outcome(summary: dict) -> tuple:
+    codes = [a["code"] for a in summary["advisories"]]
+    return round(summary["overall_min_separation_m"]), summary["alert_onsets"], codes
+
+
+def test_readme_launch_command_completes_and_matches_the_core_model(tmp_path):
+    proc, summary = launch(tmp_path, "scenario:=head_on", "time_scale:=20")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert summary is not None and summary["invalid_advisories"] == 0, summary
+    ref = core_reference("head_on")
+    assert [a["code"] for a in summary["advisories"]][:len(ref.advisories)] == ref.advisories
+    assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) < 1.0
+    assert "encounter ended" in proc.stdout + proc.stderr
+
+
+def test_typed_launch_arguments_reach_the_nodes(tmp_path):
+    """Integer-looking values of float parameters (the README's time_scale:=20 among them)."""
+    proc, summary = launch(tmp_path, "scenario:=crossing", "time_scale:=25", "duration_s:=60",
+                           "encounter_start_s:=5", "policy_type:=table", "seed:=3")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert summary["invalid_advisories"] == 0
+    assert summary["advisories"][0]["t_s"] == 5.0 and len(summary["advisories"]) >= 12
+
+
+def test_a_namespace_does_not_change_the_outcome(tmp_path):
+    plain, a = launch(tmp_path, "scenario:=head_on", "time_scale:=20", "policy_variant:=paper")
+    spaced, b = launch(tmp_path, "scenario:=head_on", "time_scale:=20", "policy_variant:=paper", "namespace:=/uav1")
+    assert plain.returncode == 0 and spaced.returncode == 0, spaced.stdout[-3000:] + spaced.stderr[-3000:]
+    assert a["invalid_advisories"] == b["invalid_advisories"] == 0
+    assert _outcome(a) == _outcome(b)
+    ref = core_reference("head_on", "paper")
+    assert abs(a["overall_min_separation_m"] - ref.overall_min_separation_m) < 1.0
+
+
+@pytest.mark.parametrize("bad", ["weights_path:=/nonexistent/weights.pt", "policy_type:=neural"])
+def test_a_node_that_dies_ends_the_launch_with_a_failure(tmp_path, bad):
+    start = time.monotonic()
+    proc, summary = launch(tmp_path, "scenario:=head_on", bad, timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out[-3000:]
+    assert "advisory_node exited with status 1" in out and "[FATAL]" in out, out[-3000:]
+    assert summary is None  # no encounter summary for an unprotected flight
+    assert time.monotonic() - start < 60
+
+
+def _wait_for(predicate, timeout: float, what: str):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.05)  # polling a subprocess's output file, not synchronizing with DDS
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+@pytest.mark.parametrize("exe", EXECUTABLES)
+def test_ros2_run_each_executable_without_an_activated_venv(exe, tmp_path, test_node):
+    ns = f"/run_{exe}_{os.getpid()}"
+    params = ["-p", "use_sim_time:=false"]
+    if exe in ("intruder_sim", "ownship_dynamics"):
+        params += ["-p", "encounter_start_s:=0.0"]
+    log = tmp_path / f"{exe}.log"
+    with open(log, "w") as fh:
+        proc = subprocess.Popen([ROS2, "run", "acas_dqn_ros", exe, "--ros-args", "-r", f"__ns:={ns}", *params],
+                                stdout=fh, stderr=subprocess.STDOUT, env=user_env(), start_new_session=True)
+    try:
+        topic = {"advisory_node": f"{ns}/advisory", "intruder_sim": f"{ns}/intruders/state",
+                 "ownship_dynamics": f"{ns}/ownship/state", "encounter_monitor": f"{ns}/encounter/status",
+                 "sim_clock": "/clock"}[exe]
+        assert test_node.spin_until(lambda: bool(test_node.get_publishers_info_by_topic(topic))
+                                    and (exe != "sim_clock" or any(n == exe and s == ns for n, s in
+                                                                   test_node.get_node_names_and_namespaces())),
+                                    40.0), log.read_text()
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=20) == 0, log.read_text()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert "No module named" not in log.read_text()
+
+
+class _Fed:
+    """An advisory node in its own namespace, fed ownship and intruder states by the test."""
+
+    def __init__(self, node, start_node, ns, params=None):
+        from acas_dqn_ros.qos import ADVISORY_SUB_QOS, STATE_QOS
+
+        from acas_msgs_py.msg import Advisory, AircraftState
+
+        self.node, self.ns = node, ns
+        self.proc = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": 0.25, "max_wait_s": 0.1,
+                                                 **(params or {})}, namespace=ns)
+        self.pub_own = node.create_publisher(AircraftState, f"{ns}/ownship/state", STATE_QOS)
+        self.pub_int = node.create_publisher(AircraftState, f"{ns}/intruders/state", STATE_QOS)
+        self.advisories = []
+        node.create_subscription(Advisory, f"{ns}/advisory", self.advisories.append, ADVISORY_SUB_QOS)
+        self.AircraftState = AircraftState
+        node.create_timer(0.05, self.feed)
+        assert node.spin_until(lambda: sum(m.valid for m in self.advisories) >= 3, 30.0), self.proc.output()
+
+    def feed(self):
+        t = self.node.get_clock().now().nanoseconds * 1e-9
+        for pub, aid, x, y, heading in ((self.pub_own, "ownship", 0.0, 0.0, 0.0),
+                                        (self.pub_int, "intruder_1", 1200.0, 100.0, math.pi)):
+            msg = self.AircraftState()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1.0) * 1e9)
+            msg.header.frame_id, msg.aircraft_id = "map", aid
+            msg.position.x, msg.position.y, msg.heading_rad, msg.ground_speed_mps = x, y, heading, 15.0
+            pub.publish(msg)
+
+
+def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
+    fed = _Fed(test_node, start_node, f"/echo{os.getpid()}")
+    echo = subprocess.Popen([ROS2, "topic", "echo", "--once", "--no-daemon", f"{fed.ns}/advisory"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=user_env())
+    # spin (and so keep feeding states) until the echo has printed its one message
+    finished = test_node.spin_until(lambda: echo.poll() is not None, 60.0)
+    if not finished:
+        echo.kill()
+    out, err = echo.communicate(timeout=10)
+    assert echo.returncode == 0, err
+    assert out.count("---") == 1, out
+    assert "valid: true" in out and "mode_name:" in out, out  # the advisory in force, not stale history
+
+
+def test_param_set_refusals_change_nothing(test_node, start_node):
+    fed = _Fed(test_node, start_node, f"/param{os.getpid()}")
+    node_name = f"{fed.ns}/advisory_node"
+    read_only = ros2("param", "set", "--no-daemon", node_name, "policy_type", "table")
+    assert "failed" in (read_only.stdout + read_only.stderr).lower(), read_only.stdout + read_only.stderr
+    out_of_range = ros2("param", "set", "--no-daemon", node_name, "coc_margin", "20.0")
+    assert "failed" in (out_of_range.stdout + out_of_range.stderr).lower()
+    bad_choice = ros2("param", "set", "--no-daemon", node_name, "fusion_mode", "average")
+    assert "failed" in (bad_choice.stdout + bad_choice.stderr).lower()
+    assert ros2("param", "get", "--no-daemon", node_name, "fusion_mode").stdout.strip().endswith("max_sum")
+    assert ros2("param", "get", "--no-daemon", node_name, "policy_type").stdout.strip().endswith("dqn")
+    ok = ros2("param", "set", "--no-daemon", node_name, "fusion_mode", "max_min")
+    assert "successful" in ok.stdout.lower(), ok.stdout + ok.stderr
+    n = len(fed.advisories)
+    assert test_node.spin_until(lambda: any(m.fusion == "max_min" for m in fed.advisories[n:]), 20.0)
+    described = ros2("param", "describe", "--no-daemon", node_name, "coc_margin")
+    assert "Min value: 0.0" in described.stdout and "Max value: 10.0" in described.stdout, described.stdout
+
+
+def test_interface_show_of_every_message():
+    for name in ("Advisory", "AircraftState", "EncounterStatus", "IntruderSeparation"):
+        shown = ros2("interface", "show", f"acas_msgs_py/msg/{name}")
+        assert shown.returncode == 0 and shown.stdout.strip(), shown.stderr
+    advisory = ros2("interface", "show", "acas_msgs_py/msg/Advisory").stdout
+    assert "uint8 COC = 5" in advisory and "int8 last_sense" in advisory and "string mode_name" in advisory

@@ -1,0 +1,213 @@
+"""acas-distill: compress a solved score table into a network, as the ACAS Xu networks were made.
+
+The table's values (one per state and output: per next mode for a coherent table, per
+advisory for a memoryless one) are regressed by a small ReLU network on states drawn afresh
+every step, uniformly over the model's state box (the paper's G.randomState), so there is
+no fixed data set to overfit. The network then is a policy with the table's output space:
+the advisor adds the same coherence rewards to it. Resumable from its checkpoint like
+acas-train.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from acas_dqn_ros.core.checkpoint import save_weights
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.network import QNetwork
+from acas_dqn_ros.core.table import load_table
+from tqdm import tqdm
+
+from .config import DictConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .train import code_version, export_all, seed_everything
+
+
+@dataclass
+class DistillConfig(DictConfig):
+    """Distillation of a score table into a network (supervised regression of its values)."""
+
+    config_kind = "distillation config"
+
+    table: str = "acas_dqn_ros/acas_dqn_ros/weights/score_table_coherent.npz"
+    """Score table to distill (.npz from acas-solve-table); relative paths from the working directory."""
+    seed: int = 0
+    """Seed of the network initialization and the sampled states."""
+    hidden_sizes: list = field(default_factory=lambda: [128, 128, 128, 128])
+    """Widths of the hidden ReLU layers, input to output."""
+    total_steps: int = 30_000
+    """Gradient steps."""
+    batch_size: int = 2048
+    """States per step, drawn afresh uniformly over the state box."""
+    near_fraction: float = 0.5
+    """Share of each batch drawn with range under near_range_m (where the advisories are decided)."""
+    near_range_m: float = 1500.0
+    """Range bound of the near share of each batch (m)."""
+    learning_rate: float = 0.002
+    """Adam learning rate at the start; cosine-annealed to lr_final."""
+    lr_final: float = 1.0e-5
+    """Learning rate at the last step."""
+    torch_threads: int = 0
+    """CPU threads for torch; 0 uses all cores."""
+    checkpoint_every_s: float = 60.0
+    """Seconds between resumable checkpoints."""
+    log_every_steps: int = 500
+    """Steps between logged scalars."""
+    eval_encounters: int = 20_000
+    """Encounters per set of the closed-loop evaluation at the end (0: skip)."""
+
+    def __post_init__(self) -> None:
+        self.hidden_sizes = [int(h) for h in self.hidden_sizes]
+        problems = [f"{n} must be >= 1" for n in ("total_steps", "batch_size", "log_every_steps")
+                    if getattr(self, n) < 1]
+        if not 0.0 <= self.near_fraction <= 1.0:
+            problems.append("near_fraction must be in [0, 1]")
+        if not self.learning_rate > 0 or not self.lr_final >= 0:
+            problems.append("learning rates must be positive")
+        if not self.hidden_sizes or min(self.hidden_sizes) < 1:
+            problems.append("hidden_sizes must be positive widths")
+        if problems:
+            raise ValueError("invalid distillation config: " + "; ".join(problems))
+
+
+def sample_states(model: EncounterModel, n: int, near_fraction: float, near_range_m: float,
+                  rng: np.random.Generator) -> np.ndarray:
+    states = model.random_states(n, rng)
+    n_near = int(round(n * near_fraction))
+    states[:n_near, 0] = rng.uniform(0.0, min(near_range_m, model.config.range_max_m), n_near)
+    return states
+
+
+def _lr_at(step: int, config: DistillConfig) -> float:
+    frac = min(step / max(config.total_steps, 1), 1.0)
+    return config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac))
+
+
+def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress: bool = True) -> Path:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if config.torch_threads > 0:
+        torch.set_num_threads(config.torch_threads)
+    table = load_table(config.table)
+    space = table.output_space
+    model = EncounterModel(table.model_config)
+    rng = seed_everything(config.seed)
+    network = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, space.n_outputs)
+    optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
+    step, wall_before = 0, 0.0
+    ckpt = out_dir / "checkpoint.pt"
+    if resume:
+        state = torch.load(ckpt, map_location="cpu", weights_only=True)
+        network.load_state_dict(state["network"])
+        optimizer.load_state_dict(state["optimizer"])
+        rng.bit_generator.state = state["numpy_rng"]
+        torch.set_rng_state(state["torch_rng"])
+        step, wall_before = int(state["step"]), float(state["wall_s"])
+        print(f"resumed {out_dir} at step {step:,}", file=sys.stderr)
+    dump_yaml(config, out_dir / "config.yaml")
+    log_path = out_dir / "distill_log.csv"
+    if resume and log_path.exists():
+        rows = [r for r in log_path.read_text().splitlines()[1:] if r and int(r.split(",")[0]) <= step]
+        log_path.write_text("step,wall_s,loss,rmse,lr\n" + "".join(r + "\n" for r in rows))
+    else:
+        log_path.write_text("step,wall_s,loss,rmse,lr\n")
+    log = open(log_path, "a")
+    start = time.monotonic()
+
+    def save_checkpoint() -> None:
+        tmp = out_dir / "checkpoint.pt.tmp"
+        torch.save({"network": network.state_dict(), "optimizer": optimizer.state_dict(),
+                    "numpy_rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "step": step,
+                    "wall_s": wall_before + time.monotonic() - start, "config": config.to_dict()}, tmp)
+        os.replace(tmp, ckpt)
+
+    last_ckpt = time.monotonic()
+    acc, acc_n = 0.0, 0
+    bar = tqdm(total=config.total_steps, initial=step, desc="distill", unit="step", disable=not progress,
+               dynamic_ncols=True)
+    try:
+        while step < config.total_steps:
+            states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng)
+            target = torch.from_numpy(table.lookup(states).astype(np.float32))
+            lr = _lr_at(step, config)
+            for group in optimizer.param_groups:
+                group["lr"] = lr
+            loss = F.mse_loss(network(torch.from_numpy(states.astype(np.float32))), target)
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            step += 1
+            acc += float(loss.detach())
+            acc_n += 1
+            bar.update(1)
+            if step % config.log_every_steps == 0:
+                mean = acc / acc_n
+                log.write(f"{step},{wall_before + time.monotonic() - start:.2f},{mean:.6g},{mean ** 0.5:.6g},{lr:.3g}\n")
+                log.flush()
+                bar.set_postfix(rmse=f"{mean ** 0.5:.2e}")
+                acc, acc_n = 0.0, 0
+            if time.monotonic() - last_ckpt >= config.checkpoint_every_s:
+                save_checkpoint()
+                last_ckpt = time.monotonic()
+    finally:
+        bar.close()
+        log.close()
+    wall_s = wall_before + time.monotonic() - start
+    save_checkpoint()
+    weights = save_weights(
+        out_dir / "weights.pt", network, table.model_config, outputs=space.metadata(),
+        train_config={"distill": config.to_dict()}, seed=config.seed, code_version=code_version(),
+        training={"method": "distillation", "table": str(config.table),
+                  "table_solve_config": table.metadata.get("solve_config"), "steps": step,
+                  "wall_s": round(wall_s, 1), "torch": str(torch.__version__)})
+    export_all(weights)
+    (out_dir / "summary.json").write_text(json.dumps(
+        {"method": "distillation", "steps": step, "train_wall_s": round(wall_s, 1),
+         "parameters": network.num_parameters(), "weights_bytes": weights.stat().st_size}, indent=2))
+    return weights
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="acas-distill", description="Distill a solved score table (acas-solve-table) into a small network "
+        "policy with the same outputs (coherent or memoryless). Writes OUT/weights.pt, .onnx and .nnet.")
+    parser.add_argument("--config", type=Path, help="YAML preset, e.g. config/distill/coherent.yaml")
+    parser.add_argument("--out", type=Path, help="run folder to create")
+    parser.add_argument("--resume", type=Path, metavar="RUN", help="continue the run in this folder")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--no-eval", action="store_true", help="skip the closed-loop evaluation at the end")
+    add_config_arguments(parser, DistillConfig)
+    args = parser.parse_args(argv)
+    try:
+        if args.resume:
+            out_dir = args.resume
+            if not (out_dir / "checkpoint.pt").exists():
+                parser.error(f"{out_dir} has no checkpoint.pt to resume from")
+            base = load_yaml(out_dir / "config.yaml")
+        else:
+            if args.out is None:
+                parser.error("--out RUN_FOLDER is required (or --resume RUN_FOLDER)")
+            out_dir = args.out
+            if (out_dir / "checkpoint.pt").exists():
+                parser.error(f"{out_dir} already holds a run; use --resume {out_dir} or another --out")
+            base = load_yaml(args.config) if args.config else {}
+        config = DistillConfig.from_dict(merge_overrides(base, args, DistillConfig))
+        weights = distill(config, out_dir, resume=bool(args.resume), progress=not args.no_progress)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"acas-distill: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"weights: {weights}")
+    if config.eval_encounters > 0 and not args.no_eval:
+        from .evaluate_cli import evaluate_run
+        evaluate_run(weights, out_dir / "eval.json", config.eval_encounters)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
