@@ -4,7 +4,7 @@
 table: acas_dqn_ros/acas_dqn_ros/weights/score_table_coherent.npz
 seed: 0
 hidden_sizes: [128, 128, 128, 128]
-total_steps: 30000
+total_steps: 20000
 batch_size: 2048
 near_fraction: 0.5
 near_range_m: 1500.0

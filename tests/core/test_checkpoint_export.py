@@ -166,3 +166,30 @@ def test_coherent_exports_are_the_advisor(tmp_path):
         np.testing.assert_allclose(NNetModel(path).evaluate(inside), Advisor(policy, 0.0).q_values(inside, mode),
                                    atol=1e-5)
     assert MODE_NAMES[int(mode_of(MODE_ADVISORY[3], MODE_SENSE[3]))] == MODE_NAMES[3]
+
+
+@pytest.mark.parametrize("variant", ["coherent", "paper"])
+def test_shipped_onnx_advisory_is_what_the_node_issues(variant):
+    import onnxruntime as ort
+
+    from acas_dqn_ros.core.advisor import mode_of
+    from acas_dqn_ros.core.policy import default_weights_path
+
+    path = default_weights_path(variant)
+    policy = QNetworkPolicy.from_file(path)
+    advisor = Advisor(policy)  # the node's default online costs
+    model = EncounterModel(policy.model_config)
+    rng = np.random.default_rng(11)
+    states = model.random_states(5000, rng)
+    states[:100, 0] = 3500.0
+    sess = ort.InferenceSession(str(path.with_suffix(".onnx")), providers=["CPUExecutionProvider"])
+    feed = {"state": states.astype(np.float32)}
+    modes = INITIAL_MODE
+    if variant == "coherent":
+        prev, sense = rng.integers(0, 6, len(states)), rng.integers(-1, 2, len(states))
+        feed.update(prev_advisory=prev, last_sense=sense)
+        modes = mode_of(prev, sense)
+    _, advisory = sess.run(["q_values", "advisory"], feed)
+    codes = advisor.decide(states, modes)[0]
+    assert (advisory == codes).mean() > 0.999
+    assert (advisory[:100] == COC).all()

@@ -346,3 +346,23 @@ def test_every_problem_of_a_message_is_in_the_reason():
         assert expected in text, text
     long = bounded_reason([f"intruder_{i}: unknown frame 'x' (expected 'map')" for i in range(200)])
     assert len(long) <= MAX_REASON_CHARS and long.endswith("more problem(s)")
+
+
+def test_health_on_diagnostics(test_node, start_node):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    rig = Rig(test_node, start_node, params={"diagnostics_rate_hz": 5.0})
+    mine = []
+    test_node.create_subscription(DiagnosticArray, "/diagnostics",
+                                  lambda a: mine.extend(s for s in a.status if s.name.startswith(rig.ns + "/")), 10)
+    assert test_node.spin_until(lambda: any(s.level == DiagnosticStatus.OK for s in mine), 20.0), \
+        [(s.level, s.message) for s in mine]
+    ok = next(s for s in mine if s.level == DiagnosticStatus.OK)
+    values = {kv.key: kv.value for kv in ok.values}
+    assert values["policy"] == "dqn:acas_dqn_coherent.pt" and values["policy_kind"] == "coherent"
+    assert float(values["cycle_rate_hz_wall"]) > 0 and int(values["valid_cycles"]) > 0
+    assert "input_age_s.ownship" in values and "input_age_s.intruder_1" in values
+    rig.feed_ownship = False  # stale ownship: the node reports WARN with the reason
+    n = len(mine)
+    assert test_node.spin_until(lambda: any(s.level == DiagnosticStatus.WARN and "ownship state" in s.message
+                                            for s in mine[n:]), 20.0), [(s.level, s.message) for s in mine[n:]]

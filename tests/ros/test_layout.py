@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -83,7 +82,6 @@ def test_executable_starts_answers_and_stops_on_sigint(exe, test_node, tmp_path)
             got = []
             test_node.create_subscription(msg_type, topic, got.append, qos)
             assert test_node.spin_until(lambda: got, 20.0), (tmp_path / f"{exe}.log").read_text()
-        time.sleep(0.2)
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=15) == 0, (tmp_path / f"{exe}.log").read_text()
     finally:

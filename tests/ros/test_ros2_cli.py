@@ -59,11 +59,15 @@ def _outcome(summary: dict) -> tuple:
     return round(summary["overall_min_separation_m"]), summary["alert_onsets"], codes
 
 
-def test_readme_launch_command_completes_and_matches_the_core_model(tmp_path):
-    proc, summary = launch(tmp_path, "scenario:=head_on", "time_scale:=20")
+@pytest.mark.parametrize("args, scenario, policy_type", [
+    (("scenario:=head_on", "time_scale:=20"), "head_on", "dqn"),  # the README's commands, as written there
+    (("scenario:=crossing", "policy_type:=table"), "crossing", "table"),
+])
+def test_readme_launch_commands_complete_and_match_the_core_model(tmp_path, args, scenario, policy_type):
+    proc, summary = launch(tmp_path, *args)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    assert summary is not None and summary["invalid_advisories"] == 0, summary
-    ref = core_reference("head_on")
+    assert summary is not None and summary["complete"] and summary["invalid_advisories"] == 0, summary
+    ref = core_reference(scenario, policy_type=policy_type)
     assert [a["code"] for a in summary["advisories"]][:len(ref.advisories)] == ref.advisories
     assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) < 1.0
     assert "encounter ended" in proc.stdout + proc.stderr
@@ -95,7 +99,8 @@ def test_a_node_that_dies_ends_the_launch_with_a_failure(tmp_path, bad):
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0, out[-3000:]
     assert "advisory_node exited with status 1" in out and "[FATAL]" in out, out[-3000:]
-    assert summary is None  # no encounter summary for an unprotected flight
+    assert summary is None or summary["complete"] is False  # never a finished encounter
+    assert "encounter ended:" not in out  # the monitor never reports a finished encounter
     assert time.monotonic() - start < 60
 
 
@@ -108,10 +113,13 @@ def _wait_for(predicate, timeout: float, what: str):
     raise AssertionError(f"timed out waiting for {what}")
 
 
-@pytest.mark.parametrize("exe", EXECUTABLES)
+@pytest.mark.parametrize("exe", EXECUTABLES + ("advisory_node --weights",))
 def test_ros2_run_each_executable_without_an_activated_venv(exe, tmp_path, test_node):
+    exe, _, with_weights = exe.partition(" ")
     ns = f"/run_{exe}_{os.getpid()}"
     params = ["-p", "use_sim_time:=false"]
+    if with_weights:  # the README's `ros2 run acas_dqn_ros advisory_node --ros-args -p weights_path:=...`
+        params += ["-p", f"weights_path:={default_policy_path('dqn', 'paper')}"]
     if exe in ("intruder_sim", "ownship_dynamics"):
         params += ["-p", "encounter_start_s:=0.0"]
     log = tmp_path / f"{exe}.log"
@@ -182,19 +190,19 @@ def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
 def test_param_set_refusals_change_nothing(test_node, start_node):
     fed = _Fed(test_node, start_node, f"/param{os.getpid()}")
     node_name = f"{fed.ns}/advisory_node"
-    read_only = ros2("param", "set", "--no-daemon", node_name, "policy_type", "table")
+    read_only = ros2("param", "set", "--no-daemon", "--timeout", "10", node_name, "policy_type", "table")
     assert "failed" in (read_only.stdout + read_only.stderr).lower(), read_only.stdout + read_only.stderr
-    out_of_range = ros2("param", "set", "--no-daemon", node_name, "coc_margin", "20.0")
+    out_of_range = ros2("param", "set", "--no-daemon", "--timeout", "10", node_name, "coc_margin", "20.0")
     assert "failed" in (out_of_range.stdout + out_of_range.stderr).lower()
-    bad_choice = ros2("param", "set", "--no-daemon", node_name, "fusion_mode", "average")
+    bad_choice = ros2("param", "set", "--no-daemon", "--timeout", "10", node_name, "fusion_mode", "average")
     assert "failed" in (bad_choice.stdout + bad_choice.stderr).lower()
-    assert ros2("param", "get", "--no-daemon", node_name, "fusion_mode").stdout.strip().endswith("max_sum")
-    assert ros2("param", "get", "--no-daemon", node_name, "policy_type").stdout.strip().endswith("dqn")
-    ok = ros2("param", "set", "--no-daemon", node_name, "fusion_mode", "max_min")
+    assert ros2("param", "get", "--no-daemon", "--timeout", "10", node_name, "fusion_mode").stdout.strip().endswith("max_sum")
+    assert ros2("param", "get", "--no-daemon", "--timeout", "10", node_name, "policy_type").stdout.strip().endswith("dqn")
+    ok = ros2("param", "set", "--no-daemon", "--timeout", "10", node_name, "fusion_mode", "max_min")
     assert "successful" in ok.stdout.lower(), ok.stdout + ok.stderr
     n = len(fed.advisories)
     assert test_node.spin_until(lambda: any(m.fusion == "max_min" for m in fed.advisories[n:]), 20.0)
-    described = ros2("param", "describe", "--no-daemon", node_name, "coc_margin")
+    described = ros2("param", "describe", "--no-daemon", "--timeout", "10", node_name, "coc_margin")
     assert "Min value: 0.0" in described.stdout and "Max value: 10.0" in described.stdout, described.stdout
 
 

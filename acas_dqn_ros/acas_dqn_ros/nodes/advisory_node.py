@@ -14,6 +14,8 @@ import time
 
 import numpy as np
 import torch
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from acas_msgs_py.msg import Advisory, AircraftState
@@ -36,7 +38,7 @@ from ..core.advisor import DEFAULT_COC_MARGIN, FUSION_MODES, INITIAL_MODE, MODE_
 from ..core.checkpoint import WeightsFileError
 from ..core.policy import POLICY_TYPES, POLICY_VARIANTS, default_policy_path, load_policy_file
 from ..core.world import Kinematics, alert_bank, period_boundary_at_or_after, relative_states_at
-from ..qos import ADVISORY_QOS, STATE_QOS
+from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
 
 INVALID_CODE = Advisory.INVALID
 RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s")
@@ -127,6 +129,14 @@ class AdvisoryNode(Node):
         self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
         # cycles normally run on the message that completes them; the timer catches max_wait_s
         self.create_timer(min(self.period_s / 10.0, 0.05), self._on_timer)
+        # health on /diagnostics, on the wall clock so it keeps coming while a sim clock stops
+        self.invalid_cycles = 0
+        self.last_invalid_reason = ""
+        self.last_cycle_valid: bool | None = None
+        self.last_cycle_wall_s: list[float] = []
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        self.create_timer(1.0 / self.diagnostics_rate_hz, self._publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"advisory node ready: {self.policy_name} ({kind}), period {self.period_s} s, "
                                f"fusion {self.fusion}, COC margin {self.coc_margin}, frame {self.frame_id!r}, "
                                f"starting in mode {MODE_NAMES[self.mode]}")
@@ -165,6 +175,8 @@ class AdvisoryNode(Node):
                                       min_value=1.0, max_value=1.0e9)
         self.max_future_s = declare(self, "max_future_s", 0.5, "a stamp this far ahead of the clock is rejected, s",
                                     min_value=0.0, max_value=60.0)
+        self.diagnostics_rate_hz = declare(self, "diagnostics_rate_hz", 1.0, "health messages on /diagnostics per "
+                                           "wall-clock second", read_only=True, min_value=0.01, max_value=100.0)
         self.executor_kind = declare(self, "executor", "events",
                                      "rclpy executor: events (C++, lowest latency) or single_threaded",
                                      read_only=True, choices=EXECUTOR_KINDS)
@@ -298,9 +310,51 @@ class AdvisoryNode(Node):
         msg.q_values = (np.full(NUM_ACTIONS, np.nan) if fused is None else fused).astype(np.float32)
         self.pub.publish(msg)
         self.cycles += 1
+        self._count_cycle(True)
         if code != self.last_code:
             self.get_logger().info(f"t={t_c:.1f} s advisory {ACTION_NAMES[code]} against {', '.join(ids) or 'none'}")
         self.last_code = code
+
+    def _count_cycle(self, valid: bool) -> None:
+        self.last_cycle_valid = valid
+        self.last_cycle_wall_s.append(time.monotonic())
+        del self.last_cycle_wall_s[:-20]
+
+    def diagnostic_status(self) -> DiagnosticStatus:
+        """OK while cycles are valid; WARN when the last cycle was invalid (inputs missing,
+        stale or bad) or no cycle has run yet; ERROR after an internal error."""
+        status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: advisories", hardware_id=self.policy_name)
+        now = now_s(self)
+        if self.last_cycle_valid is None:
+            status.level, status.message = DiagnosticStatus.WARN, "no advisory cycle yet"
+        elif self.last_cycle_valid:
+            status.level, status.message = DiagnosticStatus.OK, f"advisory {ACTION_NAMES[self.last_code]}" \
+                if self.last_code is not None and self.last_code < NUM_ACTIONS else "valid"
+        elif self.last_invalid_reason.startswith("internal error"):
+            status.level, status.message = DiagnosticStatus.ERROR, self.last_invalid_reason[:200]
+        else:
+            status.level, status.message = DiagnosticStatus.WARN, f"invalid: {self.last_invalid_reason[:200]}"
+        stamps = self.last_cycle_wall_s
+        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 1 and stamps[-1] > stamps[0] else 0.0
+        ages = {"ownship": now - self.ownship.t_s} if self.ownship is not None else {}
+        ages.update({who: now - k.t_s for who, k in self.intruders.items()})
+        values = {"policy": self.policy_name, "policy_kind": self.policy.output_space.kind,
+                  "mode": MODE_NAMES[self.mode], "cycle_rate_hz_wall": f"{rate:.3f}",
+                  "advisory_period_s": f"{self.period_s:g}", "valid_cycles": str(self.cycles),
+                  "invalid_cycles": str(self.invalid_cycles), "last_invalid_reason": self.last_invalid_reason[:500],
+                  "intruders": str(len(self.intruders)), "coc_margin": f"{self.coc_margin:g}", "fusion": self.fusion}
+        values.update({f"input_age_s.{who}": f"{age:.3f}" for who, age in sorted(ages.items())})
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        return status
+
+    def _publish_diagnostics(self) -> None:
+        try:
+            arr = DiagnosticArray()
+            arr.header.stamp = self.get_clock().now().to_msg()
+            arr.status = [self.diagnostic_status()]
+            self.diag_pub.publish(arr)
+        except Exception as exc:  # health reporting must never take the node down
+            self.get_logger().warn(f"diagnostics failed: {exc!r}")
 
     def _fill_mode(self, msg: Advisory) -> None:
         msg.mode = int(self.mode)
@@ -323,6 +377,10 @@ class AdvisoryNode(Node):
         msg.policy = getattr(self, "policy_name", "")
         msg.fusion = getattr(self, "fusion", "")
         self.pub.publish(msg)
+        if hasattr(self, "invalid_cycles"):
+            self.invalid_cycles += 1
+            self.last_invalid_reason = msg.reason
+            self._count_cycle(False)
         if self.last_code != INVALID_CODE:
             self.get_logger().warn(f"t={t_s:.1f} s advisory INVALID: {reason}")
         self.last_code = INVALID_CODE

@@ -245,17 +245,28 @@ class EncounterMonitor(Node):
             "advisories": self.advisories,
         }
 
-    def finish(self) -> None:
+    def finish(self, interrupted: bool = False) -> None:
+        """End the encounter: the summary (JSON at summary_path) and its log line. Stopped
+        before the encounter's end, the summary says complete: false and the log says so."""
         if self.finished:
             return
         self.finished = True
+        interrupted = interrupted and self.duration_s > 0  # no duration: the encounter lasts until shutdown
         summary = self.summary()
+        summary["complete"] = not interrupted
+        if interrupted:
+            t = now_s(self)
+            summary["interrupted_at_s"] = round(t, 3)
+            self.get_logger().warn(f"encounter interrupted at t = {t:.1f} s, before its end "
+                                   f"({self.start_s + self.duration_s:.1f} s): the summary is incomplete")
         if self.summary_path:
             path = Path(self.summary_path)
             path.parent.mkdir(parents=True, exist_ok=True)
             tmp = path.with_name(path.name + ".tmp")
             tmp.write_text(json.dumps(summary, indent=2))
             tmp.replace(path)
+        if interrupted:
+            return
         seps = ", ".join(f"{k} {v:.0f} m" for k, v in summary["min_separation_m"].items())
         self.get_logger().info(
             f"encounter ended: scenario {summary['scenario']}: minimum separation {seps}; NMAC "
@@ -267,7 +278,7 @@ class EncounterMonitor(Node):
 
 
 def main(args=None) -> int:
-    return run_node(EncounterMonitor, args, on_shutdown=lambda node: node.finish())
+    return run_node(EncounterMonitor, args, on_shutdown=lambda node: node.finish(interrupted=True))
 
 
 if __name__ == "__main__":
