@@ -19,6 +19,7 @@ from .core.world import Kinematics
 
 TOPIC_OWNSHIP_STATE = "ownship/state"
 TOPIC_INTRUDER_STATES = "intruders/state"
+TOPIC_INTRUDER_ARRAY = "intruders/state_array"
 TOPIC_ADVISORY = "advisory"
 TOPIC_STATUS = "encounter/status"
 TOPIC_MARKERS = "encounter/markers"

@@ -366,3 +366,38 @@ def test_health_on_diagnostics(test_node, start_node):
     n = len(mine)
     assert test_node.spin_until(lambda: any(s.level == DiagnosticStatus.WARN and "ownship state" in s.message
                                             for s in mine[n:]), 20.0), [(s.level, s.message) for s in mine[n:]]
+
+
+def test_all_traffic_in_one_array_message(test_node, start_node):
+    """A tracker's AircraftStateArray: every intruder is used, a bad one is flagged by id, and
+    states without a stamp take the array's."""
+    from acas_msgs_py.msg import AircraftStateArray
+
+    from acas_dqn_ros.qos import STATE_QOS
+
+    rig = Rig(test_node, start_node, feed_intruder=False)
+    pub = test_node.create_publisher(AircraftStateArray, f"{rig.ns}/intruders/state_array", STATE_QOS)
+    assert test_node.spin_until(lambda: pub.get_subscription_count() >= 1, 20.0)
+    bad = {"value": False}
+
+    def feed_array():
+        arr = AircraftStateArray()
+        arr.header = rig.state("x").header
+        arr.states = [rig.state("intruder_a", 1500.0, 200.0, math.pi), rig.state("intruder_b", -900.0, 1200.0, -1.0)]
+        unstamped = rig.state("intruder_c", 300.0, -2500.0, 1.5)
+        unstamped.header.stamp.sec, unstamped.header.stamp.nanosec = 0, 0
+        arr.states.append(unstamped)
+        if bad["value"]:
+            arr.states.append(rig.state("intruder_bad", math.nan, 0.0, 0.0))
+        pub.publish(arr)
+
+    test_node.create_timer(0.05, feed_array)
+    t0 = rig.now_s()
+    got = rig.next_advisories(3, since_s=t0 + 2 * PERIOD_S)
+    ok = [m for m in got if m.valid]
+    assert ok and list(ok[-1].intruder_ids) == ["intruder_a", "intruder_b", "intruder_c"], [
+        (m.valid, m.reason, list(m.intruder_ids)) for m in got]
+    bad["value"] = True
+    t1 = rig.now_s()
+    flagged = [m for m in rig.next_advisories(3, since_s=t1 + PERIOD_S) if not m.valid]
+    assert flagged and "intruder_bad: non-finite position.x" in flagged[0].reason

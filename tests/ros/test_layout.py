@@ -36,6 +36,8 @@ def test_messages_are_real_rosidl_types():
     assert fields["header"] == "std_msgs/Header" and fields["position"] == "geometry_msgs/Point"
     assert EncounterStatus.get_fields_and_field_types()["intruders"] == "sequence<acas_msgs_py/IntruderSeparation>"
     assert "nmac" in IntruderSeparation.get_fields_and_field_types()
+    from acas_msgs_py.msg import AircraftStateArray
+    assert AircraftStateArray.get_fields_and_field_types()["states"] == "sequence<acas_msgs_py/AircraftState>"
 
 
 def test_installed_layout_for_ros2_run_and_launch():

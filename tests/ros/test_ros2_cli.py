@@ -207,7 +207,7 @@ def test_param_set_refusals_change_nothing(test_node, start_node):
 
 
 def test_interface_show_of_every_message():
-    for name in ("Advisory", "AircraftState", "EncounterStatus", "IntruderSeparation"):
+    for name in ("Advisory", "AircraftState", "AircraftStateArray", "EncounterStatus", "IntruderSeparation"):
         shown = ros2("interface", "show", f"acas_msgs_py/msg/{name}")
         assert shown.returncode == 0 and shown.stdout.strip(), shown.stderr
     advisory = ros2("interface", "show", "acas_msgs_py/msg/Advisory").stdout

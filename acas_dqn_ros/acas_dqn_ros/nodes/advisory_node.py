@@ -18,11 +18,12 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from acas_msgs_py.msg import Advisory, AircraftState
+from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
 from ..common import (
     EXECUTOR_KINDS,
     TOPIC_ADVISORY,
+    TOPIC_INTRUDER_ARRAY,
     TOPIC_INTRUDER_STATES,
     TOPIC_OWNSHIP_STATE,
     StartupError,
@@ -127,6 +128,7 @@ class AdvisoryNode(Node):
         self.pub = self.create_publisher(Advisory, TOPIC_ADVISORY, ADVISORY_QOS)
         self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_ownship, STATE_QOS)
         self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
+        self.create_subscription(AircraftStateArray, TOPIC_INTRUDER_ARRAY, self._on_intruder_array, STATE_QOS)
         # cycles normally run on the message that completes them; the timer catches max_wait_s
         self.create_timer(min(self.period_s / 10.0, 0.05), self._on_timer)
         # health on /diagnostics, on the wall clock so it keeps coming while a sim clock stops
@@ -239,10 +241,26 @@ class AdvisoryNode(Node):
         self._try_cycle()
 
     def _on_intruder(self, msg: AircraftState) -> None:
+        self._take_intruder(msg)
+        self._try_cycle()
+
+    def _take_intruder(self, msg: AircraftState) -> None:
         got = self._accept(msg, "intruder")
         if got is not None:
             self.intruders[got[0]] = got[1]
             self.intruder_ever = True
+
+    def _on_intruder_array(self, msg: AircraftStateArray) -> None:
+        """All traffic in one message (a tracker, an ADS-B receiver): every state is taken as
+        if it came alone, then the cycle is tried once."""
+        try:
+            for state in msg.states:
+                if state.header.stamp.sec == 0 and state.header.stamp.nanosec == 0:
+                    state.header.stamp = msg.header.stamp
+                    state.header.frame_id = state.header.frame_id or msg.header.frame_id
+                self._take_intruder(state)
+        except Exception as exc:  # a malformed message must never take the node down
+            self.rejected.append(f"intruder array: unreadable ({exc})")
         self._try_cycle()
 
     # ------------------------------------------------------------------ cycle
