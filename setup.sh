@@ -3,9 +3,10 @@
 # the main job: a closed-loop head-on encounter as a ROS graph on the shipped weights.
 #   ./setup.sh                 set up, then run the encounter
 #   ./setup.sh --install-only  set up only (CI, tests)
-#   --ros2-cli DIR             also install the wheels in DIR: the upstream ros2 command line,
-#                              launch, launch_ros and launch_testing (CI: ../shared/ros2-cli);
-#                              the tests of `ros2 run|launch|topic|param` need them
+#   --ros2-cli DIR             also install the test tools: the wheels in DIR (the upstream ros2
+#                              command line, launch, launch_ros, launch_testing; CI passes
+#                              ../shared/ros2-cli) and colcon from PyPI; the tests of
+#                              `ros2 run|launch|topic|param` and of a colcon workspace need them
 set -euo pipefail
 cd "$(dirname "$0")"
 install_only=0
@@ -48,7 +49,13 @@ if [ -n "$ros2_cli_dir" ]; then
   echo "setup: installing the ros2 command line and launch from $ros2_cli_dir"
   $PIP install -q --disable-pip-version-check --no-deps "$ros2_cli_dir"/*.whl
   $PIP install -q --disable-pip-version-check psutil==7.2.2 argcomplete==3.7.2
+  echo "setup: installing colcon (the workspace build test)"
+  $PIP install -q --disable-pip-version-check colcon-core==0.21.3 colcon-ros==0.5.0 colcon-cmake==0.2.30 \
+    colcon-python-setup-py==0.2.9 colcon-library-path==0.2.1 colcon-package-information==0.4.1 \
+    colcon-output==0.2.15 colcon-bash==0.5.0 colcon-test-result==0.3.8 colcon-recursive-crawl==0.2.3 \
+    colcon-parallel-executor==0.4.0 colcon-defaults==0.2.9
 fi
+touch .venv/COLCON_IGNORE  # a colcon workspace holding this repository skips the venv
 
 if [ "$install_only" = 1 ]; then
   exit 0

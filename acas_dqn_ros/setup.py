@@ -50,6 +50,7 @@ setup(
         (f"lib/{package_name}", write_executables()),
     ],
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs test/ with pytest
     zip_safe=False,
     maintainer="acas-dqn developers",
     maintainer_email="acas-dqn@example.com",

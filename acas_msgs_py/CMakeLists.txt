@@ -58,6 +58,13 @@ rosidl_generate_interfaces(${PROJECT_NAME}
 )
 
 ament_export_dependencies(rosidl_default_runtime)
+
+if(BUILD_TESTING AND NOT SKBUILD)
+  # `colcon test`: the interface constants against the paper's action order
+  find_package(ament_cmake_pytest REQUIRED)
+  ament_add_pytest_test(test_interface_constants test/test_interface_constants.py TIMEOUT 120)
+endif()
+
 ament_package()
 
 if(SKBUILD)

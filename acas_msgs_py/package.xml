@@ -9,6 +9,7 @@
 
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <test_depend>ament_cmake_pytest</test_depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>

@@ -23,7 +23,7 @@ from .conftest import ros_env
 
 pytestmark = pytest.mark.ros
 TOLERANCE_M = 1.0
-TIME_SCALE = 10.0  # CI shares 2 cores with the test process; acas-bench-ros measures faster scales
+TIME_SCALE = 20.0  # the README's; acas-bench-ros measures up to 100x
 START_S = 10.0
 
 
@@ -65,6 +65,12 @@ def test_advisories_increase_separation_and_match_the_core_model(tmp_path, scena
     assert abs(unequipped["overall_min_separation_m"] - ref_coc.overall_min_separation_m) <= TOLERANCE_M
     graph_codes = [a["advisory"] for a in equipped["advisories"]][: len(ref.advisories)]
     assert graph_codes == [ACTION_NAMES[c] for c in ref.advisories]
+    codes = [a["code"] for a in equipped["advisories"] if a["valid"]]
+    stats = alert_statistics(codes)  # the monitor's counts are the evaluator's
+    assert int(stats["onsets"][0]) == equipped["alert_onsets"] and int(stats["reversals"][0]) == equipped["reversals"]
+    assert "mode " in printed
+    if scenario == "head_on":  # what ./setup.sh shows a new user: one alert, no reversal
+        assert equipped["alert_onsets"] == 1 and equipped["reversals"] == 0, printed
 
 
 @pytest.mark.parametrize("fusion", ["max_sum", "max_min"])
@@ -99,13 +105,3 @@ def test_score_table_in_the_same_graph(tmp_path, variant, file_name):
     assert summary["overall_min_separation_m"] > reference("head_on", equipped=False).overall_min_separation_m
     graph_codes = [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)]
     assert graph_codes == [ACTION_NAMES[c] for c in ref.advisories]
-
-
-def test_head_on_demo_gives_one_alert_and_no_reversal(tmp_path):
-    """What ./setup.sh shows a new user: the shipped (coherent) policy, the head-on scenario."""
-    summary, printed = acas_sim(tmp_path, "head_on")
-    assert summary["alert_onsets"] == 1 and summary["reversals"] == 0, printed
-    codes = [a["code"] for a in summary["advisories"] if a["valid"]]
-    stats = alert_statistics(codes)  # the monitor's counts are the evaluator's
-    assert int(stats["onsets"][0]) == summary["alert_onsets"] and int(stats["reversals"][0]) == summary["reversals"]
-    assert "mode " in printed

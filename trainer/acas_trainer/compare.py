@@ -120,7 +120,8 @@ def time_figures(dqn: QNetworkPolicy, table: ScoreTablePolicy) -> dict:
         "table_peak_rss_mb": solve.get("peak_rss_mb"),
         "table_converged": solve.get("converged"),
         "dqn_training_s": training.get("wall_s"),
-        "dqn_updates": training.get("updates"),
+        "dqn_updates": training.get("updates", training.get("steps")),
+        "dqn_method": training.get("method", "DQN (Q-learning)"),
     }
 
 
@@ -225,9 +226,10 @@ def write_markdown(out: Path, figures: dict, report_text: str, pngs: dict[str, P
         f"| score table (value iteration) | {_fmt(tim['table_solve_s'], 1)} | build {_fmt(tim['table_build_s'], 1)} s, "
         f"{tim['table_sweeps']} sweeps, {tim['table_threads']} threads, peak RSS {tim['table_peak_rss_mb']} MB, "
         f"converged: {tim['table_converged']} |",
-        f"| DQN (training) | {_fmt(tim['dqn_training_s'], 1)} | {_fmt(tim['dqn_updates'])} updates |",
+        f"| network ({tim['dqn_method']}) | {_fmt(tim['dqn_training_s'], 1)} | {_fmt(tim['dqn_updates'])} "
+        f"{'steps' if tim['dqn_method'] == 'distillation' else 'updates'} |",
         "",
-        "Lookup speed (states per second through `q_values`): "
+        "Lookup speed (states per second through the policy's `values`): "
         f"table {figures['lookup_per_s']['table']:,.0f}, DQN {figures['lookup_per_s']['dqn']:,.0f}.",
         "",
         "## Policy agreement (greedy advisories, COC margin 0)",
