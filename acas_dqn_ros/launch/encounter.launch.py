@@ -92,7 +92,7 @@ def generate_launch_description():
                                    "exit_when_done": True, "summary_path": LaunchConfiguration("summary_path")}),
         node("sim_clock", {"use_sim_time": False, "time_scale": _typed("time_scale", float),
                            "start_s": _typed("encounter_start_s", float), "wait_for_graph": True,
-                           "equipped": _typed("equipped", bool)}),
+                           "equipped": _typed("equipped", bool), "lockstep": _typed("equipped", bool)}),
         LogInfo(msg=["unequipped: no advisory node, the ownship flies COC"],
                 condition=UnlessCondition(equipped)),
         RegisterEventHandler(OnProcessExit(target_action=lambda action: _node_name(action) in NODES,

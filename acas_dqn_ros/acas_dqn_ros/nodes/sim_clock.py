@@ -42,8 +42,13 @@ class SimClock(Node):
                                           "hold at start_s until the encounter's streams are connected (states, "
                                           "and when equipped the advisory of the start's cycle), then hold_real_s",
                                           read_only=True)
-            self.equipped = declare(self, "equipped", True, "an advisory node takes part (wait_for_graph)",
+            self.equipped = declare(self, "equipped", True, "an advisory node takes part (wait_for_graph, lockstep)",
                                     read_only=True)
+            self.lockstep = declare(self, "lockstep", False,
+                                    "hold the clock half-way through a period until that period's advisory "
+                                    "is out (equipped graphs: deterministic on a loaded machine)", read_only=True)
+            self.period_s = declare(self, "advisory_period_s", 5.0, "the advisory period (lockstep), s",
+                                    read_only=True, min_value=0.01, max_value=600.0)
         except ValueError as exc:
             raise StartupError(f"sim_clock: {exc}") from exc
         reject_runtime_changes(self)
@@ -51,15 +56,18 @@ class SimClock(Node):
         self.t0_real = None if self.wait_for_graph else time.monotonic() + self.hold_s
         self.start_s = self.t_s
         self.first_cycle_done = False
-        if self.wait_for_graph and self.equipped:
+        self.last_advisory_s: float | None = None
+        if (self.wait_for_graph or self.lockstep) and self.equipped:
             # The advisory node computes the start's cycle while the clock holds, once it has
             # every state stamped at the start: that advisory says the graph carries data.
             self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(self.step_s / self.scale, self._tick)
 
     def _on_advisory(self, msg: Advisory) -> None:
-        if msg.valid and stamp_to_s(msg.header.stamp) >= self.start_s - 1e-6:
-            self.first_cycle_done = True
+        t = stamp_to_s(msg.header.stamp)
+        if t >= self.start_s - 1e-6:
+            self.first_cycle_done = self.first_cycle_done or msg.valid
+            self.last_advisory_s = max(t, self.last_advisory_s or t)
 
     def graph_ready(self) -> bool:
         """Every stream of the encounter has its publisher and subscribers (relative names:
@@ -84,10 +92,19 @@ class SimClock(Node):
             self.get_logger().info(f"graph connected: starting the clock at {self.start_s:g} s after "
                                    f"{self.hold_s:g} s, {self.scale:g}x real time")
             self.t0_real = time.monotonic() + self.hold_s
-        elapsed = max(0.0, time.monotonic() - self.t0_real)
+        now_real = time.monotonic()
+        elapsed = max(0.0, now_real - self.t0_real)
         # time follows the wall clock times the scale, in whole steps, so a slow tick
         # does not stretch simulated time
-        t = self.start_s + int(elapsed * self.scale / self.step_s) * self.step_s
+        t = self.start_s + int(elapsed * self.scale / self.step_s + 1e-9) * self.step_s
+        if self.lockstep and self.last_advisory_s is not None:
+            # the advisory of each period must be out before the clock is half-way through
+            # that period: a process that stalls (a loaded machine, a high time scale) holds
+            # the simulation instead of its advisory arriving after its period was flown
+            cap = self.last_advisory_s + 1.5 * self.period_s
+            if t > cap:
+                t = self.start_s + int((cap - self.start_s) / self.step_s + 1e-9) * self.step_s
+                self.t0_real = now_real - (t - self.start_s) / self.scale  # resume from here, no jump
         if self.end_s > 0.0:
             t = min(t, self.end_s)
         msg = Clock()

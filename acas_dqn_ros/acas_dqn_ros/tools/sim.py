@@ -136,7 +136,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
             raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
         clock_overrides = {"time_scale": time_scale, "start_s": start_s, "use_sim_time": False,
                            "end_s": start_s + duration_s + 5.0, "hold_real_s": 3.0, "wait_for_graph": True,
-                           "equipped": equipped}
+                           "equipped": equipped, "lockstep": equipped, "advisory_period_s": dt_s}
         # hold: endpoints seen from here need not yet be matched with each other
         logs["sim_clock"] = open(log_dir / "sim_clock.log", "w")
         procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace, work),
