@@ -12,7 +12,7 @@ from setuptools import find_packages, setup
 
 package_name = "acas_dqn_ros"
 here = Path(__file__).resolve().parent
-executables = ["advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock"]
+executables = ["advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock", "bag_recorder"]
 
 
 def write_executables() -> list[str]:
@@ -61,6 +61,7 @@ setup(
             "acas-sim = acas_dqn_ros.tools.sim:main",
             "acas-echo = acas_dqn_ros.tools.echo:main",
             "acas-bench-ros = acas_dqn_ros.tools.bench_ros:main",
+            "acas-replay = acas_dqn_ros.tools.replay:main",
         ],
     },
 )

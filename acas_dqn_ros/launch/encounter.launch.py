@@ -14,11 +14,11 @@ from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, RegisterEv
 from launch.conditions import IfCondition, UnlessCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration
+from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 
-NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor", "sim_clock")
+NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor", "sim_clock", "bag_recorder")
 
 
 def _typed(name: str, value_type):
@@ -79,6 +79,8 @@ def generate_launch_description():
                               description="sim time of the start (rounded up to an advisory period boundary)"),
         DeclareLaunchArgument("summary_path", default_value="",
                               description="write the monitor's encounter summary (JSON) here"),
+        DeclareLaunchArgument("record", default_value="",
+                              description="record the encounter into a rosbag2 bag (MCAP) in this new folder"),
         DeclareLaunchArgument("duration_s", default_value="0.0",
                               description="encounter length in s; 0: the scenario's duration"),
         node("intruder_sim", flight),
@@ -92,7 +94,11 @@ def generate_launch_description():
                                    "exit_when_done": True, "summary_path": LaunchConfiguration("summary_path")}),
         node("sim_clock", {"use_sim_time": False, "time_scale": _typed("time_scale", float),
                            "start_s": _typed("encounter_start_s", float), "wait_for_graph": True,
-                           "equipped": _typed("equipped", bool), "lockstep": _typed("equipped", bool)}),
+                           "equipped": _typed("equipped", bool), "lockstep": _typed("equipped", bool),
+                           "extra_subscribers": ParameterValue(
+                               PythonExpression(["1 if '", LaunchConfiguration("record"), "' else 0"]), value_type=int)}),
+        node("bag_recorder", {"path": LaunchConfiguration("record")},
+             condition=IfCondition(PythonExpression(["'", LaunchConfiguration("record"), "' != ''"]))),
         LogInfo(msg=["unequipped: no advisory node, the ownship flies COC"],
                 condition=UnlessCondition(equipped)),
         RegisterEventHandler(OnProcessExit(target_action=lambda action: _node_name(action) in NODES,

@@ -75,10 +75,12 @@ def test_readme_launch_commands_complete_and_match_the_core_model(tmp_path, args
 
 def test_typed_launch_arguments_reach_the_nodes(tmp_path):
     """Integer-looking values of float parameters (the README's time_scale:=20 among them)."""
+    bag = tmp_path / "launch_bag"
     proc, summary = launch(tmp_path, "scenario:=crossing", "time_scale:=25", "duration_s:=60",
-                           "encounter_start_s:=5", "policy_type:=table", "seed:=3")
+                           "encounter_start_s:=5", "policy_type:=table", "seed:=3", f"record:={bag}")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert summary["invalid_advisories"] == 0
+    assert "storage_identifier: mcap" in (bag / "metadata.yaml").read_text()  # the launch's record:=
     assert summary["advisories"][0]["t_s"] == 5.0 and len(summary["advisories"]) >= 12
 
 

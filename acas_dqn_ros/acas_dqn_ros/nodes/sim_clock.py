@@ -49,6 +49,9 @@ class SimClock(Node):
                                     "is out (equipped graphs: deterministic on a loaded machine)", read_only=True)
             self.period_s = declare(self, "advisory_period_s", 5.0, "the advisory period (lockstep), s",
                                     read_only=True, min_value=0.01, max_value=600.0)
+            self.extra_subscribers = declare(self, "extra_subscribers", 0, "further subscribers of every stream "
+                                             "to wait for (a bag recorder: 1)", read_only=True,
+                                             min_value=0, max_value=100)
         except ValueError as exc:
             raise StartupError(f"sim_clock: {exc}") from exc
         reject_runtime_changes(self)
@@ -72,14 +75,14 @@ class SimClock(Node):
     def graph_ready(self) -> bool:
         """Every stream of the encounter has its publisher and subscribers (relative names:
         the graph in this node's namespace)."""
-        n = int(self.equipped)
+        n = int(self.equipped) + self.extra_subscribers
         ready = (self.count_publishers(TOPIC_OWNSHIP_STATE) >= 1
                  and self.count_subscribers(TOPIC_OWNSHIP_STATE) >= 1 + n
                  and self.count_publishers(TOPIC_INTRUDER_STATES) >= 1
                  and self.count_subscribers(TOPIC_INTRUDER_STATES) >= 1 + n)
         if self.equipped:  # ownship_dynamics and the monitor listen to the advisories
             ready = (ready and self.first_cycle_done and self.count_publishers(TOPIC_ADVISORY) >= 1
-                     and self.count_subscribers(TOPIC_ADVISORY) >= 3)  # and this node
+                     and self.count_subscribers(TOPIC_ADVISORY) >= 3 + self.extra_subscribers)  # and this node
         return ready
 
     def _tick(self) -> None:

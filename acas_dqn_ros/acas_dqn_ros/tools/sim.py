@@ -53,7 +53,8 @@ def default_params_file() -> Path | None:
 def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "", policy_type: str = "dqn",
                   policy_variant: str = "coherent", fusion: str = "max_sum", equipped: bool = True, seed: int = -1, namespace: str = "",
                   params_file: Path | None = None, model_overrides: dict | None = None, echo=print,
-                  log_dir: Path | None = None, start_s: float = 10.0, timeout_s: float | None = None) -> dict:
+                  log_dir: Path | None = None, start_s: float = 10.0, timeout_s: float | None = None,
+                  record: Path | None = None) -> dict:
     """Fly one scenario in a ROS graph; returns the monitor's summary (plus timing)."""
     import rclpy
     from rclpy.parameter import Parameter
@@ -84,7 +85,9 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                               "advisory_period_s": dt_s,
                               "summary_path": str(summary_path), "scenario": spec.source},
     }
-    names = [n for n in NODES if equipped or n != "advisory_node"]
+    if record is not None:
+        per_node["bag_recorder"] = {"use_sim_time": True, "path": str(Path(record).resolve())}
+    names = [n for n in NODES if equipped or n != "advisory_node"] + (["bag_recorder"] if record is not None else [])
     procs: dict[str, subprocess.Popen] = {}
     logs = {}
     rclpy.init()
@@ -114,12 +117,12 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                                            stdout=logs[name], stderr=subprocess.STDOUT, env=os.environ.copy())
         def graph_ready() -> bool:
             """Every stream's endpoints discovered (not only the nodes)."""
-            n = int(equipped)
+            n = int(equipped) + int(record is not None)
             return (node.count_publishers("ownship/state") >= 1 and node.count_subscribers("ownship/state") >= 1 + n
                     and node.count_publishers("intruders/state") >= 1
                     and node.count_subscribers("intruders/state") >= 1 + n
                     and (not equipped or (node.count_publishers("advisory") >= 1
-                                          and node.count_subscribers("advisory") >= 3)))
+                                          and node.count_subscribers("advisory") >= 3 + int(record is not None))))
 
         # Start the clock only once the graph is connected, so no node misses the first period.
         expected = set(names)
@@ -176,6 +179,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     summary["equipped"] = equipped
     summary["policy"] = ", ".join(sorted(policies_seen)) if equipped else "none (COC)"
     summary["log_dir"] = str(log_dir)
+    summary["bag"] = str(record) if record is not None else None
     return summary
 
 
@@ -197,6 +201,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /uav1")
     parser.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID for the graph")
     parser.add_argument("--json", type=Path, default=None, help="write the summary here")
+    parser.add_argument("--record", type=Path, default=None, metavar="DIR",
+                        help="record the encounter's streams into a rosbag2 bag (MCAP) in this new folder")
     args = parser.parse_args(argv)
     if args.domain_id is not None:
         os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
@@ -207,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
         summary = run_encounter(args.scenario, time_scale=args.time_scale, weights=args.weights,
                                 policy_type=args.policy_type, policy_variant=args.policy_variant,
                                 fusion=args.fusion, equipped=not args.unequipped,
-                                seed=args.seed, namespace=args.namespace,
+                                seed=args.seed, namespace=args.namespace, record=args.record,
                                 echo=lambda line: print(line, flush=True))
     except (RuntimeError, FileNotFoundError, ValueError) as exc:
         print(f"acas-sim: error: {exc}", file=sys.stderr)

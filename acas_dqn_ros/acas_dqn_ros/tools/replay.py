@@ -1,0 +1,149 @@
+"""acas-replay: feed a recorded encounter (a bag from `acas-sim --record`) to an advisory node
+running any policy file, and report where its advisories differ from the recorded ones.
+
+The way a team checks a new policy against logged flights: the recorded ownship and intruder
+states are published again on the recorded sim time (this tool publishes /clock), cycle by
+cycle, and each recorded advisory is compared with the new node's advisory of the same cycle.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+STATE_TOPICS = ("ownship/state", "intruders/state", "intruders/state_array")
+
+
+def _suffix(topic: str) -> str | None:
+    for name in STATE_TOPICS + ("advisory",):
+        if topic == name or topic.endswith("/" + name):
+            return name
+    return None
+
+
+def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_variant: str = "coherent",
+           namespace: str = "/acas_replay", cycle_timeout_s: float = 20.0, echo=print) -> dict:
+    import rclpy
+    from rclpy.serialization import deserialize_message
+    from rosgraph_msgs.msg import Clock
+
+    from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
+
+    from ..bag import read_bag
+    from ..common import s_to_stamp, stamp_to_s
+    from ..core.actions import ACTION_NAMES, NUM_ACTIONS
+    from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATE_QOS
+    from .sim import default_params_file, node_command
+
+    messages = [(name, t, raw) for topic, _, t, raw in read_bag(bag) if (name := _suffix(topic))]
+    recorded = {}
+    for name, _, raw in messages:
+        if name == "advisory":
+            adv = deserialize_message(raw, Advisory)
+            recorded.setdefault(round(stamp_to_s(adv.header.stamp), 6), adv)
+    if not recorded:
+        raise ValueError(f"{bag}: no advisories recorded (was the bag made by acas-sim --record?)")
+    work = Path(tempfile.mkdtemp(prefix="acas_replay_"))
+    params = {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
+              "policy_variant": policy_variant}
+    log_path = work / "advisory_node.log"
+    log = open(log_path, "w")
+    proc = subprocess.Popen(node_command("advisory_node", default_params_file(), params, namespace, work),
+                            stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy())
+    rclpy.init()
+    node = rclpy.create_node("acas_replay", namespace=namespace)
+    try:
+        pub_clock = node.create_publisher(Clock, "/clock", CLOCK_QOS)
+        pubs = {"ownship/state": node.create_publisher(AircraftState, "ownship/state", STATE_QOS),
+                "intruders/state": node.create_publisher(AircraftState, "intruders/state", STATE_QOS),
+                "intruders/state_array": node.create_publisher(AircraftStateArray, "intruders/state_array", STATE_QOS)}
+        replayed: dict[float, object] = {}
+        node.create_subscription(Advisory, "advisory", lambda m: replayed.setdefault(
+            round(stamp_to_s(m.header.stamp), 6), m), ADVISORY_SUB_QOS)
+
+        clock = Clock()
+
+        def spin_until(predicate, timeout: float, what: str) -> None:
+            deadline = time.monotonic() + timeout
+            while not predicate():
+                pub_clock.publish(clock)  # best effort: repeat the time while waiting
+                if proc.poll() is not None:
+                    raise RuntimeError(f"the advisory node exited with {proc.returncode}:\n{log_path.read_text()[-2000:]}")
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"timed out waiting for {what}:\n{log_path.read_text()[-2000:]}")
+                rclpy.spin_once(node, timeout_sec=0.02)
+
+        spin_until(lambda: all(p.get_subscription_count() >= 1 for p in pubs.values())
+                   and pub_clock.get_subscription_count() >= 1 and node.count_publishers("advisory") >= 1, 60.0,
+                   "the advisory node's endpoints")
+        differences, compared = [], 0
+        for name, t_ns, raw in messages:
+            s_to_stamp(t_ns * 1e-9, clock.clock)
+            pub_clock.publish(clock)
+            if name in pubs:
+                pubs[name].publish(raw)  # the recorded CDR bytes, unchanged
+                continue
+            t_c = round(stamp_to_s(deserialize_message(raw, Advisory).header.stamp), 6)
+            if t_c in replayed or recorded.get(t_c) is None:
+                continue
+            spin_until(lambda: t_c in replayed, cycle_timeout_s, f"the advisory of cycle {t_c} s")
+            old, new = recorded.pop(t_c), replayed[t_c]
+            compared += 1
+
+            def label(m) -> str:
+                return ACTION_NAMES[m.code] if m.valid and m.code < NUM_ACTIONS else "INVALID"
+
+            if (old.valid, old.code) != (new.valid, new.code):
+                differences.append({"t_s": t_c, "recorded": label(old), "replayed": label(new),
+                                    "recorded_policy": old.policy, "replayed_mode": new.mode_name})
+                echo(f"t = {t_c:8.1f} s  recorded {label(old):<8} replayed {label(new):<8} (mode {new.mode_name})")
+        policy = next(iter(replayed.values())).policy if replayed else ""
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+        log.close()
+    return {"bag": str(bag), "cycles_compared": compared, "differences": differences,
+            "agreement": (1.0 - len(differences) / compared) if compared else None, "replayed_policy": policy}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="acas-replay", description=__doc__.split("\n\n")[0])
+    parser.add_argument("bag", type=Path, help="a bag folder written by acas-sim --record (or the launch's record:=)")
+    parser.add_argument("--weights", default="", help="policy file for the replayed node (default: the shipped one)")
+    parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"))
+    parser.add_argument("--policy-variant", default="coherent", choices=("coherent", "paper"))
+    parser.add_argument("--namespace", default="/acas_replay", help="namespace of the replayed node")
+    parser.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (keep it off a live graph's)")
+    parser.add_argument("--json", type=Path, default=None, help="write the report here")
+    args = parser.parse_args(argv)
+    if args.domain_id is not None:
+        os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    try:
+        report = replay(args.bag, args.weights, args.policy_type, args.policy_variant, args.namespace,
+                        echo=lambda line: print(line, flush=True))
+    except (RuntimeError, ValueError, OSError) as exc:
+        print(f"acas-replay: error: {exc}", file=sys.stderr)
+        return 1
+    n, d = report["cycles_compared"], len(report["differences"])
+    print(f"acas-replay: {n} cycles compared, {d} differ ({report['agreement']:.1%} agree); replayed policy "
+          f"{report['replayed_policy']}")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
