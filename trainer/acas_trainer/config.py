@@ -236,3 +236,22 @@ def merge_overrides(base: dict, args: argparse.Namespace, cls=None) -> dict:
 
 def dump_yaml(config, path: Path) -> None:
     path.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
+
+
+def resolve_run(parser: argparse.ArgumentParser, args: argparse.Namespace, cls):
+    """(run folder, config) of a resumable run command: --resume RUN takes the folder's own
+    config.yaml (command-line fields on top), --out RUN starts a new run from --config and
+    refuses a folder that already holds one. Raises ValueError or FileNotFoundError."""
+    if args.resume:
+        out_dir = args.resume
+        if not (out_dir / "checkpoint.pt").exists():
+            parser.error(f"{out_dir} has no checkpoint.pt to resume from")
+        base = load_yaml(out_dir / "config.yaml")
+    else:
+        if args.out is None:
+            parser.error("--out RUN_FOLDER is required (or --resume RUN_FOLDER)")
+        out_dir = args.out
+        if (out_dir / "checkpoint.pt").exists():
+            parser.error(f"{out_dir} already holds a run; use --resume {out_dir} or another --out")
+        base = load_yaml(args.config) if args.config else {}
+    return out_dir, cls.from_dict(merge_overrides(base, args, cls))

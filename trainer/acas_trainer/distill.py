@@ -26,7 +26,7 @@ from acas_dqn_ros.core.network import QNetwork
 from acas_dqn_ros.core.table import load_table
 from tqdm import tqdm
 
-from .config import DictConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .config import DictConfig, add_config_arguments, dump_yaml, resolve_run
 from .train import code_version, export_all, seed_everything
 
 
@@ -87,7 +87,7 @@ def sample_states(model: EncounterModel, n: int, near_fraction: float, near_rang
 
 def _lr_at(step: int, config: DistillConfig) -> float:
     frac = min(step / max(config.total_steps, 1), 1.0)
-    return config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac))
+    return float(config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac)))
 
 
 def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress: bool = True) -> Path:
@@ -185,19 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     add_config_arguments(parser, DistillConfig)
     args = parser.parse_args(argv)
     try:
-        if args.resume:
-            out_dir = args.resume
-            if not (out_dir / "checkpoint.pt").exists():
-                parser.error(f"{out_dir} has no checkpoint.pt to resume from")
-            base = load_yaml(out_dir / "config.yaml")
-        else:
-            if args.out is None:
-                parser.error("--out RUN_FOLDER is required (or --resume RUN_FOLDER)")
-            out_dir = args.out
-            if (out_dir / "checkpoint.pt").exists():
-                parser.error(f"{out_dir} already holds a run; use --resume {out_dir} or another --out")
-            base = load_yaml(args.config) if args.config else {}
-        config = DistillConfig.from_dict(merge_overrides(base, args, DistillConfig))
+        out_dir, config = resolve_run(parser, args, DistillConfig)
         weights = distill(config, out_dir, resume=bool(args.resume), progress=not args.no_progress)
     except (ValueError, FileNotFoundError) as exc:
         print(f"acas-distill: error: {exc}", file=sys.stderr)

@@ -17,7 +17,7 @@ from acas_dqn_ros.core.checkpoint import save_weights
 from acas_dqn_ros.core.model import EncounterModel
 from tqdm import tqdm
 
-from .config import TrainConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .config import TrainConfig, add_config_arguments, dump_yaml, resolve_run
 from .dqn import QLearner, SampleGenerator, epsilon_at
 from .replay import ReplayMemory
 
@@ -257,19 +257,7 @@ def main(argv: list[str] | None = None) -> int:
     add_config_arguments(parser)
     args = parser.parse_args(argv)
     try:
-        if args.resume:
-            out_dir = args.resume
-            if not (out_dir / "checkpoint.pt").exists():
-                parser.error(f"{out_dir} has no checkpoint.pt to resume from")
-            base = load_yaml(out_dir / "config.yaml")
-        else:
-            if args.out is None:
-                parser.error("--out RUN_FOLDER is required (or --resume RUN_FOLDER)")
-            out_dir = args.out
-            if (out_dir / "checkpoint.pt").exists():
-                parser.error(f"{out_dir} already holds a run; use --resume {out_dir} or another --out")
-            base = load_yaml(args.config) if args.config else {}
-        config = TrainConfig.from_dict(merge_overrides(base, args))
+        out_dir, config = resolve_run(parser, args, TrainConfig)
     except (ValueError, FileNotFoundError) as exc:
         print(f"acas-train: error: {exc}", file=sys.stderr)
         return 2

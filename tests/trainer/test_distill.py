@@ -1,0 +1,69 @@
+"""acas-distill: a solved table compressed into a network with the table's output space,
+agreeing with it, and a killed run resuming to the uninterrupted run's weights."""
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+from acas_dqn_ros.core.advisor import INITIAL_MODE, Advisor
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import QNetworkPolicy
+from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig
+from acas_trainer import distill as distill_module
+from acas_trainer.distill import DistillConfig, distill
+from acas_trainer.table_solve import SolveConfig, solve
+
+
+@pytest.fixture(scope="module")
+def small_table(tmp_path_factory):
+    out = tmp_path_factory.mktemp("table")
+    solve(SolveConfig(grid=TableGridConfig(n_xy=17, n_psi=13, n_v_own=2, n_v_int=2), policy_kind="coherent"), out,
+          progress=False)
+    return out / "table.npz"
+
+
+def _config(table, **kw):
+    base = dict(table=str(table), hidden_sizes=[32, 32], total_steps=400, batch_size=512, torch_threads=1,
+                checkpoint_every_s=1e9, log_every_steps=50, eval_encounters=0)
+    base.update(kw)
+    return DistillConfig(**base)
+
+
+def test_distilled_network_has_the_tables_outputs_and_advice(small_table, tmp_path):
+    weights = distill(_config(small_table), tmp_path / "d", progress=False)
+    net = QNetworkPolicy.from_file(weights)
+    table = ScoreTablePolicy.from_file(small_table)
+    assert net.output_space.kind == table.output_space.kind == "coherent"
+    assert net.metadata["training"]["method"] == "distillation"
+    assert (tmp_path / "d" / "weights.onnx").is_file() and len(list((tmp_path / "d").glob("weights.mode_*.nnet"))) == 10
+    states = EncounterModel().random_states(4000, np.random.default_rng(1))
+    err = np.abs(net.values(states) - table.values(states))
+    assert np.sqrt((err ** 2).mean()) < 0.5 * table.values(states).std()  # learned, not noise
+    agree = (Advisor(net, 0.0).decide(states, INITIAL_MODE)[0] == Advisor(table, 0.0).decide(states, INITIAL_MODE)[0])
+    assert agree.mean() > 0.8
+
+
+def test_killed_distillation_resumes_exactly(small_table, tmp_path, monkeypatch):
+    config = _config(small_table, total_steps=60, checkpoint_every_s=0.0)
+    full = distill(config, tmp_path / "full", progress=False)
+    real, calls = distill_module.sample_states, {"n": 0}
+
+    def killed_after_25(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] > 25:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(distill_module, "sample_states", killed_after_25)
+    with pytest.raises(KeyboardInterrupt):
+        distill(config, tmp_path / "killed", progress=False)
+    monkeypatch.setattr(distill_module, "sample_states", real)
+    resumed = distill(config, tmp_path / "killed", resume=True, progress=False)
+    a = torch.load(full, weights_only=True)["state_dict"]
+    b = torch.load(resumed, weights_only=True)["state_dict"]
+    for key in a:
+        torch.testing.assert_close(a[key], b[key], rtol=0, atol=0)
+    steps = [int(line.split(",")[0]) for line in (tmp_path / "killed" / "distill_log.csv").read_text().splitlines()[1:]]
+    assert steps == sorted(set(steps))
+    assert dataclasses.asdict(config)["total_steps"] == 60
