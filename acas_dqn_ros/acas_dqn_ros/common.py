@@ -20,6 +20,8 @@ from .core.world import Kinematics
 TOPIC_OWNSHIP_STATE = "ownship/state"
 TOPIC_INTRUDER_STATES = "intruders/state"
 TOPIC_INTRUDER_ARRAY = "intruders/state_array"
+SHUTDOWN_REASON = "advisory node shutting down"
+"""The reason of the invalid advisory an advisory node leaves as its last message."""
 TOPIC_ADVISORY = "advisory"
 TOPIC_STATUS = "encounter/status"
 TOPIC_MARKERS = "encounter/markers"

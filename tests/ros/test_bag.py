@@ -36,7 +36,7 @@ def test_the_bag_is_a_rosbag2_mcap_bag_with_its_definitions(recorded):
     assert "storage_identifier: mcap" in (bag / "metadata.yaml").read_text()
     with Reader(bag) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-        assert counts["/ownship/state"] > 100 and counts["/intruders/state"] > 100 and counts["/advisory"] >= 20
+        assert counts["/ownship/state"] > 100 and counts["/intruders/state_array"] > 100 and counts["/advisory"] >= 20
         # full definitions, nested types included, as ros2 bag and Foxglove need them
         advisory_def = next(c.msgdef.data for c in reader.connections if c.topic == "/advisory")
         assert "uint8 COC=5" in advisory_def and "MSG: std_msgs/Header" in advisory_def

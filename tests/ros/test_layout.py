@@ -55,7 +55,7 @@ def test_installed_layout_for_ros2_run_and_launch():
         assert path.is_file() and os.access(path, os.X_OK), path
 
 
-TOPIC_OF = {"advisory_node": "/advisory", "intruder_sim": "/intruders/state", "ownship_dynamics": "/ownship/state",
+TOPIC_OF = {"advisory_node": "/advisory", "intruder_sim": "/intruders/state_array", "ownship_dynamics": "/ownship/state",
             "encounter_monitor": "/encounter/status", "sim_clock": "/clock"}
 
 

@@ -129,7 +129,7 @@ def test_ros2_run_each_executable_without_an_activated_venv(exe, tmp_path, test_
         proc = subprocess.Popen([ROS2, "run", "acas_dqn_ros", exe, "--ros-args", "-r", f"__ns:={ns}", *params],
                                 stdout=fh, stderr=subprocess.STDOUT, env=user_env(), start_new_session=True)
     try:
-        topic = {"advisory_node": f"{ns}/advisory", "intruder_sim": f"{ns}/intruders/state",
+        topic = {"advisory_node": f"{ns}/advisory", "intruder_sim": f"{ns}/intruders/state_array",
                  "ownship_dynamics": f"{ns}/ownship/state", "encounter_monitor": f"{ns}/encounter/status",
                  "sim_clock": "/clock"}[exe]
         assert test_node.spin_until(lambda: bool(test_node.get_publishers_info_by_topic(topic))

@@ -22,6 +22,7 @@ from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
 from ..common import (
     EXECUTOR_KINDS,
+    SHUTDOWN_REASON,
     TOPIC_ADVISORY,
     TOPIC_INTRUDER_ARRAY,
     TOPIC_INTRUDER_STATES,
@@ -302,7 +303,7 @@ class AdvisoryNode(Node):
         elif t_c - self.ownship.t_s > self.max_age_s:
             reasons.append(f"ownship state {t_c - self.ownship.t_s:.2f} s old (max {self.max_age_s} s)")
         if not ids and not self.intruder_ever:
-            reasons.append(f"no intruder state received on {TOPIC_INTRUDER_STATES}")
+            reasons.append(f"no intruder state received on {TOPIC_INTRUDER_STATES} or {TOPIC_INTRUDER_ARRAY}")
         for who in ids:
             age = t_c - self.intruders[who].t_s
             if age > self.max_age_s:
@@ -404,7 +405,7 @@ class AdvisoryNode(Node):
         self.last_code = INVALID_CODE
 
     def publish_shutdown(self) -> None:
-        self._publish_invalid(now_s(self), "advisory node shutting down", sorted(self.intruders))
+        self._publish_invalid(now_s(self), SHUTDOWN_REASON, sorted(self.intruders))
         time.sleep(0.3)  # let the reliable, transient-local last message leave
 
 

@@ -12,10 +12,11 @@ from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from acas_msgs_py.msg import Advisory, AircraftState, EncounterStatus, IntruderSeparation
+from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray, EncounterStatus, IntruderSeparation
 
 from ..common import (
     TOPIC_ADVISORY,
+    TOPIC_INTRUDER_ARRAY,
     TOPIC_INTRUDER_STATES,
     TOPIC_MARKERS,
     TOPIC_OWNSHIP_STATE,
@@ -91,6 +92,8 @@ class EncounterMonitor(Node):
         self.pub_markers = self.create_publisher(MarkerArray, TOPIC_MARKERS, MARKER_QOS)
         self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_own, STATE_QOS)
         self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
+        self.create_subscription(AircraftStateArray, TOPIC_INTRUDER_ARRAY,
+                                 lambda arr: [self._on_intruder(m) for m in arr.states], STATE_QOS)
         self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(0.1, self._on_timer)
 

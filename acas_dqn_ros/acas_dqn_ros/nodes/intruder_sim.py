@@ -1,13 +1,15 @@
 """intruder_sim: the scenario's intruders in straight flight with the paper's speed noise,
-published on intruders/state at publish_rate_hz (ROS clock)."""
+published together, one AircraftStateArray on intruders/state_array per tick (all intruders
+of a moment in one message, so no consumer ever sees a partial set), at publish_rate_hz."""
 from __future__ import annotations
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from acas_msgs_py.msg import AircraftState
+from acas_msgs_py.msg import AircraftState, AircraftStateArray
 
-from ..common import TOPIC_INTRUDER_STATES, StartupError, fill_state_msg, now_s, reject_runtime_changes, run_node
+from ..common import (TOPIC_INTRUDER_ARRAY, StartupError, fill_state_msg, now_s, reject_runtime_changes, run_node,
+                      s_to_stamp)
 from ..core.world import StraightFlyer, noise_stream, period_start_at
 from ..qos import STATE_QOS
 from ._model_params import declare_flight
@@ -25,7 +27,7 @@ class IntruderSim(Node):
         self.intruders = []
         if self.start_s > 0.0:
             self._start(self.start_s)
-        self.pub = self.create_publisher(AircraftState, TOPIC_INTRUDER_STATES, STATE_QOS)
+        self.pub = self.create_publisher(AircraftStateArray, TOPIC_INTRUDER_ARRAY, STATE_QOS)
         self.create_timer(1.0 / self.rate_hz, self._on_timer)
         # while the sim clock holds at the start, repeat the initial states (see ownship_dynamics)
         self.create_timer(0.2, self._repeat_initial_states, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -37,10 +39,18 @@ class IntruderSim(Node):
                                                            noise_stream(self.seed, i + 1)))
                           for i, spec in enumerate(self.specs)]
 
+    def _publish(self, t_s: float) -> None:
+        """Every intruder at t_s (their states extrapolated inside the current period)."""
+        arr = AircraftStateArray()
+        s_to_stamp(t_s, arr.header.stamp)
+        arr.header.frame_id = self.frame_id
+        arr.states = [fill_state_msg(AircraftState(), flyer.state.at(t_s), aircraft_id, self.frame_id)
+                      for aircraft_id, flyer in self.intruders]
+        self.pub.publish(arr)
+
     def _repeat_initial_states(self) -> None:
         if self.intruders and abs(now_s(self) - self.start_s) < 1e-9:
-            for aircraft_id, flyer in self.intruders:
-                self.pub.publish(fill_state_msg(AircraftState(), flyer.state, aircraft_id, self.frame_id))
+            self._publish(self.start_s)
 
     def _on_timer(self) -> None:
         now = now_s(self)
@@ -51,13 +61,12 @@ class IntruderSim(Node):
             return
         dt = self.model.config.dt_s
         while now >= self.period_start_s + dt - 1e-9:
-            for aircraft_id, flyer in self.intruders:
+            for _, flyer in self.intruders:
                 flyer.end_period()
-                # the state at the boundary completes the advisory node's cycle at once
-                self.pub.publish(fill_state_msg(AircraftState(), flyer.state, aircraft_id, self.frame_id))
             self.period_start_s += dt
-        for aircraft_id, flyer in self.intruders:
-            self.pub.publish(fill_state_msg(AircraftState(), flyer.state.at(now), aircraft_id, self.frame_id))
+            # the states at the boundary complete the advisory node's cycle at once
+            self._publish(self.period_start_s)
+        self._publish(now)
 
 
 def main(args=None) -> int:

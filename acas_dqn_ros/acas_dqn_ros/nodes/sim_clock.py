@@ -11,7 +11,7 @@ from acas_msgs_py.msg import Advisory
 
 from ..common import (
     TOPIC_ADVISORY,
-    TOPIC_INTRUDER_STATES,
+    TOPIC_INTRUDER_ARRAY,
     TOPIC_OWNSHIP_STATE,
     StartupError,
     declare,
@@ -78,8 +78,8 @@ class SimClock(Node):
         n = int(self.equipped) + self.extra_subscribers
         ready = (self.count_publishers(TOPIC_OWNSHIP_STATE) >= 1
                  and self.count_subscribers(TOPIC_OWNSHIP_STATE) >= 1 + n
-                 and self.count_publishers(TOPIC_INTRUDER_STATES) >= 1
-                 and self.count_subscribers(TOPIC_INTRUDER_STATES) >= 1 + n)
+                 and self.count_publishers(TOPIC_INTRUDER_ARRAY) >= 1
+                 and self.count_subscribers(TOPIC_INTRUDER_ARRAY) >= 1 + n)
         if self.equipped:  # ownship_dynamics and the monitor listen to the advisories
             ready = (ready and self.first_cycle_done and self.count_publishers(TOPIC_ADVISORY) >= 1
                      and self.count_subscribers(TOPIC_ADVISORY) >= 3 + self.extra_subscribers)  # and this node

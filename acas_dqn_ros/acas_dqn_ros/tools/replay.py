@@ -36,7 +36,7 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
     from ..bag import read_bag
-    from ..common import s_to_stamp, stamp_to_s
+    from ..common import SHUTDOWN_REASON, s_to_stamp, stamp_to_s
     from ..core.actions import ACTION_NAMES, NUM_ACTIONS
     from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATE_QOS
     from .sim import default_params_file, node_command
@@ -46,6 +46,8 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     for name, _, raw in messages:
         if name == "advisory":
             adv = deserialize_message(raw, Advisory)
+            if adv.reason == SHUTDOWN_REASON:
+                continue  # the recorded node's last word, not a cycle
             recorded.setdefault(round(stamp_to_s(adv.header.stamp), 6), adv)
     if not recorded:
         raise ValueError(f"{bag}: no advisories recorded (was the bag made by acas-sim --record?)")

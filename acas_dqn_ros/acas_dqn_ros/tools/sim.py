@@ -119,8 +119,8 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
             """Every stream's endpoints discovered (not only the nodes)."""
             n = int(equipped) + int(record is not None)
             return (node.count_publishers("ownship/state") >= 1 and node.count_subscribers("ownship/state") >= 1 + n
-                    and node.count_publishers("intruders/state") >= 1
-                    and node.count_subscribers("intruders/state") >= 1 + n
+                    and node.count_publishers("intruders/state_array") >= 1
+                    and node.count_subscribers("intruders/state_array") >= 1 + n
                     and (not equipped or (node.count_publishers("advisory") >= 1
                                           and node.count_subscribers("advisory") >= 3 + int(record is not None))))
 
