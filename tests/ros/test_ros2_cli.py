@@ -214,3 +214,67 @@ def test_interface_show_of_every_message():
         assert shown.returncode == 0 and shown.stdout.strip(), shown.stderr
     advisory = ros2("interface", "show", "acas_msgs_py/msg/Advisory").stdout
     assert "uint8 COC = 5" in advisory and "int8 last_sense" in advisory and "string mode_name" in advisory
+
+
+def _lifecycle(*args) -> str:
+    out = ros2("lifecycle", *args[:1], "--no-daemon", "--spin-time", "3", *args[1:])
+    return out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("weights_ok", [True, False])
+def test_managed_advisory_node_under_ros2_lifecycle(test_node, tmp_path, weights_ok):
+    """configure loads and checks the policy, activate starts advisories, deactivate publishes
+    an invalid advisory saying so; a bad policy file fails configure and changes nothing."""
+    from acas_msgs_py.msg import Advisory, AircraftState
+    from acas_dqn_ros.qos import ADVISORY_SUB_QOS, STATE_QOS
+
+    ns = f"/managed{os.getpid()}_{int(weights_ok)}"
+    params = ["-p", "use_sim_time:=false", "-p", "advisory_period_s:=0.25", "-p", "max_wait_s:=0.1"]
+    if not weights_ok:
+        params += ["-p", f"weights_path:={tmp_path / 'missing.pt'}"]
+    log = tmp_path / "managed.log"
+    with open(log, "w") as fh:
+        proc = subprocess.Popen([ROS2, "run", "acas_dqn_ros", "advisory_node_managed", "--ros-args", "-r",
+                                 f"__ns:={ns}", *params], stdout=fh, stderr=subprocess.STDOUT, env=user_env(),
+                                start_new_session=True)
+    node_name = f"{ns}/advisory_node"
+    advisories = []
+    test_node.create_subscription(Advisory, f"{ns}/advisory", advisories.append, ADVISORY_SUB_QOS)
+    pubs = [test_node.create_publisher(AircraftState, f"{ns}/{t}", STATE_QOS) for t in ("ownship/state",
+                                                                                       "intruders/state")]
+
+    def feed():
+        t = test_node.get_clock().now().nanoseconds * 1e-9
+        for pub, (aid, x, heading) in zip(pubs, (("ownship", 0.0, 0.0), ("intruder_1", 1200.0, math.pi))):
+            msg = AircraftState()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1.0) * 1e9)
+            msg.header.frame_id, msg.aircraft_id = "map", aid
+            msg.position.x, msg.heading_rad, msg.ground_speed_mps = x, heading, 15.0
+            pub.publish(msg)
+
+    test_node.create_timer(0.05, feed)
+    try:
+        assert test_node.spin_until(lambda: any(n == "advisory_node" and s == ns for n, s in
+                                                test_node.get_node_names_and_namespaces()), 40.0), log.read_text()
+        assert "unconfigured" in _lifecycle("get", node_name)
+        configured = _lifecycle("set", node_name, "configure")
+        if not weights_ok:
+            assert "Transitioning failed" in configured, configured
+            assert "unconfigured" in _lifecycle("get", node_name)
+            assert "configure failed" in log.read_text() and "weights file not found" in log.read_text()
+            return
+        assert "Transitioning successful" in configured, configured + log.read_text()
+        assert "inactive" in _lifecycle("get", node_name)
+        assert not advisories  # configured, not active: nothing advised yet
+        assert "Transitioning successful" in _lifecycle("set", node_name, "activate")
+        assert test_node.spin_until(lambda: any(m.valid for m in advisories), 20.0), log.read_text()
+        assert "Transitioning successful" in _lifecycle("set", node_name, "deactivate")
+        assert test_node.spin_until(lambda: advisories and advisories[-1].reason == "advisory node deactivated",
+                                    20.0), [m.reason for m in advisories[-3:]]
+        n = len(advisories)
+        test_node.spin_until(lambda: len(advisories) > n, 1.0)  # inactive: no further cycles
+        assert len(advisories) == n, [m.reason for m in advisories[n:]]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            assert proc.wait(timeout=20) == 0, log.read_text()

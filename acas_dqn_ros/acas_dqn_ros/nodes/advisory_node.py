@@ -16,6 +16,7 @@ import numpy as np
 import torch
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.node import Node
 
 from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
@@ -43,6 +44,7 @@ from ..core.world import Kinematics, alert_bank, period_boundary_at_or_after, re
 from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
 
 INVALID_CODE = Advisory.INVALID
+DEACTIVATED_REASON = "advisory node deactivated"
 RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s")
 
 
@@ -84,13 +86,19 @@ def check_state(msg: AircraftState, frame_id: str, speed_range: tuple[float, flo
     return problems
 
 
-class AdvisoryNode(Node):
-    def __init__(self, **node_kwargs):
-        super().__init__("advisory_node", **node_kwargs)
-        try:
-            self._declare_parameters()
-        except ValueError as exc:
-            raise StartupError(f"advisory_node: {exc}") from exc
+class AdvisoryLogic:
+    """The advisory node's work, shared by the plain node and the managed (lifecycle) one:
+    parameters, policy loading (`_configure`), inputs, cycles, health, teardown."""
+
+    active = True
+
+    def _track(self, entity):
+        self._entities.append(entity)
+        return entity
+
+    def _configure(self) -> None:
+        """Load and check the policy, create the streams and timers (StartupError: why not)."""
+        self._entities = []
         # a cycle is a batch of a few states: one thread, no thread-pool wake-ups in the tail
         torch.set_num_threads(1)
         path = self.weights_path or str(default_policy_path(self.policy_type, self.policy_variant))
@@ -100,10 +108,13 @@ class AdvisoryNode(Node):
             raise StartupError(f"advisory_node: cannot use {self.policy_type} weights_path {path!r}: {exc}") from exc
         kind = self.policy.output_space.kind
         try:
-            self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN[kind],
-                                      "online cost favouring COC: alert only when it beats COC by this much Q "
-                                      f"(default for a {kind} policy: {DEFAULT_COC_MARGIN[kind]})",
-                                      min_value=0.0, max_value=10.0)
+            if self.has_parameter("coc_margin"):  # a managed node configured again
+                self.coc_margin = float(self.get_parameter("coc_margin").value)
+            else:
+                self.coc_margin = declare(self, "coc_margin", DEFAULT_COC_MARGIN[kind],
+                                          "online cost favouring COC: alert only when it beats COC by this much "
+                                          f"Q (default for a {kind} policy: {DEFAULT_COC_MARGIN[kind]})",
+                                          min_value=0.0, max_value=10.0)
             self.advisor = Advisor(self.policy, self.coc_margin, self.fusion)
         except ValueError as exc:
             raise StartupError(f"advisory_node: {exc}") from exc
@@ -126,23 +137,35 @@ class AdvisoryNode(Node):
         self.next_cycle_s: float | None = None
         self.last_code: int | None = None
         self.cycles = 0
-        self.pub = self.create_publisher(Advisory, TOPIC_ADVISORY, ADVISORY_QOS)
-        self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_ownship, STATE_QOS)
-        self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
-        self.create_subscription(AircraftStateArray, TOPIC_INTRUDER_ARRAY, self._on_intruder_array, STATE_QOS)
+        self.pub = self._track(self.create_publisher(Advisory, TOPIC_ADVISORY, ADVISORY_QOS))
+        self._track(self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_ownship, STATE_QOS))
+        self._track(self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS))
+        self._track(self.create_subscription(AircraftStateArray, TOPIC_INTRUDER_ARRAY, self._on_intruder_array,
+                                             STATE_QOS))
         # cycles normally run on the message that completes them; the timer catches max_wait_s
-        self.create_timer(min(self.period_s / 10.0, 0.05), self._on_timer)
+        self._track(self.create_timer(min(self.period_s / 10.0, 0.05), self._on_timer))
         # health on /diagnostics, on the wall clock so it keeps coming while a sim clock stops
         self.invalid_cycles = 0
         self.last_invalid_reason = ""
         self.last_cycle_valid: bool | None = None
         self.last_cycle_wall_s: list[float] = []
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
-        self.create_timer(1.0 / self.diagnostics_rate_hz, self._publish_diagnostics,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.diag_pub = self._track(self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS))
+        self._track(self.create_timer(1.0 / self.diagnostics_rate_hz, self._publish_diagnostics,
+                                      clock=Clock(clock_type=ClockType.STEADY_TIME)))
         self.get_logger().info(f"advisory node ready: {self.policy_name} ({kind}), period {self.period_s} s, "
                                f"fusion {self.fusion}, COC margin {self.coc_margin}, frame {self.frame_id!r}, "
                                f"starting in mode {MODE_NAMES[self.mode]}")
+
+
+    def _destroy_entities(self) -> None:
+        for entity in getattr(self, "_entities", []):
+            for destroy in (self.destroy_subscription, self.destroy_timer, self.destroy_publisher):
+                try:
+                    if destroy(entity):
+                        break
+                except Exception:  # not of that kind
+                    continue
+        self._entities = []
 
     def _declare_parameters(self) -> None:
         self.weights_path = declare(self, "weights_path", "",
@@ -269,6 +292,8 @@ class AdvisoryNode(Node):
         self._try_cycle()
 
     def _try_cycle(self) -> None:
+        if not self.active:
+            return
         try:
             now = now_s(self)
             if now <= 0.0:
@@ -405,12 +430,73 @@ class AdvisoryNode(Node):
         self.last_code = INVALID_CODE
 
     def publish_shutdown(self) -> None:
+        if not getattr(self, "_entities", None):
+            return  # a managed node never configured, or cleaned up: nothing was advised
         self._publish_invalid(now_s(self), SHUTDOWN_REASON, sorted(self.intruders))
         time.sleep(0.3)  # let the reliable, transient-local last message leave
 
 
+class AdvisoryNode(AdvisoryLogic, Node):
+    """The advisory node: configured at start (a bad policy file stops it with the reason)."""
+
+    def __init__(self, **node_kwargs):
+        super().__init__("advisory_node", **node_kwargs)
+        try:
+            self._declare_parameters()
+        except ValueError as exc:
+            raise StartupError(f"advisory_node: {exc}") from exc
+        self._configure()
+
+
+class ManagedAdvisoryNode(AdvisoryLogic, LifecycleNode):
+    """The advisory node as a lifecycle (managed) node: configure loads and checks the policy,
+    activate starts the advisories, deactivate publishes an invalid advisory saying so."""
+
+    active = False
+
+    def __init__(self, **node_kwargs):
+        super().__init__("advisory_node", **node_kwargs)
+        try:
+            self._declare_parameters()
+        except ValueError as exc:
+            raise StartupError(f"advisory_node: {exc}") from exc
+
+    def on_configure(self, state) -> TransitionCallbackReturn:
+        try:
+            self._configure()
+        except StartupError as exc:
+            self.get_logger().error(f"configure failed: {exc}")
+            self._destroy_entities()
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state) -> TransitionCallbackReturn:
+        self.active = True
+        self.next_cycle_s = None  # cycles resume from the next period boundary
+        self.get_logger().info("activated: issuing advisories")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self.active = False
+        self._publish_invalid(now_s(self), DEACTIVATED_REASON, sorted(self.intruders))
+        self.get_logger().info("deactivated: advisories stopped")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state) -> TransitionCallbackReturn:
+        self._destroy_entities()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state) -> TransitionCallbackReturn:
+        return TransitionCallbackReturn.SUCCESS
+
+
 def main(args=None) -> int:
     return run_node(AdvisoryNode, args, on_shutdown=lambda node: node.publish_shutdown())
+
+
+def main_managed(args=None) -> int:
+    """`advisory_node_managed`: the lifecycle variant (ros2 lifecycle set ... configure / activate)."""
+    return run_node(ManagedAdvisoryNode, args, on_shutdown=lambda node: node.publish_shutdown())
 
 
 if __name__ == "__main__":
