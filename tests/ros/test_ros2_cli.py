@@ -177,7 +177,8 @@ class _Fed:
 
 def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
     fed = _Fed(test_node, start_node, f"/echo{os.getpid()}")
-    echo = subprocess.Popen([ROS2, "topic", "echo", "--once", "--no-daemon", f"{fed.ns}/advisory"],
+    echo = subprocess.Popen([ROS2, "topic", "echo", "--once", "--no-daemon", "--spin-time", "5", f"{fed.ns}/advisory",
+                             "acas_msgs_py/msg/Advisory"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=user_env())
     # spin (and so keep feeding states) until the echo has printed its one message
     finished = test_node.spin_until(lambda: echo.poll() is not None, 60.0)

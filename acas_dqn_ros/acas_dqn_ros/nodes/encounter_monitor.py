@@ -113,6 +113,8 @@ class EncounterMonitor(Node):
         t = stamp_to_s(msg.header.stamp)
         if self.finished or t < self.start_s or (self.advisories and self.advisories[-1]["t_s"] == t):
             return
+        if self.duration_s > 0 and t >= self.start_s + self.duration_s - 1e-9:
+            return  # an advisory for a period after the encounter's last one
         code = int(msg.code)
         self.advisories.append({"t_s": round(t, 3), "code": code, "valid": bool(msg.valid),
                                 "advisory": ACTION_NAMES[code] if code < NUM_ACTIONS else "INVALID",

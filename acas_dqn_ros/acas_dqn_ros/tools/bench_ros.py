@@ -2,7 +2,10 @@
 
 1. Advisory latency over DDS: from publishing the state message that completes a cycle
    (the ownship state, sent after every intruder's) to receiving the advisory, p50 and
-   p99, with 1 and with 20 intruders. The advisory node runs as its own process.
+   p99, with 1 and with 20 intruders, the intruders as one message each or as one
+   AircraftStateArray. The advisory node runs as its own process. Beside it, in the same
+   run, the floor of rclpy and DDS here: a minimal rclpy relay process that answers each
+   ownship state with an advisory at once (no policy), measured the same way.
 2. Wall time of one closed-loop head-on encounter (acas-sim) at several time scales, and
    whether each still gives the core model's outcome (same advisories, separation within 1 m).
 """
@@ -90,22 +93,55 @@ def pipe_round_trips(n: int, interval_s: float) -> np.ndarray:
     return np.array(out) * 1e3
 
 
-def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "events") -> dict:
+def relay_main() -> int:
+    """The floor: a minimal rclpy node on the advisory node's executor and process set-up
+    (`run_node`) that publishes an Advisory stamped like each ownship state it receives."""
+    from rclpy.node import Node
+
+    from acas_msgs_py.msg import Advisory, AircraftState
+
+    from ..common import run_node
+    from ..qos import ADVISORY_QOS, STATE_QOS
+
+    class Relay(Node):
+        executor_kind = "events"
+
+        def __init__(self):
+            super().__init__("acas_bench_relay")
+            self.pub = self.create_publisher(Advisory, "advisory", ADVISORY_QOS)
+            self.create_subscription(AircraftState, "ownship/state", self.relay, STATE_QOS)
+
+        def relay(self, msg: AircraftState) -> None:
+            out = Advisory()
+            out.header = msg.header
+            out.valid = True
+            self.pub.publish(out)
+
+    return run_node(Relay)
+
+
+def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "events", array: bool = False,
+            relay: bool = False) -> dict:
     import rclpy
     import rclpy.executors
 
-    from acas_msgs_py.msg import Advisory, AircraftState
+    from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
     from ..common import s_to_stamp
     from ..qos import ADVISORY_SUB_QOS, STATE_QOS
 
-    proc = subprocess.Popen([sys.executable, "-m", "acas_dqn_ros.nodes.advisory_node", "--ros-args",
-                             "-p", "use_sim_time:=false", "-p", f"advisory_period_s:={period_s}",
-                             "-p", "max_wait_s:=0.05", "-p", "max_state_age_s:=1.0", "-p", f"executor:={executor}"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if relay:
+        cmd = [sys.executable, "-m", "acas_dqn_ros.tools.bench_ros", "--relay"]
+    else:
+        cmd = [sys.executable, "-m", "acas_dqn_ros.nodes.advisory_node", "--ros-args",
+               "-p", "use_sim_time:=false", "-p", f"advisory_period_s:={period_s}",
+               "-p", "max_wait_s:=0.05", "-p", "max_state_age_s:=1.0", "-p", f"executor:={executor}",
+               "-p", "diagnostics_rate_hz:=0.1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     node = rclpy.create_node(f"acas_bench_{n_intruders}")
     pub_own = node.create_publisher(AircraftState, "ownship/state", STATE_QOS)
     pub_int = node.create_publisher(AircraftState, "intruders/state", STATE_QOS)
+    pub_arr = node.create_publisher(AircraftStateArray, "intruders/state_array", STATE_QOS)
     sent: dict[int, float] = {}
     lat: list[float] = []
     valid = [0]
@@ -150,8 +186,17 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
             while node.get_clock().now().nanoseconds * 1e-9 < t_c + 0.01:
                 spin_once(timeout_sec=0.002)
             t = node.get_clock().now().nanoseconds * 1e-9
-            for i in range(n_intruders):
-                pub_int.publish(state(f"intruder_{i}", float(xy[i, 0]), float(xy[i, 1]), float(hd[i]), t))
+            states = [state(f"intruder_{i}", float(xy[i, 0]), float(xy[i, 1]), float(hd[i]), t)
+                      for i in range(n_intruders)]
+            if array:
+                arr = AircraftStateArray()
+                s_to_stamp(t, arr.header.stamp)
+                arr.header.frame_id = "map"
+                arr.states = states
+                pub_arr.publish(arr)
+            else:
+                for m in states:
+                    pub_int.publish(m)
             msg = state("ownship", 0.0, 0.0, 0.0, t)
             if k >= warmup:
                 sent[round(t_c / period_s)] = time.perf_counter()
@@ -163,9 +208,15 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
         bench_executor.shutdown()
         node.destroy_node()
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=15)
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
     ms = np.array(lat) * 1e3
-    return {"intruders": n_intruders, "executor": executor, "cycles": len(ms), "valid": valid[0], "p50_ms": round(float(np.percentile(ms, 50)), 2),
+    return {"intruders": n_intruders, "executor": "relay" if relay else executor, "input": "array" if array else
+            "one message per intruder", "node": "minimal rclpy relay" if relay else "advisory_node",
+            "cycles": len(ms), "valid": valid[0], "p50_ms": round(float(np.percentile(ms, 50)), 2),
             "p99_ms": round(float(np.percentile(ms, 99)), 2), "max_ms": round(float(ms.max()), 2)}
 
 
@@ -201,7 +252,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--executors", nargs="+", default=["events", "single_threaded"],
                         choices=["events", "single_threaded"], help="advisory node executors to measure")
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--relay", action="store_true", help=argparse.SUPPRESS)  # the baseline's own process
     args = parser.parse_args(argv)
+    if args.relay:
+        return relay_main()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     import rclpy
 
@@ -214,13 +268,16 @@ def main(argv: list[str] | None = None) -> int:
           f"(oversleep p99 {p['sleep_oversleep_p99_ms']} ms); a pipe round trip between two processes: "
           f"p50 {p['pipe_round_trip_p50_ms']} ms, p99 {p['pipe_round_trip_p99_ms']} ms over {p['pipe_round_trips']}",
           flush=True)
+    runs = [dict(n_intruders=n, executor=e) for e in args.executors for n in (1, 20)]
+    runs += [dict(n_intruders=20, executor="events", array=True), dict(n_intruders=1, relay=True),
+             dict(n_intruders=20, relay=True)]
     try:
-        for executor in args.executors:
-            for n in (1, 20):
-                row = latency(n, args.cycles, args.period, executor)
-                figures["latency"].append(row)
-                print(f"advisory latency, {n:2d} intruder(s), {executor} executor: p50 {row['p50_ms']:.2f} ms, "
-                      f"p99 {row['p99_ms']:.2f} ms, max {row['max_ms']:.2f} ms over {row['cycles']} cycles", flush=True)
+        for run in runs:
+            row = latency(cycles=args.cycles, period_s=args.period, **run)
+            figures["latency"].append(row)
+            print(f"latency, {row['node']}, {row['intruders']:2d} intruder(s) ({row['input']}), {row['executor']}: "
+                  f"p50 {row['p50_ms']:.2f} ms, p99 {row['p99_ms']:.2f} ms, max {row['max_ms']:.2f} ms over "
+                  f"{row['cycles']} cycles", flush=True)
     finally:
         rclpy.shutdown()
     figures["encounter"] = encounter_wall(args.time_scales)
