@@ -167,6 +167,12 @@ class AdvisoryLogic:
                     continue
         self._entities = []
 
+    def _declare_or_stop(self) -> None:
+        try:
+            self._declare_parameters()
+        except ValueError as exc:
+            raise StartupError(f"advisory_node: {exc}") from exc
+
     def _declare_parameters(self) -> None:
         self.weights_path = declare(self, "weights_path", "",
                                     "policy file (.pt weights for dqn, .npz score table for table); "
@@ -441,10 +447,7 @@ class AdvisoryNode(AdvisoryLogic, Node):
 
     def __init__(self, **node_kwargs):
         super().__init__("advisory_node", **node_kwargs)
-        try:
-            self._declare_parameters()
-        except ValueError as exc:
-            raise StartupError(f"advisory_node: {exc}") from exc
+        self._declare_or_stop()
         self._configure()
 
 
@@ -456,10 +459,7 @@ class ManagedAdvisoryNode(AdvisoryLogic, LifecycleNode):
 
     def __init__(self, **node_kwargs):
         super().__init__("advisory_node", **node_kwargs)
-        try:
-            self._declare_parameters()
-        except ValueError as exc:
-            raise StartupError(f"advisory_node: {exc}") from exc
+        self._declare_or_stop()
 
     def on_configure(self, state) -> TransitionCallbackReturn:
         try:
