@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from .actions import COC, NUM_ACTIONS
-from .advisor import FUSION_MODES, OutputSpace, output_space, output_space_from_metadata  # noqa: F401
+from .advisor import OutputSpace, output_space, output_space_from_metadata
 from .checkpoint import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
 from .network import QNetwork
