@@ -160,5 +160,19 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     return code
 
 
+def stop_process(proc, timeout_s: float = 10.0) -> int:
+    """SIGINT a node process (its `finally:` teardown runs), SIGKILL it if it does not end
+    within timeout_s; returns its exit status."""
+    import subprocess
+
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    try:
+        return proc.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.wait()
+
+
 class StartupError(RuntimeError):
     """A node cannot start: bad parameter, missing or mismatched weights, bad scenario."""

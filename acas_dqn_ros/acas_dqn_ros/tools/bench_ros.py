@@ -16,7 +16,6 @@ import gc
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -127,7 +126,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
 
     from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
-    from ..common import s_to_stamp
+    from ..common import s_to_stamp, stop_process
     from ..qos import ADVISORY_SUB_QOS, STATE_QOS
 
     if relay:
@@ -207,12 +206,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     finally:
         bench_executor.shutdown()
         node.destroy_node()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop_process(proc, 15.0)
     ms = np.array(lat) * 1e3
     return {"intruders": n_intruders, "executor": "relay" if relay else executor, "input": "array" if array else
             "one message per intruder", "node": "minimal rclpy relay" if relay else "advisory_node",

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -36,7 +35,7 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
     from ..bag import read_bag
-    from ..common import SHUTDOWN_REASON, s_to_stamp, stamp_to_s
+    from ..common import SHUTDOWN_REASON, s_to_stamp, stamp_to_s, stop_process
     from ..core.actions import ACTION_NAMES, NUM_ACTIONS
     from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATE_QOS
     from .sim import default_params_file, node_command
@@ -109,12 +108,7 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     finally:
         node.destroy_node()
         rclpy.shutdown()
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        stop_process(proc)
         log.close()
     return {"bag": str(bag), "cycles_compared": compared, "differences": differences,
             "agreement": (1.0 - len(differences) / compared) if compared else None, "replayed_policy": policy}
