@@ -40,16 +40,28 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATE_QOS
     from .sim import default_params_file, node_command
 
-    messages = [(name, t, raw) for topic, _, t, raw in read_bag(bag) if (name := _suffix(topic))]
-    recorded = {}
-    for name, _, raw in messages:
-        if name == "advisory":
+    # Each message is replayed on its own stamp, not on its log time: the recorder logs on
+    # its own view of the sim clock, which can trail the stamps, and across topics DDS keeps
+    # no order, so an advisory can be logged before the state that completed its cycle.
+    state_types = {"ownship/state": AircraftState, "intruders/state": AircraftState,
+                   "intruders/state_array": AircraftStateArray}
+    events, recorded = [], {}
+    for topic, _, _, raw in read_bag(bag):
+        name = _suffix(topic)
+        if name in state_types:
+            t_s = stamp_to_s(deserialize_message(raw, state_types[name]).header.stamp)
+            events.append((t_s, 0, name, raw))
+        elif name == "advisory":
             adv = deserialize_message(raw, Advisory)
             if adv.reason == SHUTDOWN_REASON:
                 continue  # the recorded node's last word, not a cycle
-            recorded.setdefault(round(stamp_to_s(adv.header.stamp), 6), adv)
+            t_c = round(stamp_to_s(adv.header.stamp), 6)
+            if t_c not in recorded:
+                recorded[t_c] = adv
+                events.append((t_c, 1, name, raw))  # after the states of its own stamp
     if not recorded:
         raise ValueError(f"{bag}: no advisories recorded (was the bag made by acas-sim --record?)")
+    events.sort(key=lambda e: (e[0], e[1]))  # stable: ties keep the log order
     work = Path(tempfile.mkdtemp(prefix="acas_replay_"))
     params = {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
               "policy_variant": policy_variant}
@@ -69,31 +81,48 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
             round(stamp_to_s(m.header.stamp), 6), m), ADVISORY_SUB_QOS)
 
         clock = Clock()
+        last_state: dict[str, bytes] = {}
 
-        def spin_until(predicate, timeout: float, what: str) -> None:
-            deadline = time.monotonic() + timeout
+        def spin_until(predicate, timeout: float, what: str | None, resend_every_s: float | None = None) -> bool:
+            """Spin until predicate(); on timeout raise (what given) or return False."""
+            start = time.monotonic()
+            next_resend = start + (resend_every_s or timeout)
             while not predicate():
                 pub_clock.publish(clock)  # best effort: repeat the time while waiting
                 if proc.poll() is not None:
                     raise RuntimeError(f"the advisory node exited with {proc.returncode}:\n{log_path.read_text()[-2000:]}")
-                if time.monotonic() > deadline:
+                now = time.monotonic()
+                if now > start + timeout:
+                    if what is None:
+                        return False
                     raise RuntimeError(f"timed out waiting for {what}:\n{log_path.read_text()[-2000:]}")
+                if resend_every_s and now > next_resend:
+                    # a state sent before the node's reader matched our writer is lost to it; the
+                    # newest state of each stream again is harmless (an equal stamp is accepted)
+                    for stream, raw in last_state.items():
+                        pubs[stream].publish(raw)
+                    next_resend = now + resend_every_s
                 rclpy.spin_once(node, timeout_sec=0.02)
+            return True
 
         spin_until(lambda: all(p.get_subscription_count() >= 1 for p in pubs.values())
                    and pub_clock.get_subscription_count() >= 1 and node.count_publishers("advisory") >= 1, 60.0,
                    "the advisory node's endpoints")
         differences, compared = [], 0
-        for name, t_ns, raw in messages:
-            s_to_stamp(t_ns * 1e-9, clock.clock)
-            pub_clock.publish(clock)
+        max_wait_s = 0.5  # the node's max_wait_s default: a cycle the recorded node ran on stale states
+        for t_s, _, name, raw in events:
+            if t_s > stamp_to_s(clock.clock):
+                s_to_stamp(t_s, clock.clock)
+                pub_clock.publish(clock)
             if name in pubs:
                 pubs[name].publish(raw)  # the recorded CDR bytes, unchanged
+                last_state[name] = raw
                 continue
-            t_c = round(stamp_to_s(deserialize_message(raw, Advisory).header.stamp), 6)
-            if t_c in replayed or recorded.get(t_c) is None:
-                continue
-            spin_until(lambda: t_c in replayed, cycle_timeout_s, f"the advisory of cycle {t_c} s")
+            t_c = t_s
+            if not spin_until(lambda: t_c in replayed, cycle_timeout_s / 4, None, 0.5):
+                # The recorded cycle ran without all its states (it waited max_wait_s): so may this one.
+                s_to_stamp(t_c + max_wait_s + 0.01, clock.clock)
+                spin_until(lambda: t_c in replayed, cycle_timeout_s, f"the advisory of cycle {t_c} s", 0.5)
             old, new = recorded.pop(t_c), replayed[t_c]
             compared += 1
 
