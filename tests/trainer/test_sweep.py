@@ -1,0 +1,92 @@
+"""acas-sweep: a tiny study end to end on a local Ray, rerun skips what is done, a failing
+trial is retried once and reported, not fatal; the sequential runner gives the same results."""
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from acas_trainer.sweep import load_study
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = REPO / "config" / "studies" / "tiny.yaml"
+
+
+def sweep(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "acas_trainer.sweep", "--no-progress", *map(str, args)],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def rows(out: Path) -> list[dict]:
+    with open(out / "results.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_tiny_study_runs_on_local_ray_and_a_rerun_skips_it(tmp_path):
+    out = tmp_path / "tiny"
+    proc = sweep("--study", TINY, "--out", out, "--num-cpus", 2)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    got = rows(out)
+    assert [r["model.r_min_m"] for r in got] == ["300", "500"] and all(r["status"] == "ok" for r in got)
+    for r in got:
+        lo, mid, hi = (float(r[k]) for k in ("nmac_risk_ratio_ci_low", "nmac_risk_ratio", "nmac_risk_ratio_ci_high"))
+        assert 0 < lo <= mid <= hi
+        result = json.loads((out / "trials" / r["trial"] / "result.json").read_text())
+        assert result["host"] and (out / "trials" / r["trial"] / "run" / "table.npz").is_file()
+    assert (out / "plots" / "metrics_vs_r_min_m.png").is_file() and (out / "plots" / "pareto.png").is_file()
+    assert "| 300 | 0 |" in (out / "results.md").read_text()
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("trials/*/result.json")}
+    again = sweep("--study", TINY, "--out", out, "--num-cpus", 2)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert json.loads((out / "timing.json").read_text())["trials_run_now"] == 0
+    assert {p: p.stat().st_mtime_ns for p in out.glob("trials/*/result.json")} == stamps
+    # the same trials without Ray: the table solve is deterministic, so the figures agree
+    seq = tmp_path / "seq"
+    proc = sweep("--study", TINY, "--out", seq, "--sequential")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for a, b in zip(got, rows(seq)):
+        assert a["nmac_risk_ratio"] == b["nmac_risk_ratio"] and a["false_alert_rate"] == b["false_alert_rate"]
+
+
+def test_a_failing_trial_is_retried_then_reported_and_the_rest_finishes(tmp_path):
+    study = tmp_path / "bad.yaml"
+    study.write_text(TINY.read_text().replace("model.r_min_m: [300, 500]", "model.r_min_m: [400, -1]")
+                     .replace("base_config: config/table/coherent.yaml",
+                              f"base_config: {REPO / 'config' / 'table' / 'coherent.yaml'}"))
+    out = tmp_path / "bad"
+    proc = sweep("--study", study, "--out", out, "--num-cpus", 2)
+    assert proc.returncode == 3, proc.stdout[-2000:] + proc.stderr[-3000:]
+    got = {r["model.r_min_m"]: r for r in rows(out)}
+    assert got["400"]["status"] == "ok" and got["-1"]["status"] == "failed"
+    failed = json.loads((out / "trials" / got["-1"]["trial"] / "result.json").read_text())
+    assert "r_min_m" in failed["log_tail"] and "exited with 2" in failed["error"]
+    log = (out / "trials" / got["-1"]["trial"] / "trial.log").read_text()
+    assert log.count("# ") >= 2  # tried twice
+    assert "failed" in proc.stderr and "r_min_m=-1" in proc.stderr
+    assert "failed:" in (out / "results.md").read_text()
+
+
+def test_bad_studies_are_clear_errors(tmp_path):
+    study = tmp_path / "s.yaml"
+    study.write_text("kind: table\nbase_config: nowhere.yaml\nvary: {model.r_min_m: [1]}\n")
+    with pytest.raises(ValueError, match="base_config"):
+        load_study(study)
+    study.write_text(f"kind: fly\nbase_config: {TINY}\nvary: {{}}\n")
+    with pytest.raises(ValueError, match="kind must be one of"):
+        load_study(study)
+    study.write_text(f"kind: table\nbase_config: {REPO / 'config/table/coherent.yaml'}\nvary: {{a: 1}}\nsearch: grid\n")
+    with pytest.raises(ValueError, match="non-empty list"):
+        load_study(study)
+    proc = sweep("--study", study, "--out", tmp_path / "o")
+    assert proc.returncode == 2 and "acas-sweep: error:" in proc.stderr
+
+
+def test_random_search_is_seeded():
+    study = load_study(TINY)
+    study.search, study.random_points, study.random_seed = "random", 4, 7
+    study.vary = {"model.r_min_m": {"uniform": [300, 700]}, "model.smoothing_c_m": {"log_uniform": [25, 200]}}
+    a, b = study.points(), study.points()
+    assert a == b and len(a) == 4 and all(300 <= p["model.r_min_m"] <= 700 for p in a)

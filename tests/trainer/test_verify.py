@@ -1,0 +1,228 @@
+"""acas-verify: known answers on networks built by hand, the MILP against brute force, the
+counterexamples against the real network, the VNN-LIB export read back, and the CLI on the
+shipped network with the quick property set."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from acas_dqn_ros.core.actions import COC, STRAIGHT
+from acas_dqn_ros.core.advisor import Advisor
+from acas_dqn_ros.core.checkpoint import save_weights
+from acas_dqn_ros.core.config import EncounterModelConfig
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.network import QNetwork
+from acas_dqn_ros.core.policy import QNetworkPolicy, default_weights_path
+from acas_trainer.properties import Property, VerifiablePolicy, load_properties
+from acas_trainer.verify import Case, ReluNetwork, VerifyOptions, hidden_bounds, solve_case_milp, verify_box
+from acas_trainer.verify_cli import verify_property
+
+REPO = Path(__file__).resolve().parents[2]
+QUICK = REPO / "config" / "properties" / "quick.yaml"
+NO_SAMPLING = VerifyOptions(time_limit_s=60.0, samples_per_box=0, root_samples=0, milp_max_unstable=50)
+
+
+def range_switch_network() -> QNetwork:
+    """By hand: COC exactly when the range exceeds 1500 m, else STRAIGHT.
+
+    Layer 1: h1 = relu(r), h2 = relu(-r), r = (range - 1500) / 3000 the normalized range;
+    layer 2 copies them; Q(COC) = h1 - h2 = r, Q(STRAIGHT) = 0, every turn -1. At 1500 m
+    COC and STRAIGHT tie and the argmax takes STRAIGHT (the lower code)."""
+    model = EncounterModel(EncounterModelConfig())
+    net = QNetwork([2, 2], model.state_mean, model.state_range, n_outputs=6)
+    with torch.no_grad():
+        for layer in net.linear_layers():
+            layer.weight.zero_()
+            layer.bias.zero_()
+        first, second, out = net.linear_layers()
+        first.weight[0, 0], first.weight[1, 0] = 1.0, -1.0
+        second.weight[0, 0], second.weight[1, 1] = 1.0, 1.0
+        out.weight[COC, 0], out.weight[COC, 1] = 1.0, -1.0
+        out.bias[:] = -1.0
+        out.bias[STRAIGHT], out.bias[COC] = 0.0, 0.0
+    return net
+
+
+def hand_policy() -> VerifiablePolicy:
+    config = EncounterModelConfig()
+    return VerifiablePolicy(Advisor(QNetworkPolicy(range_switch_network(), config, name="hand"), coc_margin=0.0))
+
+
+def prop(box, claim, name="p") -> Property:
+    return Property(name, "", {k: tuple(v) for k, v in box.items()}, claim)
+
+
+def model_bounds():
+    m = EncounterModel(EncounterModelConfig())
+    return m.state_low, m.state_high
+
+
+def test_a_property_that_holds_is_proven_and_one_that_fails_gives_the_known_counterexample():
+    policy, (low, high) = hand_policy(), model_bounds()
+    holds = verify_property(policy, prop({"range_m": [2000, 3000]}, {"advisory_in": ["COC"]}), NO_SAMPLING, low, high)
+    assert holds["verdict"] == "proven", holds
+    fails = verify_property(policy, prop({"range_m": [1000, 3000]}, {"advisory_in": ["COC"]}), NO_SAMPLING, low, high)
+    assert fails["verdict"] == "counterexample" and fails["counterexample"]["found_by"].startswith("MILP"), fails
+    cx = fails["counterexample"]
+    assert 1000.0 <= cx["state"]["range_m"] <= 1500.0 and cx["advisory"] == "STRAIGHT"
+    # it reproduces on the real network and decision rule
+    codes, _ = policy.decide(np.array(cx["state_si"]), 0)
+    assert codes[0] == STRAIGHT
+    # a Q claim on the same network: Q(COC) - Q(STRAIGHT) = (range - 1500) / 3000
+    q_holds = verify_property(policy, prop({"range_m": [2400, 3000]},
+                                           {"q_difference": {"a": "COC", "b": "STRAIGHT", "at_least": 0.29}}),
+                              NO_SAMPLING, low, high)
+    q_fails = verify_property(policy, prop({"range_m": [2400, 3000]},
+                                           {"q_difference": {"a": "COC", "b": "STRAIGHT", "at_least": 0.31}}),
+                              NO_SAMPLING, low, high)
+    assert q_holds["verdict"] == "proven" and q_fails["verdict"] == "counterexample"
+    assert q_fails["counterexample"]["state"]["range_m"] < 2430.0 + 1e-6
+
+
+def test_the_milp_agrees_with_brute_force_on_a_random_network():
+    rng = np.random.default_rng(4)
+    net = ReluNetwork([rng.normal(size=(8, 2)), rng.normal(size=(8, 8)) / 3, rng.normal(size=(1, 8)) / 3],
+                      [rng.normal(size=8) / 2, rng.normal(size=8) / 3, np.zeros(1)])
+    lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    g = np.linspace(-1, 1, 801)
+    grid = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    best = float(net.forward(grid).max())
+    bounds = hidden_bounds(net, lo, hi)
+    above = Case(np.array([[1.0]]), np.array([-(best + 0.02)]), "above the max")
+    below = Case(np.array([[1.0]]), np.array([-(best - 0.02)]), "near the max")
+    assert solve_case_milp(net, bounds, above, lo, hi, 30.0)[0] == "infeasible"
+    status, x = solve_case_milp(net, bounds, below, lo, hi, 30.0)
+    assert status == "feasible" and net.forward(x[None, :])[0, 0] >= best - 0.02 - 1e-6
+    # the bounds are sound: every grid point inside them
+    h = grid
+    for k, (w, b) in enumerate(zip(net.weights[:-1], net.biases[:-1])):
+        z = h @ w.T + b
+        assert (z >= bounds.pre[k][0] - 1e-9).all() and (z <= bounds.pre[k][1] + 1e-9).all()
+        h = np.maximum(z, 0.0)
+
+
+def test_every_counterexample_reproduces_on_the_shipped_network():
+    advisor = Advisor(QNetworkPolicy.from_file(default_weights_path("coherent")))
+    policy, (low, high) = VerifiablePolicy(advisor), model_bounds()
+    props = load_properties([REPO / "config" / "properties" / "acas_xu.yaml"])
+    checked = 0
+    for p in props:
+        if p.name not in ("phi3", "phi5", "phi9"):
+            continue
+        r = verify_property(policy, p, VerifyOptions(time_limit_s=30.0), low, high)
+        assert r["verdict"] == "counterexample", r
+        cx = r["counterexample"]
+        from acas_dqn_ros.core.advisor import mode_by_name
+        codes, q = policy.decide(np.array(cx["state_si"]), mode_by_name(cx["mode"]))
+        assert p.violated(codes, q)[0]
+        checked += 1
+    assert checked == 3
+
+
+def test_a_box_outside_the_model_and_a_bad_file_are_clear_errors(tmp_path):
+    low, high = model_bounds()
+    with pytest.raises(ValueError, match="leaves the model's range"):
+        prop({"range_m": [2000, 5000]}, {"advisory_in": ["COC"]}).raw_boxes(low, high)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("properties:\n  - name: x\n    box: {range_m: [1, 2]}\n    claim: {advisory_is: [COC]}\n")
+    with pytest.raises(ValueError, match="claim must be one of"):
+        load_properties([bad])
+    bad.write_text("properties:\n  - name: x\n    box: {range: [1, 2]}\n    claim: {advisory_in: [COC]}\n")
+    with pytest.raises(ValueError, match="unknown box field"):
+        load_properties([bad])
+
+
+def test_angle_intervals_through_180_deg_are_split():
+    low, high = model_bounds()
+    boxes = prop({"psi_deg": [170, 190], "theta_deg": [-15, -2]}, {"advisory_in": ["COC"]}).raw_boxes(low, high)
+    assert len(boxes) == 2
+    psi = sorted((float(np.rad2deg(lo[2])), float(np.rad2deg(hi[2]))) for lo, hi in boxes)
+    assert psi[0] == pytest.approx((-180.0, -170.0)) and psi[1] == pytest.approx((170.0, 180.0))
+
+
+def test_vnnlib_export_reads_back_and_means_the_same_on_the_onnx(tmp_path):
+    import onnxruntime as ort
+    from acas_trainer.vnnlib import case_holds, export_properties, parse_vnnlib
+
+    advisor = Advisor(QNetworkPolicy.from_file(default_weights_path("coherent")))
+    policy, (low, high) = VerifiablePolicy(advisor), model_bounds()
+    props = load_properties([QUICK, REPO / "config" / "properties" / "acas_xu.yaml"])
+    written = export_properties(props, policy, tmp_path, low, high)
+    onnx_path = written[0]
+    session = ort.InferenceSession(str(onnx_path))
+    rng = np.random.default_rng(0)
+    from acas_dqn_ros.core.advisor import MODE_NAMES
+    n_files = 0
+    for p in props:
+        for mode in p.mode_codes(policy.kind):
+            for k, (lo, hi) in enumerate(p.raw_boxes(low, high)):
+                suffix = f"__{MODE_NAMES[mode].replace('/', '_')}" + (f"__box{k}" if len(p.raw_boxes(low, high)) > 1
+                                                                       else "")
+                x_lo, x_hi, cases = parse_vnnlib((tmp_path / f"{p.name}{suffix}.vnnlib").read_text())
+                np.testing.assert_allclose(x_lo, lo, rtol=1e-12)
+                np.testing.assert_allclose(x_hi, hi, rtol=1e-12)
+                states = rng.uniform(lo, hi, size=(400, 5))
+                y = np.vstack([session.run(None, {"state": s[None, :].astype(np.float32)})[0] for s in states])
+                vnn_violation = np.zeros(len(states), dtype=bool)
+                for case in cases:
+                    vnn_violation |= case_holds(case, y)
+                codes, q = policy.decide(states, mode)
+                truth = p.violated(codes, q)
+                q_onnx = y[:, 6 * mode: 6 * mode + 6]
+                clear = np.sort(q_onnx, axis=1)[:, -1] - np.sort(q_onnx, axis=1)[:, -2] > 1e-4  # no near-ties
+                assert (vnn_violation[clear] == truth[clear]).all(), p.name
+                n_files += 1
+    assert n_files == len(written) - 2
+
+
+def test_the_cli_on_the_shipped_network_with_the_quick_set(tmp_path):
+    out = tmp_path / "quick.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", str(default_weights_path("coherent")),
+                           "--properties", str(QUICK), "--json", str(out), "--samples", "20000",
+                           "--symmetry-samples", "20000", "--plot", str(tmp_path / "cx.png")],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    report = json.loads(out.read_text())
+    verdicts = {r["name"]: r for r in report["properties"]}
+    # what the shipped network gives (README, "Verification"); a retrained network may change it
+    expected = {"quick_far_diverging_ahead": "proven", "quick_phi9": "counterexample",
+                "quick_far_no_strong_turn_small": "proven"}
+    assert set(expected) == {p.name for p in load_properties([QUICK])}
+    for name, want in expected.items():
+        assert verdicts[name]["verdict"] == want, verdicts[name]
+        if want == "proven":
+            assert verdicts[name]["sampled_violations"] == 0  # sampling can never contradict a proof
+    assert (tmp_path / "cx.png").is_file() == any(r["counterexample"] for r in report["properties"])
+    assert 0.5 < report["symmetry"]["agreement"] <= 1.0
+
+
+def test_the_cli_refuses_a_table_and_a_missing_file(tmp_path):
+    from acas_dqn_ros.core.policy import default_table_path
+    for path, message in ((default_table_path("coherent"), "only network policies"),
+                          (tmp_path / "missing.pt", "")):
+        proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", str(path), "--properties", str(QUICK)],
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 1 and "acas-verify: error:" in proc.stderr and message in proc.stderr, proc.stderr
+
+
+def test_a_tiny_weights_file_round_trips_through_the_cli(tmp_path):
+    """The known-answer network saved as a weights file, checked by the command."""
+    path = save_weights(tmp_path / "hand.pt", range_switch_network(), EncounterModelConfig())
+    props = tmp_path / "props.yaml"
+    props.write_text("properties:\n"
+                     "  - {name: far_coc, box: {range_m: [1600, 3000]}, claim: {advisory_in: [COC]}}\n"
+                     "  - {name: mid_coc, box: {range_m: [1200, 3000]}, claim: {advisory_in: [COC]}}\n")
+    out = tmp_path / "r.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", str(path), "--properties", str(props),
+                           "--coc-margin", "0", "--json", str(out), "--vnnlib", str(tmp_path / "vnn")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    r = {p["name"]: p for p in json.loads(out.read_text())["properties"]}
+    assert r["far_coc"]["verdict"] == "proven" and r["mid_coc"]["verdict"] == "counterexample"
+    assert r["mid_coc"]["counterexample"]["state"]["range_m"] <= 1500.0
+    assert (tmp_path / "vnn" / "hand.verify.onnx").is_file() and (tmp_path / "vnn" / "far_coc.vnnlib").is_file()

@@ -1,0 +1,160 @@
+"""VNN-LIB export of the properties, so external verifiers (alpha-beta-CROWN, Marabou,
+nnenum, NNV) check the same claims on the same network.
+
+Each policy gets one ONNX made for verification, `<policy>.verify.onnx`: input `state`
+float32 [1, 5] in raw SI units (range m, angles rad, speeds m/s; normalization inside), one
+output `q_all` float32 [1, 6 * modes]: Q(s, mode, advisory) for every mode in force, mode
+major (Q index = 6 * mode + advisory), coherence rewards and COC margin included, so the
+advisory is the argmax of the mode's six. Piecewise linear only (Gemm, Relu, Sub, Div), as
+VNN-COMP tools require. A memoryless policy has one mode.
+
+Each (property, mode, box piece) gets one `.vnnlib` file: the box on X_0..X_4 and the
+violation on Y (VNN-LIB convention: `sat` means a counterexample exists).
+"""
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES
+from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES
+
+from .properties import Property, VerifiablePolicy, _action
+
+
+def n_modes(policy: VerifiablePolicy) -> int:
+    return NUM_MODES if policy.kind == "coherent" else 1
+
+
+def write_verification_onnx(policy: VerifiablePolicy, path: Path) -> Path:
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
+
+    net = policy.network
+    maps = [policy.q_map(m) for m in range(n_modes(policy))]
+    q_matrix = np.vstack([m for m, _ in maps])
+    q_offset = np.concatenate([o for _, o in maps])
+    full = net.with_output_map(q_matrix, q_offset)
+    inits = [numpy_helper.from_array(policy.state_mean.astype(np.float32), "state_mean"),
+             numpy_helper.from_array(policy.state_range.astype(np.float32), "state_range")]
+    nodes = [helper.make_node("Sub", ["state", "state_mean"], ["centered"]),
+             helper.make_node("Div", ["centered", "state_range"], ["h0"])]
+    current = "h0"
+    for i, (w, b) in enumerate(zip(full.weights, full.biases)):
+        inits += [numpy_helper.from_array(w.astype(np.float32), f"W{i}"),
+                  numpy_helper.from_array(b.astype(np.float32), f"b{i}")]
+        last = i == len(full.weights) - 1
+        out = "q_all" if last else f"z{i + 1}"
+        nodes.append(helper.make_node("Gemm", [current, f"W{i}", f"b{i}"], [out], transB=1))
+        if not last:
+            nodes.append(helper.make_node("Relu", [out], [f"h{i + 1}"]))
+            current = f"h{i + 1}"
+    graph = helper.make_graph(nodes, "acas_dqn_verify",
+                              [helper.make_tensor_value_info("state", TensorProto.FLOAT, [1, STATE_DIM])],
+                              [helper.make_tensor_value_info("q_all", TensorProto.FLOAT, [1, len(q_offset)])],
+                              initializer=inits)
+    model = helper.make_model(graph, producer_name="acas-dqn acas-verify",
+                              opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 8
+    modes = [MODE_NAMES[m] for m in range(n_modes(policy))] if policy.kind == "coherent" else ["any"]
+    for key, value in {"state_order": json.dumps(list(STATE_NAMES)), "action_order": json.dumps(list(ACTION_NAMES)),
+                       "mode_order": json.dumps(modes), "policy": policy.advisor.name,
+                       "output": "q_all[6 * mode + advisory]: Q with coherence rewards and COC margin; "
+                                 "argmax over a mode's six is the advisory"}.items():
+        entry = model.metadata_props.add()
+        entry.key, entry.value = key, value
+    onnx.checker.check_model(model)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    onnx.save(model, str(path))
+    return path
+
+
+def _num(v: float) -> str:
+    return repr(float(v))
+
+
+def vnnlib_text(prop: Property, policy: VerifiablePolicy, mode: int, raw_lo: np.ndarray, raw_hi: np.ndarray) -> str:
+    """The property on one mode and one box piece (raw SI box), as VNN-LIB."""
+    n_out = NUM_ACTIONS * n_modes(policy)
+    base = NUM_ACTIONS * (mode if policy.kind == "coherent" else 0)
+    lines = [f"; acas-dqn property {prop.name}: {prop.claim_text()}",
+             f"; {prop.description}".rstrip() if prop.description else ";",
+             f"; policy {policy.advisor.name}, mode in force "
+             f"{MODE_NAMES[mode] if policy.kind == 'coherent' else 'any (memoryless)'}",
+             "; X: state " + ", ".join(STATE_NAMES) + " (SI, angles rad); Y: q_all of the .verify.onnx",
+             "; the assertions describe a violation: sat = counterexample, unsat = the property holds", ""]
+    lines += [f"(declare-const X_{i} Real)" for i in range(STATE_DIM)]
+    lines += [f"(declare-const Y_{j} Real)" for j in range(n_out)]
+    lines.append("")
+    for i in range(STATE_DIM):
+        lines += [f"(assert (>= X_{i} {_num(raw_lo[i])}))", f"(assert (<= X_{i} {_num(raw_hi[i])}))"]
+    kind, arg = prop.claim_kind, prop.claim[prop.claim_kind]
+    if kind in ("advisory_in", "advisory_not_in"):
+        terms = []
+        for a in prop.violating_advisories():
+            parts = " ".join(f"(>= Y_{base + a} Y_{base + b})" for b in range(NUM_ACTIONS) if b != a)
+            terms.append(f"(and {parts})")
+        lines.append(f"(assert (or {' '.join(terms)}))")
+    elif kind == "q_difference":
+        if float(arg["at_least"]) != 0.0:
+            raise ValueError(f"{prop.name}: VNN-LIB output constraints compare two outputs or an output and a "
+                             f"constant; a q_difference needs at_least 0 to be exported")
+        lines.append(f"(assert (<= Y_{base + _action(arg['a'])} Y_{base + _action(arg['b'])}))")
+    elif kind == "q_not_lowest":
+        a = _action(arg)
+        parts = " ".join(f"(>= Y_{base + b} Y_{base + a})" for b in range(NUM_ACTIONS) if b != a)
+        lines.append(f"(assert (and {parts}))")
+    else:
+        lines.append(f"(assert (<= Y_{base + _action(arg['a'])} {_num(arg['value'])}))")
+    return "\n".join(lines) + "\n"
+
+
+def export_properties(props: list[Property], policy: VerifiablePolicy, out_dir: Path, low, high,
+                      stem: str | None = None) -> list[Path]:
+    """<out_dir>/<stem>.verify.onnx (stem: the policy's name) and one .vnnlib per (property,
+    mode, box piece), with instances.csv listing the (onnx, vnnlib) pairs."""
+    out_dir = Path(out_dir)
+    written = [write_verification_onnx(policy, out_dir / f"{stem or policy.advisor.name}.verify.onnx")]
+    index = []
+    for prop in props:
+        for mode in prop.mode_codes(policy.kind):
+            for k, (lo, hi) in enumerate(prop.raw_boxes(low, high)):
+                suffix = (f"__{MODE_NAMES[mode].replace('/', '_')}" if policy.kind == "coherent" else "") + \
+                         (f"__box{k}" if len(prop.raw_boxes(low, high)) > 1 else "")
+                path = out_dir / f"{prop.name}{suffix}.vnnlib"
+                path.write_text(vnnlib_text(prop, policy, mode, lo, hi))
+                written.append(path)
+                index.append(f"{written[0].name},{path.name}")
+    (out_dir / "instances.csv").write_text("\n".join(index) + "\n")  # VNN-COMP's onnx,vnnlib list
+    return written + [out_dir / "instances.csv"]
+
+
+_ASSERT_BOUND = re.compile(r"\(assert \((<=|>=) X_(\d+) ([-+0-9.eE]+|inf|-inf)\)\)")
+_CMP = re.compile(r"\((<=|>=) Y_(\d+) (Y_(\d+)|[-+0-9.eE]+)\)")
+
+
+def parse_vnnlib(text: str) -> tuple[np.ndarray, np.ndarray, list[list[tuple[str, int, object]]]]:
+    """A file written by `vnnlib_text`: (X low, X high, violation as a list of cases, each a
+    list of (op, output index, other output index or constant))."""
+    n_x = len(re.findall(r"\(declare-const X_\d+ Real\)", text))
+    lo, hi = np.full(n_x, -np.inf), np.full(n_x, np.inf)
+    for op, i, v in _ASSERT_BOUND.findall(text):
+        (lo if op == ">=" else hi)[int(i)] = float(v)
+    out_asserts = [line for line in text.splitlines() if line.startswith("(assert") and "Y_" in line]
+    cases = []
+    for line in out_asserts:
+        groups = re.findall(r"\(and ((?:\([^()]*\) ?)+)\)", line) or [line]
+        for g in groups:
+            cases.append([(op, int(i), ("Y", int(j)) if j else float(other)) for op, i, other, j in _CMP.findall(g)])
+    return lo, hi, cases
+
+
+def case_holds(case, y: np.ndarray) -> np.ndarray:
+    """Which rows of outputs y (N, n) satisfy every comparison of a parsed case."""
+    ok = np.ones(y.shape[0], dtype=bool)
+    for op, i, other in case:
+        rhs = y[:, other[1]] if isinstance(other, tuple) else other
+        ok &= (y[:, i] >= rhs) if op == ">=" else (y[:, i] <= rhs)
+    return ok
