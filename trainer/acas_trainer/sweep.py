@@ -333,8 +333,9 @@ def run_study(study: Study, out: Path, address: str | None = None, sequential: b
 
             pending = {submit(t): t for t in todo}
             while pending:
-                bar.set_postfix_str(f"running {min(len(pending), int(ray.available_resources().get('CPU', 0)) + 1)}"
-                                    f", queued {len(pending)}, failed {failed}")
+                busy = ray.cluster_resources().get("CPU", 0) - ray.available_resources().get("CPU", 0)
+                running = min(len(pending), int(round(busy / study.num_cpus)))
+                bar.set_postfix_str(f"running {running}, queued {len(pending) - running}, failed {failed}")
                 ready, _ = ray.wait(list(pending), num_returns=1, timeout=5.0)
                 for ref in ready:
                     t = pending.pop(ref)
