@@ -19,7 +19,7 @@ from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
 from acas_dqn_ros.core.policy import QNetworkPolicy, default_weights_path
 from acas_trainer.properties import Property, VerifiablePolicy, load_properties
-from acas_trainer.verify import Case, ReluNetwork, VerifyOptions, hidden_bounds, solve_case_milp, verify_box
+from acas_trainer.verify import Case, ReluNetwork, VerifyOptions, hidden_bounds, solve_case_milp
 from acas_trainer.verify_cli import verify_property
 
 REPO = Path(__file__).resolve().parents[2]

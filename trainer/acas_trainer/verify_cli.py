@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, PSI, STATE_DIM, THETA
-from acas_dqn_ros.core.advisor import MODE_ADVISORY, MODE_NAMES, MODE_SENSE, MODES, NUM_MODES
+from acas_dqn_ros.core.advisor import MODE_NAMES, MODES, NUM_MODES
 from acas_dqn_ros.core.model import EncounterModel
 from tqdm import tqdm
 
@@ -161,7 +161,7 @@ def plot_counterexamples(advisor, results: list[dict], path: Path) -> Path | Non
 
 
 def markdown_table(report: dict) -> str:
-    lines = [f"| property | claim | modes | verdict | time (s) | boxes / MILPs | sampled violations |",
+    lines = ["| property | claim | modes | verdict | time (s) | boxes / MILPs | sampled violations |",
              "|---|---|---|---|---:|---:|---:|"]
     for r in report["properties"]:
         sampled = r.get("sampled_violations")
