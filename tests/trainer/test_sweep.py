@@ -90,3 +90,36 @@ def test_random_search_is_seeded():
     study.vary = {"model.r_min_m": {"uniform": [300, 700]}, "model.smoothing_c_m": {"log_uniform": [25, 200]}}
     a, b = study.points(), study.points()
     assert a == b and len(a) == 4 and all(300 <= p["model.r_min_m"] <= 700 for p in a)
+
+
+def test_an_interrupted_training_trial_resumes_from_its_checkpoint(tmp_path):
+    import os
+    import signal
+    import time
+
+    study = tmp_path / "train.yaml"
+    study.write_text(f"""kind: train
+base_config: {REPO / 'config' / 'train' / 'coherent.yaml'}
+overrides: {{total_updates: 4000, hidden_sizes: [16, 16], replay_initial_samples: 1000, replay_capacity: 4000,
+            batch_size: 64, n_successors: 4, target_update_every: 200, epsilon_decay_samples: 3000,
+            log_every_updates: 50, checkpoint_every_s: 0.5, eval_encounters: 0, torch_threads: 1}}
+vary: {{model.r_min_m: [500]}}
+seeds: [0]
+eval: {{encounters: 1000, seed: 12345}}
+""")
+    out = tmp_path / "out"
+    driver = subprocess.Popen([sys.executable, "-m", "acas_trainer.sweep", "--no-progress", "--sequential", "--study",
+                               str(study), "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 300
+    while not list(out.glob("trials/*/run/checkpoint.pt")):
+        assert driver.poll() is None and time.monotonic() < deadline, driver.stdout.read().decode()[-3000:]
+        time.sleep(0.2)
+    os.kill(driver.pid, signal.SIGTERM)  # the driver dies mid-training; its trainer must die with it
+    driver.wait(timeout=60)
+    assert not list(out.glob("trials/*/result.json"))
+    proc = sweep("--study", study, "--out", out, "--sequential")
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    trial = next(out.glob("trials/*"))
+    log = (trial / "trial.log").read_text()
+    assert "--resume" in log and "resumed" in log, log[-3000:]
+    assert json.loads((trial / "result.json").read_text())["status"] == "ok"

@@ -184,8 +184,9 @@ def test_the_cli_on_the_shipped_network_with_the_quick_set(tmp_path):
     out = tmp_path / "quick.json"
     proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", str(default_weights_path("coherent")),
                            "--properties", str(QUICK), "--json", str(out), "--samples", "20000",
+                           "--time-limit-s", "400",
                            "--symmetry-samples", "20000", "--plot", str(tmp_path / "cx.png")],
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=1200)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     report = json.loads(out.read_text())
     verdicts = {r["name"]: r for r in report["properties"]}

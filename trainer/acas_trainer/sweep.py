@@ -207,6 +207,17 @@ def _unzip(data: bytes, path: Path) -> None:
         z.extractall(path)
 
 
+def _die_with_parent() -> None:
+    """In the child: get SIGTERM when the process that started it dies (Linux), so a killed
+    driver or Ray worker leaves no trainer writing into a folder a rerun resumes from."""
+    try:
+        import ctypes
+        import signal
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def run_trial(trial: dict, trial_dir: str, driver_host: str, resume_payload: bytes | None = None,
               num_threads: int = 1) -> tuple[dict, bytes | None]:
     """Run one trial; returns (result, folder as zip bytes, or None when it worked in place)."""
@@ -231,6 +242,7 @@ def run_trial(trial: dict, trial_dir: str, driver_host: str, resume_payload: byt
                 log.flush()
                 t0 = time.monotonic()
                 proc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                      preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
                                       timeout=max(1.0, trial["timeout_s"] - (time.monotonic() - start)))
                 timings.append(round(time.monotonic() - t0, 2))
                 if proc.returncode != 0:

@@ -262,6 +262,9 @@ class VerifyOptions:
     max_depth: int = 40
     """Bisections of one root box before giving up on it (answer unknown)."""
     seed: int = 0
+    tolerance: float = 1e-5
+    """A proof covers every state within this many Q units of a violation too, so the float32
+    network (whose rounding is far below it) cannot differ from the exact arithmetic proven."""
 
 
 @dataclass
@@ -313,7 +316,8 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
             break
         # 2. bounds
         bounds = hidden_bounds(net, lo, hi)
-        still = [c for c in open_cases if not (case_upper_bounds(net, bounds, cases[c], lo, hi) < 0.0).any()]
+        tol = options.tolerance
+        still = [c for c in open_cases if not (case_upper_bounds(net, bounds, cases[c], lo, hi) < -tol).any()]
         if not still:
             proven_volume += float(np.prod(np.maximum(hi - lo, 1e-12)))
             continue
@@ -322,7 +326,8 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
             undecided = []
             for c in still:
                 left = max(0.0, deadline - time.monotonic())
-                status, x = solve_case_milp(net, bounds, cases[c], lo, hi, min(options.milp_time_limit_s, left))
+                status, x = solve_case_milp(net, bounds, cases[c], lo, hi, min(options.milp_time_limit_s, left),
+                                            margin=-tol)
                 result.milps += 1
                 if status == "feasible":
                     if is_violation(x[None, :])[0]:
@@ -331,13 +336,15 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
                     # a tie or a rounding artefact: look for a clear one
                     status, x = solve_case_milp(net, bounds, cases[c], lo, hi,
                                                 min(options.milp_time_limit_s, max(0.0, deadline - time.monotonic())),
-                                                margin=1e-5)
+                                                margin=tol)
                     result.milps += 1
                     if status == "feasible" and is_violation(x[None, :])[0]:
                         result.verdict, result.counterexample, result.case = "counterexample", x, cases[c].label
                         break
-                    if status == "infeasible":
-                        result.note = "ties within 1e-5 of a violation exist (decided by argmax order)"
+                    if status == "infeasible":  # only near-ties: exact arithmetic cannot settle float32
+                        result.verdict = "unknown"
+                        result.note = f"states within {tol:g} of a violation, none beyond it (near-ties)"
+                        gave_up += 1
                         continue
                     undecided.append(c)
                 elif status == "timeout":
@@ -358,5 +365,7 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
         hi_a[dim], lo_b[dim] = mid, mid
         stack.append((lo_b, hi, depth + 1, still))
         stack.append((lo, hi_a, depth + 1, still))
+    if gave_up and result.verdict == "proven":
+        result.verdict = "unknown"
     result.proven_fraction = min(1.0, proven_volume / root_volume) if result.verdict != "proven" else 1.0
     return result
