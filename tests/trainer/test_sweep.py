@@ -123,3 +123,18 @@ eval: {{encounters: 1000, seed: 12345}}
     log = (trial / "trial.log").read_text()
     assert "--resume" in log and "resumed" in log, log[-3000:]
     assert json.loads((trial / "result.json").read_text())["status"] == "ok"
+
+
+def test_a_trial_on_another_machine_sends_its_folder_back_as_bytes(tmp_path):
+    """The cluster path, without a cluster: a worker whose host is not the driver's works in
+    a temporary folder and returns it zipped; the driver's folder is not touched."""
+    from acas_trainer.sweep import _unzip, run_trial
+
+    trial = load_study(TINY).trials()[0]
+    driver_dir = tmp_path / "driver" / trial["id"]
+    result, payload = run_trial(trial, str(driver_dir), driver_host="another-host")
+    assert result["status"] == "ok", result
+    assert payload and not driver_dir.exists()
+    _unzip(payload, driver_dir)
+    assert (driver_dir / "result.json").is_file() and (driver_dir / "run" / "table.npz").is_file()
+    assert json.loads((driver_dir / "result.json").read_text())["nmac_risk_ratio"] == result["nmac_risk_ratio"]

@@ -92,11 +92,12 @@ class Study:
             for seed in self.seeds:
                 params = {**self.overrides, **point}
                 label = ",".join(f"{k.split('.')[-1]}={v}" for k, v in point.items()) + f",seed={seed}"
-                digest = hashlib.sha1(json.dumps([self.kind, str(self.base_config), params, seed, self.eval_encounters,
+                digest = hashlib.sha1(json.dumps([self.kind, self.base_config.read_text(), params, seed, self.eval_encounters,
                                                   self.eval_seed], sort_keys=True).encode()).hexdigest()[:8]
                 safe = "".join(c if c.isalnum() or c in "=.,-_" else "_" for c in label)
                 out.append({"id": f"{safe}__{digest}", "label": label, "point": point, "params": params, "seed": seed,
                             "kind": self.kind, "base_config": str(self.base_config),
+                            "base_config_text": self.base_config.read_text(),  # the worker needs no copy of the repo
                             "eval": {"encounters": self.eval_encounters, "seed": self.eval_seed},
                             "timeout_s": self.timeout_s})
         return out
@@ -156,7 +157,9 @@ def _cli_value(v) -> str:
 
 def trial_commands(trial: dict, run_dir: Path, resume: bool) -> list[list[str]]:
     module, policy_file = KINDS[trial["kind"]]
-    cmd = [sys.executable, "-m", module, "--config", trial["base_config"], "--no-progress", "--seed", str(trial["seed"])]
+    base = run_dir.parent / "base_config.yaml"
+    base.write_text(trial.get("base_config_text") or Path(trial["base_config"]).read_text())
+    cmd = [sys.executable, "-m", module, "--config", str(base), "--no-progress", "--seed", str(trial["seed"])]
     if trial["kind"] == "train":
         cmd += (["--resume", str(run_dir)] if resume else ["--out", str(run_dir)]) + ["--no-eval"]
     else:
