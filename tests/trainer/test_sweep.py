@@ -138,3 +138,9 @@ def test_a_trial_on_another_machine_sends_its_folder_back_as_bytes(tmp_path):
     _unzip(payload, driver_dir)
     assert (driver_dir / "result.json").is_file() and (driver_dir / "run" / "table.npz").is_file()
     assert json.loads((driver_dir / "result.json").read_text())["nmac_risk_ratio"] == result["nmac_risk_ratio"]
+
+
+def test_the_installed_command_shows_its_help():
+    proc = subprocess.run([str(Path(sys.executable).parent / "acas-sweep"), "--help"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0 and "--address" in proc.stdout and "--sequential" in proc.stdout

@@ -227,3 +227,9 @@ def test_a_tiny_weights_file_round_trips_through_the_cli(tmp_path):
     assert r["far_coc"]["verdict"] == "proven" and r["mid_coc"]["verdict"] == "counterexample"
     assert r["mid_coc"]["counterexample"]["state"]["range_m"] <= 1500.0
     assert (tmp_path / "vnn" / "hand.verify.onnx").is_file() and (tmp_path / "vnn" / "far_coc.vnnlib").is_file()
+
+
+def test_the_installed_command_shows_its_help():
+    proc = subprocess.run([str(Path(sys.executable).parent / "acas-verify"), "--help"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0 and "--vnnlib" in proc.stdout and "--samples" in proc.stdout
