@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -139,6 +140,7 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
         rclpy.shutdown()
         stop_process(proc)
         log.close()
+        shutil.rmtree(work, ignore_errors=True)  # errors above carry the log's tail already
     return {"bag": str(bag), "cycles_compared": compared, "differences": differences,
             "agreement": (1.0 - len(differences) / compared) if compared else None, "replayed_policy": policy}
 
