@@ -62,7 +62,8 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
             counterexample = {"state": _state_dict(raw), "state_si": [float(v) for v in raw],
                               "mode": mode_label(policy, mode), "advisory": ACTION_NAMES[int(codes[0])],
                               "q_values": {ACTION_NAMES[a]: round(float(q[0, a]), 6) for a in range(NUM_ACTIONS)},
-                              "found_by": "sampling" if r.case == "sampled" else f"MILP ({r.case})"}
+                              "found_by": "search (random states, gradient ascent)" if r.case == "sampled"
+                              else f"MILP ({r.case})"}
             break
         if r.verdict == "unknown":
             verdict = "unknown"
