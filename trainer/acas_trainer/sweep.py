@@ -374,6 +374,12 @@ METRICS = ("nmac_risk_ratio", "los_risk_ratio", "alert_rate", "alerts_per_confli
            "false_alert_rate", "make_s")
 
 
+def reports_from_folder(study: Study, out: Path) -> None:
+    """Rewrite results.csv, results.md and plots/ from the trials' result files."""
+    results = [r for t in study.trials() if (r := _finished(out / "trials" / t["id"], t))]
+    write_reports(study, results, out)
+
+
 def write_reports(study: Study, results: list[dict], out: Path) -> None:
     params = list(study.vary)
     rows = []
@@ -426,7 +432,8 @@ def plot_study(study: Study, results: list[dict], plot_dir: Path) -> list[Path]:
             for r in results:
                 key = tuple(r["trial"]["point"][q] for q in others)
                 groups.setdefault(key, {}).setdefault(r["trial"]["point"][p], []).append(r[metric])
-            for key, by_x in sorted(groups.items(), key=lambda kv: str(kv[0])):
+            for key, by_x in sorted(groups.items(), key=lambda kv: [(0, v, "") if isinstance(v, (int, float))
+                                                                    else (1, 0, str(v)) for v in kv[0]]):
                 xs = sorted(by_x)
                 mean = [float(np.mean(by_x[x])) for x in xs]
                 lo = [float(np.min(by_x[x])) for x in xs]
@@ -435,7 +442,7 @@ def plot_study(study: Study, results: list[dict], plot_dir: Path) -> list[Path]:
                 line, = ax.plot(xs, mean, marker="o", label=label)
                 ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2)
             ax.set_xlabel(p)
-            ax.set_ylabel(metric.replace("_", " ") + (" (s)" if metric == "make_s" else ""))
+            ax.set_ylabel(f"{study.kind} time (s)" if metric == "make_s" else metric.replace("_", " "))
             ax.grid(alpha=0.3)
         if others:
             axes[0, 0].legend(fontsize=7)
