@@ -154,7 +154,7 @@ def plot_counterexamples(advisor, results: list[dict], path: Path) -> Path | Non
         advisory_legend(ax, loc="lower left")
     fig.suptitle(f"{advisor.name}: counterexamples (red X) on the policy map of their speeds, heading and mode",
                  fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (5.4 * n_rows)))  # room for the title
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
     plt.close(fig)
