@@ -21,14 +21,15 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM
+from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, PSI, STATE_DIM, THETA
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES, Advisor, mode_by_name
+from acas_dqn_ros.core.export import layer_arrays
 
 from .verify import Case, ReluNetwork
 
 BOX_KEYS = ("range_m", "theta_deg", "psi_deg", "v_own_mps", "v_int_mps")
 """Box fields in the file, in the state's order; angles in degrees (the state uses radians)."""
-ANGLE_DIMS = (1, 2)
+ANGLE_DIMS = (THETA, PSI)
 CLAIM_KINDS = ("advisory_in", "advisory_not_in", "q_difference", "q_at_least", "q_not_lowest")
 
 
@@ -219,9 +220,8 @@ class VerifiablePolicy:
         if net is None:
             raise ValueError(f"{self.advisor.name}: only network policies can be verified (a score table is "
                              f"already exact: read it)")
-        layers = net.linear_layers()
-        self.network = ReluNetwork([l.weight.detach().double().numpy() for l in layers],
-                                   [l.bias.detach().double().numpy() for l in layers])
+        layers = layer_arrays(net)
+        self.network = ReluNetwork([w for w, _ in layers], [b for _, b in layers])
         self.state_mean = net.state_mean.double().numpy()
         self.state_range = net.state_range.double().numpy()
 
@@ -230,11 +230,10 @@ class VerifiablePolicy:
         return self.advisor.space.kind
 
     def q_map(self, mode: int) -> tuple[np.ndarray, np.ndarray]:
-        """Q(s, mode, .) = matrix @ y + offset with y the network's outputs."""
-        space = self.advisor.space
-        matrix = np.zeros((NUM_ACTIONS, space.n_outputs))
-        matrix[np.arange(NUM_ACTIONS), space.column[mode]] = 1.0
-        return matrix, space.rewards[mode] + self.advisor._margin
+        """Q(s, mode, .) = matrix @ y + offset with y the network's outputs, the decision rule's
+        COC margin included."""
+        matrix, offset = self.advisor.space.q_map(mode)
+        return matrix, offset + self.advisor.margin_by_action
 
     def to_raw(self, x_norm: np.ndarray) -> np.ndarray:
         return np.asarray(x_norm) * self.state_range + self.state_mean

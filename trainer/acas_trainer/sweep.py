@@ -60,7 +60,6 @@ class Study:
     retries: int = 1
     timeout_s: float = 3600.0
     description: str = ""
-    ran_now: int = 0
 
     def points(self) -> list[dict]:
         keys = list(self.vary)
@@ -158,7 +157,7 @@ def _cli_value(v) -> str:
 def trial_commands(trial: dict, run_dir: Path, resume: bool) -> list[list[str]]:
     module, policy_file = KINDS[trial["kind"]]
     base = run_dir.parent / "base_config.yaml"
-    base.write_text(trial.get("base_config_text") or Path(trial["base_config"]).read_text())
+    base.write_text(trial["base_config_text"])
     cmd = [sys.executable, "-m", module, "--config", str(base), "--no-progress", "--seed", str(trial["seed"])]
     if trial["kind"] == "train":
         cmd += (["--resume", str(run_dir)] if resume else ["--out", str(run_dir)]) + ["--no-eval"]
@@ -231,7 +230,7 @@ def run_trial(trial: dict, trial_dir: str, driver_host: str, resume_payload: byt
             _unzip(resume_payload, work)
         work.mkdir(parents=True, exist_ok=True)
         run_dir = work / "run"
-        module, policy_file = KINDS[trial["kind"]]
+        policy_file = KINDS[trial["kind"]][1]
         resume = trial["kind"] == "train" and (run_dir / "checkpoint.pt").exists()
         env = {**os.environ, "OMP_NUM_THREADS": str(num_threads), "MKL_NUM_THREADS": str(num_threads)}
         start = time.monotonic()
@@ -281,7 +280,8 @@ def _finished(trial_dir: Path, trial: dict) -> dict | None:
 
 
 def run_study(study: Study, out: Path, address: str | None = None, sequential: bool = False,
-              progress: bool = True, max_cpus: int | None = None) -> list[dict]:
+              progress: bool = True, max_cpus: int | None = None) -> tuple[list[dict], int]:
+    """Run the study's unfinished trials; returns (every trial's result, how many ran now)."""
     from tqdm import tqdm
 
     out.mkdir(parents=True, exist_ok=True)
@@ -303,7 +303,6 @@ def run_study(study: Study, out: Path, address: str | None = None, sequential: b
                desc=study.name, file=sys.stderr)
     failed = 0
     attempts = {t["id"]: 0 for t in todo}
-    study.ran_now = len(todo)
 
     def accept(result: dict, payload: bytes | None) -> bool:
         """Store a trial's outcome; True when it is final (ok, or failed past its retries)."""
@@ -366,18 +365,12 @@ def run_study(study: Study, out: Path, address: str | None = None, sequential: b
     bar.close()
     ordered = [results[t["id"]] for t in trials if t["id"] in results]
     write_reports(study, ordered, out)
-    return ordered
+    return ordered, len(todo)
 
 
 # -------------------------------------------------------------------------- reports
 METRICS = ("nmac_risk_ratio", "los_risk_ratio", "alert_rate", "alerts_per_conflict", "reversal_rate",
            "false_alert_rate", "make_s")
-
-
-def reports_from_folder(study: Study, out: Path) -> None:
-    """Rewrite results.csv, results.md and plots/ from the trials' result files."""
-    results = [r for t in study.trials() if (r := _finished(out / "trials" / t["id"], t))]
-    write_reports(study, results, out)
 
 
 def write_reports(study: Study, results: list[dict], out: Path) -> None:
@@ -504,13 +497,13 @@ def main(argv: list[str] | None = None) -> int:
     print(f"acas-sweep: {study.name}: {len(study.points())} points x {len(study.seeds)} seeds = {len(trials)} trials "
           f"({study.kind}), {'sequential' if args.sequential else (args.address or 'local Ray')}", flush=True)
     start = time.monotonic()
-    results = run_study(study, args.out, args.address, args.sequential, not args.no_progress, args.num_cpus)
+    results, ran_now = run_study(study, args.out, args.address, args.sequential, not args.no_progress, args.num_cpus)
     wall = time.monotonic() - start
     failed = [r for r in results if r["status"] != "ok"]
     print(f"acas-sweep: {len(results) - len(failed)} ok, {len(failed)} failed in {wall:.1f} s; "
           f"{args.out / 'results.md'}, {args.out / 'results.csv'}, {args.out / 'plots'}")
     (args.out / "timing.json").write_text(json.dumps({"wall_s": round(wall, 2), "sequential": args.sequential,
-                                                      "trials": len(results), "trials_run_now": study.ran_now,
+                                                      "trials": len(results), "trials_run_now": ran_now,
                                                       "cpus": os.cpu_count()}))
     return 3 if failed else 0
 

@@ -10,7 +10,8 @@ satisfies one case and, run through the real network and decision rule, breaks t
 
 The method (sound and complete for ReLU networks, up to the LP tolerances of the solver):
 1. Linear bounds on every pre-activation over the box (CROWN-style back-substitution,
-   Zhang et al. 2018): a case is refuted on a box when one of its rows has upper bound < 0.
+   Zhang et al. 2018): a case is refuted on a box when one of its rows has an upper bound
+   below -tolerance (so float32 rounding cannot undo the proof).
 2. Otherwise, if the network is small enough on that box (few unstable ReLUs), the case is
    decided exactly as a MILP: each unstable ReLU y = max(0, z) with l < 0 < u becomes
    y >= 0, y >= z, y <= z - l (1 - s), y <= u s with s binary, big-M constants l, u from step 1.
@@ -22,12 +23,9 @@ ROS-free and torch-free: the network arrives as numpy weights (see `ReluNetwork`
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-
-VERDICTS = ("proven", "counterexample", "unknown")
-
 
 @dataclass
 class ReluNetwork:
@@ -275,8 +273,8 @@ class BoxResult:
     boxes: int = 0
     milps: int = 0
     proven_fraction: float = 0.0
+    """Share of the box's volume proven (1 when proven; what an unknown still covers)."""
     note: str = ""
-    stats: dict = field(default_factory=dict)
 
 
 def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, options: VerifyOptions,

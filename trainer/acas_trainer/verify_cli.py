@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, PSI, STATE_DIM, THETA
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC, MIRROR_ACTION, NUM_ACTIONS, PSI, STATE_DIM, THETA
 from acas_dqn_ros.core.advisor import MODE_NAMES, MODES, NUM_MODES
 from acas_dqn_ros.core.model import EncounterModel
 from tqdm import tqdm
@@ -25,8 +25,6 @@ from .evaluate_cli import load_advisor
 from .properties import Property, VerifiablePolicy, default_property_files, load_properties, mode_label
 from .verify import VerifyOptions, verify_box
 
-MIRROR_ACTION = np.array([4, 3, 2, 1, 0, 5])
-"""An advisory seen in the mirror (left and right swapped): RIGHT_20 <-> LEFT_20, ..."""
 MIRROR_MODE = np.array([MODES.index((int(MIRROR_ACTION[a]), -int(s))) for a, s in MODES])
 
 
@@ -42,8 +40,10 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
     verdict, counterexample, notes = "proven", None, []
     boxes = milps = 0
     pieces = [(mode, lo, hi) for mode in prop.mode_codes(policy.kind) for lo, hi in prop.raw_boxes(low, high)]
-    proven_pieces = 0
+    proven_pieces, proven_volume, total_volume = 0, 0.0, 0.0
     for mode, lo, hi in pieces:
+        volume = float(np.prod(np.maximum(policy.to_norm(hi) - policy.to_norm(lo), 1e-12)))
+        total_volume += volume
         q_matrix, q_offset = policy.q_map(mode)
 
         def is_violation(x_norm, mode=mode):
@@ -53,6 +53,7 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
         r = verify_box(policy.network, prop.cases(q_matrix, q_offset), policy.to_norm(lo), policy.to_norm(hi),
                        is_violation, options, deadline)
         boxes, milps = boxes + r.boxes, milps + r.milps
+        proven_volume += r.proven_fraction * volume
         if r.note:
             notes.append(f"{mode_label(policy, mode)}: {r.note}")
         if r.verdict == "counterexample":
@@ -75,7 +76,9 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
             "adapted_from": prop.adapted_from, "box": {k: list(v) for k, v in prop.box.items()},
             "modes": [mode_label(policy, m) for m in prop.mode_codes(policy.kind)], "verdict": verdict,
             "counterexample": counterexample, "time_s": round(time.monotonic() - start, 3), "boxes": boxes,
-            "milps": milps, "pieces": len(pieces), "pieces_proven": proven_pieces, "notes": notes}
+            "milps": milps, "pieces": len(pieces), "pieces_proven": proven_pieces,
+            "proven_volume_fraction": round(proven_volume / total_volume, 4) if verdict == "unknown" else None,
+            "notes": notes}
 
 
 def sample_violations(policy: VerifiablePolicy, prop: Property, n: int, low, high, seed: int = 0) -> int:
@@ -115,7 +118,7 @@ def symmetry_agreement(policy: VerifiablePolicy, n: int, low, high, seed: int = 
         codes[rows] = policy.decide(states[rows], int(mode))[0]
         codes_m[rows] = policy.decide(mirrored[rows], int(MIRROR_MODE[mode]) if policy.kind == "coherent" else 0)[0]
     agree = MIRROR_ACTION[codes] == codes_m
-    alerting = (codes != NUM_ACTIONS - 1) | (codes_m != NUM_ACTIONS - 1)
+    alerting = (codes != COC) | (codes_m != COC)
     return {"samples": n, "agreement": float(agree.mean()),
             "agreement_when_alerting": float(agree[alerting].mean()) if alerting.any() else None,
             "alerting_fraction": float(alerting.mean())}
@@ -123,9 +126,10 @@ def symmetry_agreement(policy: VerifiablePolicy, n: int, low, high, seed: int = 
 
 def plot_counterexamples(advisor, results: list[dict], path: Path) -> Path | None:
     """Each counterexample on the policy map of its speeds, relative heading and mode."""
-    from .plot import ADVISORY_COLORS, advisory_legend, plot_policy_maps, policy_map  # noqa: F401
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
+
+    from .plot import ADVISORY_COLORS, advisory_legend, policy_map
 
     found = [r for r in results if r["counterexample"]]
     if not found:
@@ -222,7 +226,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     options = VerifyOptions(time_limit_s=args.time_limit_s, milp_time_limit_s=args.milp_time_limit_s,
                             milp_max_unstable=args.milp_max_unstable, seed=args.seed)
-    arch = "x".join(str(h) for h in policy.network.weights and [w.shape[0] for w in policy.network.weights[:-1]])
+    arch = "x".join(str(w.shape[0]) for w in policy.network.weights[:-1])
     print(f"acas-verify: {advisor.name} ({policy.kind}, hidden {arch}, {policy.network.n_relus} ReLUs, COC margin "
           f"{advisor.coc_margin:g}): {len(props)} properties, {args.time_limit_s:g} s limit each", flush=True)
     results = []
@@ -239,6 +243,8 @@ def main(argv: list[str] | None = None) -> int:
             extra = (f"\n    counterexample {json.dumps(cx['state'])} mode {cx['mode']}: advises {cx['advisory']}; "
                      f"Q {json.dumps(cx['q_values'])} ({cx['found_by']})")
         sampled = f", sampling: {r['sampled_violations']} of {args.samples:,} violate" if args.samples else ""
+        if r["verdict"] == "unknown":
+            sampled += f", {r['proven_volume_fraction']:.1%} of the box volume proven"
         tqdm.write(f"  {prop.name:<28} {r['verdict']:<15} {r['time_s']:7.1f} s  {r['boxes']:6d} boxes "
                    f"{r['milps']:5d} MILPs  {r['claim']}{sampled}{extra}", file=sys.stdout)
     bar.close()

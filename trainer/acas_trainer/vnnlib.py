@@ -13,13 +13,13 @@ violation on Y (VNN-LIB convention: `sat` means a counterexample exists).
 """
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
 import numpy as np
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES
+from acas_dqn_ros.core.export import relu_mlp_nodes, save_onnx
 
 from .properties import Property, VerifiablePolicy, _action
 
@@ -29,46 +29,20 @@ def n_modes(policy: VerifiablePolicy) -> int:
 
 
 def write_verification_onnx(policy: VerifiablePolicy, path: Path) -> Path:
-    import onnx
-    from onnx import TensorProto, helper, numpy_helper
+    from onnx import TensorProto, helper
 
-    net = policy.network
     maps = [policy.q_map(m) for m in range(n_modes(policy))]
-    q_matrix = np.vstack([m for m, _ in maps])
-    q_offset = np.concatenate([o for _, o in maps])
-    full = net.with_output_map(q_matrix, q_offset)
-    inits = [numpy_helper.from_array(policy.state_mean.astype(np.float32), "state_mean"),
-             numpy_helper.from_array(policy.state_range.astype(np.float32), "state_range")]
-    nodes = [helper.make_node("Sub", ["state", "state_mean"], ["centered"]),
-             helper.make_node("Div", ["centered", "state_range"], ["h0"])]
-    current = "h0"
-    for i, (w, b) in enumerate(zip(full.weights, full.biases)):
-        inits += [numpy_helper.from_array(w.astype(np.float32), f"W{i}"),
-                  numpy_helper.from_array(b.astype(np.float32), f"b{i}")]
-        last = i == len(full.weights) - 1
-        out = "q_all" if last else f"z{i + 1}"
-        nodes.append(helper.make_node("Gemm", [current, f"W{i}", f"b{i}"], [out], transB=1))
-        if not last:
-            nodes.append(helper.make_node("Relu", [out], [f"h{i + 1}"]))
-            current = f"h{i + 1}"
-    graph = helper.make_graph(nodes, "acas_dqn_verify",
-                              [helper.make_tensor_value_info("state", TensorProto.FLOAT, [1, STATE_DIM])],
-                              [helper.make_tensor_value_info("q_all", TensorProto.FLOAT, [1, len(q_offset)])],
-                              initializer=inits)
-    model = helper.make_model(graph, producer_name="acas-dqn acas-verify",
-                              opset_imports=[helper.make_opsetid("", 17)])
-    model.ir_version = 8
+    full = policy.network.with_output_map(np.vstack([m for m, _ in maps]), np.concatenate([o for _, o in maps]))
+    nodes, inits = relu_mlp_nodes(list(zip(full.weights, full.biases)), policy.state_mean, policy.state_range,
+                                  "q_all")
     modes = [MODE_NAMES[m] for m in range(n_modes(policy))] if policy.kind == "coherent" else ["any"]
-    for key, value in {"state_order": json.dumps(list(STATE_NAMES)), "action_order": json.dumps(list(ACTION_NAMES)),
-                       "mode_order": json.dumps(modes), "policy": policy.advisor.name,
-                       "output": "q_all[6 * mode + advisory]: Q with coherence rewards and COC margin; "
-                                 "argmax over a mode's six is the advisory"}.items():
-        entry = model.metadata_props.add()
-        entry.key, entry.value = key, value
-    onnx.checker.check_model(model)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(model, str(path))
-    return path
+    meta = {"state_order": list(STATE_NAMES), "action_order": list(ACTION_NAMES), "mode_order": modes,
+            "policy": policy.advisor.name,
+            "output": "q_all[6 * mode + advisory]: Q with coherence rewards and COC margin; "
+                      "argmax over a mode's six is the advisory"}
+    return save_onnx(nodes, inits, [helper.make_tensor_value_info("state", TensorProto.FLOAT, [1, STATE_DIM])],
+                     [helper.make_tensor_value_info("q_all", TensorProto.FLOAT, [1, NUM_ACTIONS * len(modes)])],
+                     "acas_dqn_verify", meta, path, producer="acas-dqn acas-verify")
 
 
 def _num(v: float) -> str:

@@ -22,6 +22,10 @@ BANK_MEAN_DEG = np.array([0.0 if b is None else b for b in ACTION_BANK_DEG], dty
 IS_ALERT = np.array([b is not None for b in ACTION_BANK_DEG], dtype=bool)
 # +1 left, -1 right, 0 straight or COC: what a reversal is measured on.
 TURN_SENSE = np.sign(BANK_MEAN_DEG).astype(np.int8)
+# The advisory seen in a left/right mirror (RIGHT_20 <-> LEFT_20, ...; STRAIGHT and COC stay).
+MIRROR_ACTION = np.array([next(b for b in range(len(ACTION_BANK_DEG))
+                               if IS_ALERT[b] == IS_ALERT[a] and BANK_MEAN_DEG[b] == -BANK_MEAN_DEG[a])
+                          for a in range(len(ACTION_BANK_DEG))], dtype=np.int64)
 
 STATE_NAMES: tuple[str, ...] = ("range_m", "theta_rad", "psi_rad", "v_own_mps", "v_int_mps")
 """State layout (paper II.A): range, bearing of the intruder from the ownship heading

@@ -167,6 +167,13 @@ class OutputSpace:
         modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), values.shape[:1])
         return self.rewards[modes] + np.take_along_axis(values, self.column[modes], axis=1)
 
+    def q_map(self, mode: int) -> tuple[np.ndarray, np.ndarray]:
+        """Q(s, mode, .) as a linear map of the outputs y: (matrix (6, n_outputs), offset (6,)),
+        Q = matrix @ y + offset (exports and the verifier fold it into the last layer)."""
+        matrix = np.zeros((NUM_ACTIONS, self.n_outputs))
+        matrix[np.arange(NUM_ACTIONS), self.column[mode]] = 1.0
+        return matrix, self.rewards[mode].copy()
+
     def metadata(self) -> dict:
         out = {"kind": self.kind, "names": list(self.output_names)}
         if self.costs is not None:
@@ -245,6 +252,11 @@ class Advisor:
     @property
     def model_config(self):
         return self.policy.model_config
+
+    @property
+    def margin_by_action(self) -> np.ndarray:
+        """The online COC margin as the (6,) vector added to Q."""
+        return self._margin.copy()
 
     def q_values(self, states: np.ndarray, modes) -> np.ndarray:
         """Q(s, p, .) (N, 6) with the coherence rewards and the COC margin, one intruder per row."""

@@ -13,9 +13,51 @@ from .advisor import MODE_LOOKUP, OutputSpace, output_space
 from .network import QNetwork
 
 
-def _layers(network: QNetwork) -> list[tuple[np.ndarray, np.ndarray]]:
+def layer_arrays(network: QNetwork) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(weight, bias) of each linear layer as float64 arrays, input first."""
     return [(m.weight.detach().cpu().double().numpy(), m.bias.detach().cpu().double().numpy())
             for m in network.linear_layers()]
+
+
+def relu_mlp_nodes(layers, state_mean, state_range, output: str) -> tuple[list, list]:
+    """ONNX nodes and initializers of `state` -> (state - mean) / range -> Gemm/Relu layers ->
+    `output`: the network's arithmetic node by node (no tracing exporter)."""
+    from onnx import helper, numpy_helper
+
+    inits = [numpy_helper.from_array(np.asarray(state_mean, dtype=np.float32), "state_mean"),
+             numpy_helper.from_array(np.asarray(state_range, dtype=np.float32), "state_range")]
+    nodes = [helper.make_node("Sub", ["state", "state_mean"], ["centered"]),
+             helper.make_node("Div", ["centered", "state_range"], ["h0"])]
+    current = "h0"
+    for i, (w, b) in enumerate(layers):
+        inits.append(numpy_helper.from_array(np.asarray(w, dtype=np.float32), f"W{i}"))
+        inits.append(numpy_helper.from_array(np.asarray(b, dtype=np.float32), f"b{i}"))
+        last = i == len(layers) - 1
+        out = output if last else f"z{i + 1}"
+        nodes.append(helper.make_node("Gemm", [current, f"W{i}", f"b{i}"], [out], transB=1))
+        if not last:
+            nodes.append(helper.make_node("Relu", [out], [f"h{i + 1}"]))
+            current = f"h{i + 1}"
+    return nodes, inits
+
+
+def save_onnx(nodes, inits, inputs, outputs, graph_name: str, metadata: dict, path: str | os.PathLike,
+              producer: str = "acas-dqn") -> Path:
+    """Check and write an opset-17 model; metadata values that are not strings go in as JSON."""
+    import onnx
+    from onnx import helper
+
+    graph = helper.make_graph(nodes, graph_name, inputs, outputs, initializer=inits)
+    model = helper.make_model(graph, producer_name=producer, opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 8
+    for key, value in metadata.items():
+        entry = model.metadata_props.add()
+        entry.key, entry.value = key, value if isinstance(value, str) else json.dumps(value)
+    onnx.checker.check_model(model)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    onnx.save(model, str(path))
+    return path
 
 
 def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | None = None,
@@ -31,31 +73,14 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     range. The graph is built node by node (no tracing exporter), exactly the arithmetic of
     the network and the advisor.
     """
-    import onnx
     from onnx import TensorProto, helper, numpy_helper
 
     space = space or output_space("memoryless")
     if space.n_outputs != network.n_outputs:
         raise ValueError(f"a {space.kind} export needs {space.n_outputs} network outputs, not {network.n_outputs}")
-    path = Path(path)
-    inits = [
-        numpy_helper.from_array(network.state_mean.cpu().numpy().astype(np.float32), "state_mean"),
-        numpy_helper.from_array(network.state_range.cpu().numpy().astype(np.float32), "state_range"),
-    ]
-    nodes = [helper.make_node("Sub", ["state", "state_mean"], ["centered"]),
-             helper.make_node("Div", ["centered", "state_range"], ["h0"])]
-    layers = _layers(network)
-    current = "h0"
-    net_out = "q_values" if space.kind == "memoryless" else "g_values"
-    for i, (w, b) in enumerate(layers):
-        inits.append(numpy_helper.from_array(w.astype(np.float32), f"W{i}"))
-        inits.append(numpy_helper.from_array(b.astype(np.float32), f"b{i}"))
-        last = i == len(layers) - 1
-        out = net_out if last else f"z{i + 1}"
-        nodes.append(helper.make_node("Gemm", [current, f"W{i}", f"b{i}"], [out], transB=1))
-        if not last:
-            nodes.append(helper.make_node("Relu", [out], [f"h{i + 1}"]))
-            current = f"h{i + 1}"
+    nodes, inits = relu_mlp_nodes(layer_arrays(network), network.state_mean.cpu().numpy(),
+                                  network.state_range.cpu().numpy(),
+                                  "q_values" if space.kind == "memoryless" else "g_values")
     margin = np.zeros(NUM_ACTIONS, dtype=np.float32)
     margin[COC] = coc_margin
     inputs = [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["N", STATE_DIM])]
@@ -88,13 +113,6 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
               helper.make_node("LessOrEqual", ["range_m", "range_max"], ["in_range"]),
               helper.make_node("Where", ["in_range", "greedy", "coc_code"], ["advisory"])]
     inits.append(numpy_helper.from_array(np.array([1], dtype=np.int64), "one_axis"))
-    graph = helper.make_graph(
-        nodes, f"acas_dqn_{space.kind}", inputs,
-        [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
-         helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])],
-        initializer=inits)
-    model = helper.make_model(graph, producer_name="acas-dqn", opset_imports=[helper.make_opsetid("", 17)])
-    model.ir_version = 8
     meta = {
         "action_order": json.dumps(list(ACTION_NAMES)),
         "state_order": json.dumps(list(STATE_NAMES)),
@@ -109,15 +127,10 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     if space.kind == "coherent":
         meta["inputs"] = ("state [N,5] raw SI; prev_advisory [N] int64 advisory code in force (0-5); "
                           "last_sense [N] int64 +1 left, -1 right, 0 none")
-    for key, value in (metadata or {}).items():
-        meta[key] = value if isinstance(value, str) else json.dumps(value)
-    for key, value in meta.items():
-        entry = model.metadata_props.add()
-        entry.key, entry.value = key, value
-    onnx.checker.check_model(model)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(model, str(path))
-    return path
+    meta.update(metadata or {})
+    outputs = [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
+               helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])]
+    return save_onnx(nodes, inits, inputs, outputs, f"acas_dqn_{space.kind}", meta, path)
 
 
 def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max,
@@ -129,14 +142,13 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
     selection of outputs and its coherence rewards, so the file's six outputs are Q(s, mode, a)
     (one file per mode, as the ACAS Xu networks are one per previous advisory)."""
     path = Path(path)
-    layers = _layers(network)
+    layers = layer_arrays(network)
     if space is not None and space.kind == "coherent":
         if mode is None:
             raise ValueError("a coherent network is exported one mode per NNet file: give mode")
         w, b = layers[-1]
-        select = np.zeros((NUM_ACTIONS, w.shape[0]))
-        select[np.arange(NUM_ACTIONS), space.column[mode]] = 1.0
-        layers[-1] = (select @ w, select @ b + space.rewards[mode])
+        select, offset = space.q_map(mode)
+        layers[-1] = (select @ w, select @ b + offset)
     sizes = [STATE_DIM] + [w.shape[0] for w, _ in layers]
     mean = [float(v) for v in network.state_mean] + [0.0]
     rng = [float(v) for v in network.state_range] + [1.0]
