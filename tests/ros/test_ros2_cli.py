@@ -218,8 +218,15 @@ def test_interface_show_of_every_message():
 
 
 def _lifecycle(*args) -> str:
-    out = ros2("lifecycle", *args[:1], "--no-daemon", "--spin-time", "3", *args[1:])
-    return out.stdout + out.stderr
+    """`ros2 lifecycle ...` without the daemon. Each call is a fresh process whose discovery
+    can miss a node that is there (seen once in a run: "Node not found" right after a `get`
+    had found it); that answer comes before any service call, so asking again is safe."""
+    for _ in range(4):
+        out = ros2("lifecycle", *args[:1], "--no-daemon", "--spin-time", "3", *args[1:])
+        text = out.stdout + out.stderr
+        if "Node not found" not in text:
+            break
+    return text
 
 
 @pytest.mark.parametrize("weights_ok", [True, False])
