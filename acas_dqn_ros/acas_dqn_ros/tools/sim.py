@@ -226,6 +226,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{summary['encounter_wall_s']} s wall at {summary['time_scale']}x")
     if args.json:
         args.json.write_text(json.dumps(summary, indent=2))
+    if not summary["clean_exit"]:
+        codes = ", ".join(f"{n} {c}" for n, c in summary["exit_codes"].items() if c not in (0, -signal.SIGINT))
+        print(f"acas-sim: a node did not end cleanly ({codes}); logs in {summary['log_dir']}", file=sys.stderr)
     return 0 if summary["clean_exit"] else 1
 
 
