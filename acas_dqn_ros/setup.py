@@ -14,7 +14,7 @@ package_name = "acas_dqn_ros"
 here = Path(__file__).resolve().parent
 ENTRY_POINTS = {  # executable: (module under acas_dqn_ros.nodes, function)
     "advisory_node": ("advisory_node", "main"),
-    "advisory_node_managed": ("advisory_node", "main_managed"),
+    "advisory_node_managed": ("advisory_node_managed", "main"),
     "intruder_sim": ("intruder_sim", "main"),
     "ownship_dynamics": ("ownship_dynamics", "main"),
     "encounter_monitor": ("encounter_monitor", "main"),
@@ -48,7 +48,8 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
-    package_data={package_name: ["weights/*.pt", "weights/*.npz", "weights/*.onnx", "weights/*.nnet", "weights/*.json"]},
+    # what the nodes and the exports read: weights, tables, their ONNX and NNet forms
+    package_data={package_name: ["weights/*.pt", "weights/*.npz", "weights/*.onnx", "weights/*.nnet"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{package_name}"]),
         (f"share/{package_name}", ["package.xml"]),

@@ -8,12 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-RECORDED_TOPICS = ("ownship/state", "intruders/state", "intruders/state_array", "advisory", "encounter/status")
-"""Relative names, resolved in the recording node's namespace."""
-
-TYPE_OF = {"ownship/state": "acas_msgs_py/msg/AircraftState", "intruders/state": "acas_msgs_py/msg/AircraftState",
-           "intruders/state_array": "acas_msgs_py/msg/AircraftStateArray", "advisory": "acas_msgs_py/msg/Advisory",
-           "encounter/status": "acas_msgs_py/msg/EncounterStatus"}
+from .topics import RECORDED_TOPICS, TYPE_OF  # noqa: F401  (relative names, resolved in the recorder's namespace)
 
 
 def typestore():

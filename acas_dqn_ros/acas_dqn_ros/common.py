@@ -15,16 +15,27 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from . import topics
 from .core.world import Kinematics
 
-TOPIC_OWNSHIP_STATE = "ownship/state"
-TOPIC_INTRUDER_STATES = "intruders/state"
-TOPIC_INTRUDER_ARRAY = "intruders/state_array"
-SHUTDOWN_REASON = "advisory node shutting down"
-"""The reason of the invalid advisory an advisory node leaves as its last message."""
-TOPIC_ADVISORY = "advisory"
-TOPIC_STATUS = "encounter/status"
-TOPIC_MARKERS = "encounter/markers"
+ADVISORY_LISTENERS = ("ownship_dynamics", "encounter_monitor")
+"""The nodes of an equipped encounter graph that subscribe to the advisories."""
+
+
+def encounter_graph_ready(node: Node, equipped: bool, extra_subscribers: int = 0,
+                          listens_to_advisories: bool = False) -> bool:
+    """Every stream of an encounter (relative names: the graph in node's namespace) has its
+    publisher and its subscribers: states heard by the monitor (and the advisory node when
+    equipped), advisories by ADVISORY_LISTENERS; extra_subscribers more on every stream (a
+    bag recorder), and `node` itself on the advisories when it listens to them."""
+    state_listeners = 1 + int(equipped) + extra_subscribers
+    ready = all(node.count_publishers(t) >= 1 and node.count_subscribers(t) >= state_listeners
+                for t in (topics.OWNSHIP_STATE, topics.INTRUDER_ARRAY))
+    if equipped:
+        advisory_listeners = len(ADVISORY_LISTENERS) + extra_subscribers + int(listens_to_advisories)
+        ready = (ready and node.count_publishers(topics.ADVISORY) >= 1
+                 and node.count_subscribers(topics.ADVISORY) >= advisory_listeners)
+    return ready
 
 
 def declare(node: Node, name: str, default: Any, description: str, *, read_only: bool = False,

@@ -1,4 +1,4 @@
-# coherent: the fast preset (config/train/fast.yaml) on the coherent model. The advisory in
+# coherent: the paper preset (config/train/paper.yaml) on the coherent model. The advisory in
 # force and the encounter's last turn sense are part of the state (core/advisor.py: ten
 # modes); the network outputs one value per next mode and issuing an advisory costs what it
 # changes. Costs as config/table/coherent.yaml.

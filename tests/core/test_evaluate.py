@@ -10,8 +10,8 @@ from acas_dqn_ros.core.evaluate import (
     evaluate_policies,
     make_encounter_set,
     simulate,
-    world_tracks,
 )
+from acas_dqn_ros.core.world import world_tracks
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
 
@@ -97,16 +97,31 @@ def test_paired_nmac_test_counts_discordant_encounters():
     assert same["only_a"] == same["only_b"] == 0 and not same["significant_5pct"]
 
 
-def test_same_noise_for_every_policy_and_coc_reference():
+def test_report_figures_are_the_simulated_outcomes_on_shared_noise():
+    """Each policy's figures are its own rollout on the set's encounters and noise, and the
+    risk ratio divides by the COC rollout of the same encounters."""
     model = EncounterModel()
     sets = [EncounterSetConfig("conflict", 3000, 5), EncounterSetConfig("benign", 1000, 6, miss_min_m=1500,
                                                                           miss_max_m=3000, start_inside_range=False)]
-    report = evaluate_policies([constant(COC, "coc_again")], model, sets)
-    coc, again = report["policies"]["COC"], report["policies"]["coc_again"]
-    assert again["conflict"]["p_nmac"] == coc["conflict"]["p_nmac"]  # same encounters, same noise
-    assert coc["conflict"]["nmac_risk_ratio"] == pytest.approx(1.0)
-    assert coc["conflict"]["p_nmac"] > 0.05
-    assert coc["benign"]["false_alert_rate"] == 0.0
+    turn, straight = constant(A["LEFT_20"], "left_20"), constant(A["STRAIGHT"], "straight")
+    report = evaluate_policies([turn, straight], model, sets)
+    enc = make_encounter_set(sets[0], model)
+    nmac = {name: float(np.mean(simulate(adv, model, enc.initial_states, enc.noise).min_separation_m
+                                < model.config.nmac_m))
+            for name, adv in (("COC", Advisor(CocPolicy())), ("left_20", turn), ("straight", straight))}
+    assert nmac["left_20"] != nmac["COC"] and nmac["COC"] > 0.05
+    for name, p in nmac.items():
+        got = report["policies"][name]["conflict"]
+        assert got["p_nmac"] == pytest.approx(p)
+        assert got["nmac_risk_ratio"] == pytest.approx(p / nmac["COC"])
+    benign = make_encounter_set(sets[1], model)
+    for name, adv in (("left_20", turn), ("straight", straight)):  # STRAIGHT is an alert too
+        rate = float(np.mean(alert_statistics(simulate(adv, model, benign.initial_states, benign.noise).actions)
+                             ["alerted"]))
+        assert report["policies"][name]["benign"]["false_alert_rate"] == pytest.approx(rate) and rate > 0.5
+    assert report["policies"]["COC"]["benign"]["false_alert_rate"] == 0.0
+    paired = report["paired_nmac"]["left_20 vs straight"]
+    assert (paired["nmac_a"], paired["nmac_b"]) == (round(nmac["left_20"] * 3000), round(nmac["straight"] * 3000))
 
 
 def test_world_tracks_keep_the_relative_geometry():

@@ -109,10 +109,10 @@ def test_table_file_errors_say_what_is_wrong(tmp_path):
         load_table(tmp_path / "other.npz")
 
 
-@pytest.mark.parametrize("variant, preset_name", [("paper", "default"), ("coherent", "coherent")])
-def test_shipped_table_carries_the_config_that_made_it(variant, preset_name):
+@pytest.mark.parametrize("variant", ["paper", "coherent"])
+def test_shipped_table_carries_the_config_that_made_it(variant):
     table = load_table(default_table_path(variant))
-    preset = yaml.safe_load((REPO_ROOT / "config" / "table" / f"{preset_name}.yaml").read_text())
+    preset = yaml.safe_load((REPO_ROOT / "config" / "table" / f"{variant}.yaml").read_text())
     solve_config = table.metadata["solve_config"]
     for key in ("gamma", "noise_quadrature", "bank_points", "speed_points", "tolerance", "seed", "policy_kind"):
         assert solve_config[key] == preset[key], key

@@ -2,8 +2,8 @@
 of the suite's own (tests/conftest.py), and an rclpy node in the test process."""
 from __future__ import annotations
 
+import math
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -55,15 +55,11 @@ class NodeProcess:
         return self.log_path.read_text()
 
     def stop(self, timeout: float = 10.0) -> int:
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+        from acas_dqn_ros.common import stop_process
+
+        code = stop_process(self.proc, timeout)
         self._log.close()
-        return self.proc.returncode
+        return code
 
     def kill(self) -> None:
         self.proc.kill()
@@ -126,3 +122,48 @@ def test_node(rclpy_context):
     yield node
     executor.remove_node(node)
     node.destroy_node()
+
+
+class StateFeeder:
+    """Feeds an advisory node in namespace `ns` with states stamped now, from the test's
+    rclpy node at rate_hz: the ownship at the origin heading east, intruder_1 ahead on a
+    reciprocal course. Either stream can be switched off (`feed_ownship`, `feed_intruder`)."""
+
+    OWNSHIP = ("ownship", 0.0, 0.0, 0.0)
+    INTRUDER = ("intruder_1", 1200.0, 100.0, math.pi)
+
+    def __init__(self, node, ns: str, rate_hz: float = 20.0, feed_ownship: bool = True, feed_intruder: bool = True):
+        from acas_dqn_ros import topics
+        from acas_dqn_ros.qos import STATE_QOS
+
+        from acas_msgs_py.msg import AircraftState
+
+        self.node, self.ns, self.AircraftState = node, ns, AircraftState
+        self.pub_own = node.create_publisher(AircraftState, f"{ns}/{topics.OWNSHIP_STATE}", STATE_QOS)
+        self.pub_int = node.create_publisher(AircraftState, f"{ns}/{topics.INTRUDER_STATES}", STATE_QOS)
+        self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
+        self.timer = node.create_timer(1.0 / rate_hz, self.feed)
+
+    def now_s(self) -> float:
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def state(self, aircraft_id="ownship", x=0.0, y=0.0, heading=0.0, speed=15.0, stamp_s=None, frame="map"):
+        msg = self.AircraftState()
+        t = self.now_s() if stamp_s is None else stamp_s
+        msg.header.stamp.sec = int(math.floor(t))
+        msg.header.stamp.nanosec = min(int((t - math.floor(t)) * 1e9), 999_999_999)
+        msg.header.frame_id = frame
+        msg.aircraft_id = aircraft_id
+        msg.position.x, msg.position.y = float(x), float(y)
+        msg.heading_rad, msg.ground_speed_mps = float(heading), float(speed)
+        return msg
+
+    def connected(self) -> bool:
+        """Both state publishers are matched with the node's subscriptions."""
+        return self.pub_own.get_subscription_count() >= 1 and self.pub_int.get_subscription_count() >= 1
+
+    def feed(self) -> None:
+        if self.feed_ownship:
+            self.pub_own.publish(self.state(*self.OWNSHIP))
+        if self.feed_intruder:
+            self.pub_int.publish(self.state(*self.INTRUDER))

@@ -9,68 +9,47 @@ import time
 import numpy as np
 import pytest
 import torch
-from acas_dqn_ros.core.advisor import MODE_NAMES, NEXT_MODE, mode_by_name
+from acas_dqn_ros.core.advisor import INITIAL_MODE, MODE_NAMES, NEXT_MODE, mode_by_name
+from acas_dqn_ros.core.world import Kinematics, relative_states_at
+from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.policy import default_table_path, default_weights_path, load_policy_file
+from acas_dqn_ros.core.timing import PeriodClock
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from .conftest import StateFeeder
 
 pytestmark = pytest.mark.ros
 
 PERIOD_S = 0.25
 
 
-class Rig:
-    """A running advisory node (wall time) fed good states by the test process at 20 Hz."""
+class Rig(StateFeeder):
+    """A running advisory node (wall time) in a namespace of its own, fed good states by the
+    test process at 20 Hz; `advisories` holds (receipt time, message) of everything it said."""
 
     count = 0
 
     def __init__(self, node, start_node, params=None, feed_ownship=True, feed_intruder=True):
-        from acas_dqn_ros.qos import ADVISORY_SUB_QOS, STATE_QOS
+        from acas_dqn_ros.qos import ADVISORY_SUB_QOS
 
-        from acas_msgs_py.msg import Advisory, AircraftState
+        from acas_msgs_py.msg import Advisory
 
         Rig.count += 1
-        self.ns = f"/rig{os.getpid()}_{Rig.count}"  # a namespace per rig: no cross-talk between tests
-        self.node = node
-        self.AircraftState = AircraftState
-        self.start_node = start_node
+        ns = f"/rig{os.getpid()}_{Rig.count}"  # a namespace per rig: no cross-talk between tests
         self.proc = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": PERIOD_S,
-                                                 "max_wait_s": 0.1, **(params or {})}, namespace=self.ns)
-        self.pub_own = node.create_publisher(AircraftState, f"{self.ns}/ownship/state", STATE_QOS)
-        self.pub_int = node.create_publisher(AircraftState, f"{self.ns}/intruders/state", STATE_QOS)
+                                                 "max_wait_s": 0.1, **(params or {})}, namespace=ns)
+        super().__init__(node, ns, feed_ownship=False, feed_intruder=False)
         self.advisories: list[tuple[float, object]] = []
-        node.create_subscription(Advisory, f"{self.ns}/advisory",
-                                 lambda m: self.advisories.append((time.monotonic(), m)), ADVISORY_SUB_QOS)
-        self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
+        node.create_subscription(Advisory, f"{ns}/advisory", lambda m: self.advisories.append((time.monotonic(), m)),
+                                 ADVISORY_SUB_QOS)
         # ready once both state publishers are matched with the node's subscriptions and an
         # advisory has come from it (a message sent before the endpoints match is lost)
-        matched = lambda: (self.pub_own.get_subscription_count() >= 1  # noqa: E731
-                           and self.pub_int.get_subscription_count() >= 1 and bool(self.advisories))
-        assert node.spin_until(matched, 30.0), self.proc.output()
+        assert node.spin_until(lambda: self.connected() and bool(self.advisories), 30.0), self.proc.output()
         self.t_matched_s = self.now_s()
-        self.timer = node.create_timer(0.05, self.feed)
+        self.feed_ownship, self.feed_intruder = feed_ownship, feed_intruder
         if feed_ownship and feed_intruder:  # and the node demonstrably hears both streams
             assert node.spin_until(lambda: sum(m.valid for _, m in self.advisories) >= 2, 30.0), self.proc.output()
-
-    def now_s(self) -> float:
-        return self.node.get_clock().now().nanoseconds * 1e-9
-
-    def state(self, aircraft_id="ownship", x=0.0, y=0.0, heading=0.0, speed=15.0, stamp_s=None, frame="map"):
-        msg = self.AircraftState()
-        t = self.now_s() if stamp_s is None else stamp_s
-        msg.header.stamp.sec = int(math.floor(t))
-        msg.header.stamp.nanosec = int((t - math.floor(t)) * 1e9)
-        msg.header.frame_id = frame
-        msg.aircraft_id = aircraft_id
-        msg.position.x, msg.position.y = float(x), float(y)
-        msg.heading_rad, msg.ground_speed_mps = float(heading), float(speed)
-        return msg
-
-    def feed(self) -> None:
-        if self.feed_ownship:
-            self.pub_own.publish(self.state("ownship", 0.0, 0.0, 0.0, 15.0))
-        if self.feed_intruder:
-            self.pub_int.publish(self.state("intruder_1", 1200.0, 100.0, math.pi, 15.0))
 
     def next_advisories(self, n: int, timeout: float = 10.0, since_s: float | None = None):
         """The next n advisories received; with since_s, only those of cycles that can have
@@ -80,11 +59,15 @@ class Rig:
         def fresh():
             got = [m for _, m in self.advisories[start:]]
             if since_s is not None:
-                got = [m for m in got if m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 >= since_s - PERIOD_S]
+                got = [m for m in got if stamp_s(m) >= since_s - PERIOD_S]
             return got
 
         assert self.node.spin_until(lambda: len(fresh()) >= n, timeout), self.proc.output()[-3000:]
         return fresh()[:n]
+
+
+def stamp_s(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
 BAD_FLOAT = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf))
@@ -217,16 +200,18 @@ def test_restart_mid_encounter_resumes_within_one_period(test_node, start_node):
                            namespace=rig.ns)
     # up = its start-up log line (a killed node's name can linger in the graph for a while)
     assert test_node.spin_until(lambda: "advisory node ready" in restarted.output(), 30.0), restarted.output()
-    t_up = time.monotonic()
     ros_up = rig.now_s()
 
     def new_valid():  # valid advisories of the restarted node (the killed one's may still be queued)
-        return [t for t, m in rig.advisories if m.valid and m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 >= ros_up]
+        return [m for _, m in rig.advisories if m.valid and stamp_s(m) >= ros_up]
 
-    assert test_node.spin_until(lambda: new_valid(), 15.0), restarted.output()
-    first_valid = new_valid()[0]
-    # one period, its wait, and discovery of the new DDS participant (up to a second on a busy CI machine)
-    assert first_valid - t_up <= period + 0.1 + 1.0
+    assert test_node.spin_until(lambda: new_valid(), 3 * period), restarted.output()
+    # Its first cycle is the first period boundary after it came up; that cycle may still miss
+    # the feed while the new participant is discovered, the next one may not.
+    periods = PeriodClock(period)
+    first = stamp_s(new_valid()[0])
+    assert periods.is_boundary(first, 1e-3), first
+    assert first <= periods.boundary_at_or_after(ros_up) + period + 1e-3, (first, ros_up)
 
 
 def _start_expect_failure(start_node, weights_path):
@@ -258,16 +243,25 @@ def test_wrong_action_order_stops_the_node(start_node, tmp_path):
 
 
 @pytest.mark.parametrize("variant, file_name", [("coherent", "score_table_coherent.npz"),
-                                                ("paper", "score_table_default.npz")])
+                                                ("paper", "score_table_paper.npz")])
 def test_score_table_policy_runs_in_the_node(test_node, start_node, variant, file_name):
     rig = Rig(test_node, start_node, params={"policy_type": "table", "policy_variant": variant})
-    m = [m for m in rig.next_advisories(3) if m.valid][-1]
+    m = next(m for _, m in rig.advisories if m.valid)  # the first: decided in the initial mode
     assert m.policy == f"table:{file_name}", m.policy
     q = np.array(m.q_values, dtype=np.float64)
-    policy = load_policy_file(default_table_path(variant))
-    assert np.isfinite(q).all() and q.shape == (6,)
-    assert m.code == int(np.argmax(q))
-    assert policy.table.n_values > 1_000_000  # the node holds the real table
+    assert np.isfinite(q).all() and q.shape == (6,) and m.code == int(np.argmax(q))
+    # The node's Q is the table's at the fed geometry, extrapolated from the state's stamp to
+    # the cycle time by an age below max_state_age_s; the network's Q there is another.
+    own, intruder = (Kinematics(0.0, *rig.OWNSHIP[1:], 15.0), Kinematics(0.0, *rig.INTRUDER[1:], 15.0))
+    ages = np.linspace(0.0, 1.0, 401)
+
+    def closest(path):
+        advisor = Advisor(load_policy_file(path))
+        return min(np.abs(q - advisor.decide_fused(relative_states_at(own, [intruder], age), INITIAL_MODE)[2]).max()
+                   for age in ages)
+
+    assert closest(default_table_path(variant)) < 2e-3, q
+    assert closest(default_weights_path(variant)) > 0.02, q
 
 
 def test_a_restarted_node_starts_from_its_stated_mode(test_node, start_node):
@@ -328,24 +322,6 @@ def test_a_refused_parameter_set_changes_nothing(rclpy_context):
     finally:
         node.destroy_node()
         torch.set_num_threads(threads)
-
-
-def test_every_problem_of_a_message_is_in_the_reason():
-    from acas_dqn_ros.nodes.advisory_node import MAX_REASON_CHARS, bounded_reason, check_state
-
-    from acas_msgs_py.msg import AircraftState
-
-    msg = AircraftState()
-    msg.header.frame_id = "odom"
-    msg.position.x, msg.position.y = math.nan, 1e300
-    msg.heading_rad, msg.ground_speed_mps = math.inf, -3.0
-    problems = check_state(msg, "map", (8.0, 22.0), 1e6)
-    text = "; ".join(problems)
-    for expected in ("unknown frame", "non-finite position.x", "position.y 1e+300 m beyond", "non-finite heading_rad",
-                     "ground speed -3 m/s outside"):
-        assert expected in text, text
-    long = bounded_reason([f"intruder_{i}: unknown frame 'x' (expected 'map')" for i in range(200)])
-    assert len(long) <= MAX_REASON_CHARS and long.endswith("more problem(s)")
 
 
 def test_health_on_diagnostics(test_node, start_node):

@@ -59,7 +59,7 @@ def test_replay_with_the_same_policy_agrees_and_another_differs(recorded, tmp_pa
     other = subprocess.run([sys.executable, "-m", "acas_dqn_ros.tools.replay", str(bag), "--policy-variant", "paper"],
                            capture_output=True, text=True, timeout=300, env=ros_env())
     assert other.returncode == 0, other.stderr[-3000:]
-    assert "replayed policy dqn:acas_dqn_fast.pt" in other.stdout and " 0 differ" not in other.stdout, other.stdout
+    assert "replayed policy dqn:acas_dqn_paper.pt" in other.stdout and " 0 differ" not in other.stdout, other.stdout
 
 
 def test_recording_refuses_an_existing_folder(tmp_path):

@@ -94,7 +94,7 @@ def test_other_scenarios_run_and_match_the_core_model(tmp_path, scenario):
 
 
 @pytest.mark.parametrize("variant, file_name", [("coherent", "score_table_coherent.npz"),
-                                                ("paper", "score_table_default.npz")])
+                                                ("paper", "score_table_paper.npz")])
 def test_score_table_in_the_same_graph(tmp_path, variant, file_name):
     """The same ROS graph flies the score-table baseline (policy_type table), both variants."""
     summary, printed = acas_sim(tmp_path, "head_on", "--policy-type", "table", "--policy-variant", variant)

@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from acas_dqn_ros.core.model import EncounterModel
-from acas_trainer.compare import agreement, conflict_region_states, main, range_rate_mps
+from acas_trainer.compare import main
+from acas_trainer.compare.figures import agreement, conflict_region_states, range_rate_mps
 
 
 def test_agreement_on_known_inputs():
@@ -39,3 +40,16 @@ def test_compare_writes_the_report(tmp_path):
     for png in ("agreement.png", "closed_loop.png", "policy_head_on.png", "policy_crossing.png",
                 "table_convergence.png"):
         assert (tmp_path / png).stat().st_size > 10_000
+
+
+def test_an_incomplete_comparison_is_reported(tmp_path):
+    from acas_trainer.compare import missing_figures
+
+    figures = {"closed_loop": {"policies": {"dqn": {"conflict": {"p_nmac": float("nan")}}}},
+               "agreement": {"uniform": {"same_advisory": 1.5}}, "memory": {"mb": 1.0}, "time": {},
+               "lookup_per_s": {"dqn": float("inf")}}
+    problems = missing_figures(figures, tmp_path)
+    assert any("agreement.png not written" in p for p in problems)
+    assert any("policy dqn: no NMAC probability" in p for p in problems)
+    assert any("agreement in uniform outside 0..1" in p for p in problems)
+    assert any("lookup_per_s: a figure is not a number" in p for p in problems)

@@ -1,7 +1,5 @@
 """acas-distill: a solved table compressed into a network with the table's output space,
 agreeing with it, and a killed run resuming to the uninterrupted run's weights."""
-import dataclasses
-
 import numpy as np
 import pytest
 import torch
@@ -65,5 +63,7 @@ def test_killed_distillation_resumes_exactly(small_table, tmp_path, monkeypatch)
     for key in a:
         torch.testing.assert_close(a[key], b[key], rtol=0, atol=0)
     steps = [int(line.split(",")[0]) for line in (tmp_path / "killed" / "distill_log.csv").read_text().splitlines()[1:]]
-    assert steps == sorted(set(steps))
-    assert dataclasses.asdict(config)["total_steps"] == 60
+    assert steps == sorted(set(steps))  # the log has no step twice after the resume
+    full_steps = [int(line.split(",")[0]) for line in (tmp_path / "full" / "distill_log.csv").read_text().splitlines()[1:]]
+    assert steps == full_steps  # and the same steps as the run that was never killed
+    assert torch.load(resumed, weights_only=True)["training"]["steps"] == config.total_steps

@@ -5,16 +5,17 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 from acas_dqn_ros.core.advisor import INITIAL_MODE, NUM_MODES, Advisor, mode_by_name
-from acas_dqn_ros.core.checkpoint import load_weights
+from acas_dqn_ros.core.weights_file import load_weights
 from acas_dqn_ros.core.model import EncounterModel
 from acas_trainer.config import TrainConfig
 from acas_trainer.dqn import QLearner, epsilon_at
-from acas_trainer.replay import ReplayMemory
+from acas_trainer.replay_memory import ReplayMemory
 from acas_trainer.train import train
 
 
@@ -162,12 +163,12 @@ def test_help_documents_every_field():
     assert "Minimum allowable separation" in " ".join(out.stdout.split())
 
 
-def test_config_defaults_are_the_documented_fast_preset():
+def test_config_defaults_are_the_documented_paper_preset():
     import yaml
 
     from tests.conftest import REPO_ROOT
 
-    preset = yaml.safe_load((REPO_ROOT / "config" / "train" / "fast.yaml").read_text())
+    preset = yaml.safe_load((REPO_ROOT / "config" / "train" / "paper.yaml").read_text())
     defaults = TrainConfig().to_dict()
     for key, value in preset.items():
         if key != "model":
@@ -208,7 +209,7 @@ def test_a_kill_between_replay_and_checkpoint_keeps_the_pair_consistent(tmp_path
         pass
 
     def killed_while_saving_the_checkpoint(obj, path, *args, **kwargs):
-        if str(path).endswith("checkpoint.pt.tmp"):
+        if Path(path).name.startswith("checkpoint.tmp"):
             raise Killed  # the new replay file is on disk, the new checkpoint is not
         return real_save(obj, path, *args, **kwargs)
 

@@ -101,14 +101,14 @@ def test_killed_solve_resumes_to_the_same_table(tmp_path):
     first = solve(config, tmp_path / "resumed", progress=False)
     assert first["sweeps"] == 4 and not first["converged"]
     config.max_sweeps = 2000
-    resumed = solve(config, tmp_path / "resumed", progress=False)
+    resumed = solve(config, tmp_path / "resumed", resume=True, progress=False)
     fresh = solve(config, tmp_path / "fresh", progress=False)
     assert resumed["converged"] and resumed["sweeps"] == fresh["sweeps"]
     np.testing.assert_array_equal(load_table(tmp_path / "resumed" / "table.npz").q_values,
                                   load_table(tmp_path / "fresh" / "table.npz").q_values)
     changed = SolveConfig(grid=TINY, gamma=0.9)
     with pytest.raises(ValueError, match="another config"):
-        solve(changed, tmp_path / "resumed", progress=False)
+        solve(changed, tmp_path / "resumed", resume=True, progress=False)
 
 
 @pytest.mark.parametrize("kind", ["coherent", "memoryless"])
@@ -171,7 +171,9 @@ def test_sigkilled_solve_resumes_from_its_checkpoint(tmp_path):
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (killed / "table.npz").exists()
-    subprocess.run(run + ["--out", str(killed)], check=True, capture_output=True)
+    refused = subprocess.run(run + ["--out", str(killed)], capture_output=True, text=True)
+    assert refused.returncode != 0 and f"--resume {killed}" in refused.stderr  # never overwrites a run
+    subprocess.run(run + ["--resume", str(killed)], check=True, capture_output=True)
     subprocess.run(run + ["--out", str(tmp_path / "fresh")], check=True, capture_output=True)
     np.testing.assert_array_equal(load_table(killed / "table.npz").q_values,
                                   load_table(tmp_path / "fresh" / "table.npz").q_values)

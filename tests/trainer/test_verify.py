@@ -13,7 +13,7 @@ import pytest
 import torch
 from acas_dqn_ros.core.actions import COC, STRAIGHT
 from acas_dqn_ros.core.advisor import Advisor
-from acas_dqn_ros.core.checkpoint import save_weights
+from acas_dqn_ros.core.weights_file import save_weights
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork

@@ -1,6 +1,6 @@
 """acas-bench: throughput figures of the trainer, the simulator and the evaluator.
 
-Prints trainer updates/s for the fast and paper networks, successor samples/s of the
+Prints trainer updates/s for the shipped paper-variant network and the paper's Table 1 network, successor samples/s of the
 encounter model, and closed-loop evaluator encounters/s. A benchmark, not a test: it
 asserts nothing, it measures and prints.
 """
@@ -21,7 +21,7 @@ from acas_dqn_ros.core.policy import QNetworkPolicy
 
 from .config import TrainConfig, load_yaml
 from .dqn import QLearner, SampleGenerator
-from .replay import ReplayMemory
+from .replay_memory import ReplayMemory
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -79,9 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     weights = args.weights or default_weights_path()
     figures = {"machine": f"{platform.machine()}, {torch.get_num_threads()} torch threads, "
                           f"{platform.python_implementation()} {platform.python_version()}, torch {torch.__version__}"}
-    for preset in ("fast", "paper"):
+    for preset in ("paper", "paper_table1"):
         cfg = TrainConfig.from_dict(load_yaml(REPO / "config" / "train" / f"{preset}.yaml"))
-        n = args.updates if preset == "fast" else max(args.updates // 4, 20)
+        n = args.updates if preset == "paper" else max(args.updates // 4, 20)
         rate = bench_trainer(cfg, n)
         figures[f"trainer_{preset}_updates_per_s"] = round(rate, 1)
         print(f"trainer, {preset} network {cfg.hidden_sizes}, batch {cfg.batch_size} x {cfg.n_successors} "

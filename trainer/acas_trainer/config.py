@@ -38,8 +38,8 @@ class DictConfig:
 
 @dataclass
 class TrainConfig(DictConfig):
-    """DQN training run (paper section III-V, Table 1). The defaults are the `fast` preset
-    (config/train/fast.yaml); config/train/paper.yaml is Table 1."""
+    """DQN training run (paper section III-V, Table 1). The defaults are the `paper` preset
+    (config/train/paper.yaml); config/train/paper_table1.yaml is Table 1."""
 
     config_kind = "training config"
 
@@ -238,20 +238,20 @@ def dump_yaml(config, path: Path) -> None:
     path.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
 
 
-def resolve_run(parser: argparse.ArgumentParser, args: argparse.Namespace, cls):
+def resolve_run(parser: argparse.ArgumentParser, args: argparse.Namespace, cls, checkpoint: str = "checkpoint.pt"):
     """(run folder, config) of a resumable run command: --resume RUN takes the folder's own
     config.yaml (command-line fields on top), --out RUN starts a new run from --config and
     refuses a folder that already holds one. Raises ValueError or FileNotFoundError."""
     if args.resume:
         out_dir = args.resume
-        if not (out_dir / "checkpoint.pt").exists():
-            parser.error(f"{out_dir} has no checkpoint.pt to resume from")
+        if not (out_dir / checkpoint).exists():
+            parser.error(f"{out_dir} has no {checkpoint} to resume from")
         base = load_yaml(out_dir / "config.yaml")
     else:
         if args.out is None:
             parser.error("--out RUN_FOLDER is required (or --resume RUN_FOLDER)")
         out_dir = args.out
-        if (out_dir / "checkpoint.pt").exists():
+        if (out_dir / checkpoint).exists():
             parser.error(f"{out_dir} already holds a run; use --resume {out_dir} or another --out")
         base = load_yaml(args.config) if args.config else {}
     return out_dir, cls.from_dict(merge_overrides(base, args, cls))

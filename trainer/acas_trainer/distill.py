@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -20,13 +19,14 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
-from acas_dqn_ros.core.checkpoint import save_weights
+from acas_dqn_ros.core.weights_file import save_weights
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
 from acas_dqn_ros.core.table import load_table
 from tqdm import tqdm
 
-from .config import DictConfig, add_config_arguments, dump_yaml, resolve_run
+from .config import DictConfig, add_config_arguments, resolve_run
+from .run_folder import RunFolder
 from .train import code_version, export_all, seed_everything
 
 
@@ -91,7 +91,7 @@ def _lr_at(step: int, config: DistillConfig) -> float:
 
 
 def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress: bool = True) -> Path:
-    out_dir.mkdir(parents=True, exist_ok=True)
+    folder = RunFolder(out_dir, config)
     if config.torch_threads > 0:
         torch.set_num_threads(config.torch_threads)
     table = load_table(config.table)
@@ -101,31 +101,22 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     network = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, space.n_outputs)
     optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
     step, wall_before = 0, 0.0
-    ckpt = out_dir / "checkpoint.pt"
     if resume:
-        state = torch.load(ckpt, map_location="cpu", weights_only=True)
+        state = torch.load(folder.checkpoint_path, map_location="cpu", weights_only=True)
         network.load_state_dict(state["network"])
         optimizer.load_state_dict(state["optimizer"])
         rng.bit_generator.state = state["numpy_rng"]
         torch.set_rng_state(state["torch_rng"])
         step, wall_before = int(state["step"]), float(state["wall_s"])
         print(f"resumed {out_dir} at step {step:,}", file=sys.stderr)
-    dump_yaml(config, out_dir / "config.yaml")
-    log_path = out_dir / "distill_log.csv"
-    if resume and log_path.exists():
-        rows = [r for r in log_path.read_text().splitlines()[1:] if r and int(r.split(",")[0]) <= step]
-        log_path.write_text("step,wall_s,loss,rmse,lr\n" + "".join(r + "\n" for r in rows))
-    else:
-        log_path.write_text("step,wall_s,loss,rmse,lr\n")
-    log = open(log_path, "a")
+    log = folder.log("distill_log.csv", ["step", "wall_s", "loss", "rmse", "lr"], step if resume else None)
     start = time.monotonic()
 
     def save_checkpoint() -> None:
-        tmp = out_dir / "checkpoint.pt.tmp"
-        torch.save({"network": network.state_dict(), "optimizer": optimizer.state_dict(),
-                    "numpy_rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "step": step,
-                    "wall_s": wall_before + time.monotonic() - start, "config": config.to_dict()}, tmp)
-        os.replace(tmp, ckpt)
+        state = {"network": network.state_dict(), "optimizer": optimizer.state_dict(),
+                 "numpy_rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "step": step,
+                 "wall_s": wall_before + time.monotonic() - start, "config": config.to_dict()}
+        folder.save_checkpoint(lambda tmp: torch.save(state, tmp))
 
     last_ckpt = time.monotonic()
     acc, acc_n = 0.0, 0
@@ -148,8 +139,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             bar.update(1)
             if step % config.log_every_steps == 0:
                 mean = acc / acc_n
-                log.write(f"{step},{wall_before + time.monotonic() - start:.2f},{mean:.6g},{mean ** 0.5:.6g},{lr:.3g}\n")
-                log.flush()
+                log.write({"step": step, "wall_s": f"{wall_before + time.monotonic() - start:.2f}",
+                           "loss": f"{mean:.6g}", "rmse": f"{mean ** 0.5:.6g}", "lr": f"{lr:.3g}"})
                 bar.set_postfix(rmse=f"{mean ** 0.5:.2e}")
                 acc, acc_n = 0.0, 0
             if time.monotonic() - last_ckpt >= config.checkpoint_every_s:

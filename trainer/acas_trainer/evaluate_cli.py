@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
-from acas_dqn_ros.core.checkpoint import WeightsFileError
+from acas_dqn_ros.core.weights_file import WeightsFileError
 from acas_dqn_ros.core.evaluate import EncounterSetConfig, default_sets, evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import load_policy_file

@@ -15,16 +15,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from acas_dqn_ros.core.actions import ACTION_NAMES, COC, NUM_ACTIONS  # noqa: E402
+from acas_dqn_ros.core.actions import ACTION_NAMES, ADVISORY_COLORS, COC, NUM_ACTIONS  # noqa: E402
 from acas_dqn_ros.core.advisor import INITIAL_MODE, MODE_NAMES, NUM_MODES, Advisor  # noqa: E402
-from acas_dqn_ros.core.evaluate import EncounterSetConfig, make_encounter_set, simulate, world_tracks  # noqa: E402
+from acas_dqn_ros.core.evaluate import EncounterSetConfig, make_encounter_set, simulate  # noqa: E402
+from acas_dqn_ros.core.world import world_tracks  # noqa: E402
 from acas_dqn_ros.core.model import EncounterModel  # noqa: E402
 from acas_dqn_ros.core.policy import CocPolicy  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 # Close to the paper's palette: greens right, white straight, blues/grey left, yellow COC.
-ADVISORY_COLORS = ("#1b7f3b", "#8fd18f", "#f4f4f4", "#8fb8e8", "#5a5a8c", "#f2d94e")
 ADVISORY_LABELS = ("right 20 deg", "right 10 deg", "straight (0 deg)", "left 10 deg", "left 20 deg",
                    "clear of conflict")
 

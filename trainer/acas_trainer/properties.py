@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from acas_dqn_ros.core.network import denormalize_states, normalize_states
 import yaml
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, PSI, STATE_DIM, THETA
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES, Advisor, mode_by_name
@@ -236,10 +237,10 @@ class VerifiablePolicy:
         return matrix, offset + self.advisor.margin_by_action
 
     def to_raw(self, x_norm: np.ndarray) -> np.ndarray:
-        return np.asarray(x_norm) * self.state_range + self.state_mean
+        return denormalize_states(np.asarray(x_norm), self.state_mean, self.state_range)
 
     def to_norm(self, raw: np.ndarray) -> np.ndarray:
-        return (np.asarray(raw) - self.state_mean) / self.state_range
+        return normalize_states(np.asarray(raw), self.state_mean, self.state_range)
 
     def decide(self, raw_states: np.ndarray, mode: int) -> tuple[np.ndarray, np.ndarray]:
         codes, _, q = self.advisor.decide(np.asarray(raw_states).reshape(-1, STATE_DIM), mode)

@@ -16,10 +16,8 @@ Structure the solver exploits (all exact for the model):
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
-import os
 import resource
 import sys
 import time
@@ -33,10 +31,12 @@ from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE
 from acas_dqn_ros.core.advisor import MODE_ADVISORY, POLICY_KINDS, CoherenceCosts, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.table import TableGridConfig, UniformGrid, grid_points_to_states, save_table
+from acas_dqn_ros.core.table import (TableGridConfig, UniformGrid, grid_points_to_states, save_table,
+                                     states_to_grid_points)
 from tqdm import tqdm
 
-from .config import DictConfig, add_config_arguments, dump_yaml, load_yaml, merge_overrides
+from .config import DictConfig, add_config_arguments, resolve_run
+from .run_folder import RunFolder
 from .train import code_version
 
 
@@ -178,8 +178,7 @@ class TableSolver:
             nxt, reward, _, terminal = self.model.transition(
                 s[:, None, None, :], actions[None, :, None], self.bank_nodes[None, None, :], 0.0, 0.0)
             rewards[start:start + m] = reward[:, :, 0]
-            xy_psi = np.stack([nxt[..., RANGE] * np.cos(nxt[..., 1]), nxt[..., RANGE] * np.sin(nxt[..., 1]),
-                               nxt[..., 2]], axis=-1).reshape(-1, 3)
+            xy_psi = states_to_grid_points(nxt)[:, :3]
             index3, w3 = self.grid_xy_psi.weights(xy_psi)
             index = index3.reshape(m, NUM_ACTIONS, k, 8) * self.n_speed_cells + speed_cell[start:start + m, None, None, None]
             w = (w3.reshape(m, NUM_ACTIONS, k, 8) * self.bank_weights[None, None, :, None]
@@ -250,14 +249,12 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: bool = True) -> dict:
-    """Build, iterate to the tolerance (resuming from out_dir's checkpoint), write the table."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+def solve(config: SolveConfig, out_dir: Path, resume: bool = False, progress: bool = True) -> dict:
+    """Build, iterate to the tolerance (resume: from out_dir's checkpoint), write the table."""
+    folder = RunFolder(out_dir, config, "checkpoint.npz")
     if config.threads > 0:
         torch.set_num_threads(config.threads)
-    ckpt_path = out_dir / "checkpoint.npz"
-    log_path = out_dir / "solve_log.csv"
-    dump_yaml(config, out_dir / "config.yaml")
+    ckpt_path = folder.checkpoint_path
     t0 = time.perf_counter()
     solver = TableSolver(config, progress)
     build_s = time.perf_counter() - t0
@@ -267,22 +264,13 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
         with np.load(ckpt_path, allow_pickle=False) as ck:
             saved = json.loads(ck["config_json"].tobytes().decode())
             if _result_fields(saved) != _result_fields(json.loads(json.dumps(config.to_dict()))):
-                raise ValueError(f"{ckpt_path} was written by another config; remove it or use --fresh")
+                raise ValueError(f"{ckpt_path} was written by another config; use another --out")
             q = ck["q"].copy()
             sweep = int(ck["sweep"])
             solve_s_before = float(ck["solve_s"])
             residuals = ck["residuals"].tolist()
         print(f"resuming from {ckpt_path} at sweep {sweep} (residual {residuals[-1] if residuals else float('nan'):.3g})")
-    log_fresh = not (resume and log_path.exists() and sweep > 0)
-    if not log_fresh:  # drop sweeps logged after the checkpoint this run restarts from
-        with open(log_path, newline="") as fh:
-            rows = [r for r in csv.reader(fh)]
-        with open(log_path, "w", newline="") as fh:
-            csv.writer(fh).writerows([rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= sweep])
-    log_file = open(log_path, "w" if log_fresh else "a", newline="")
-    log = csv.writer(log_file)
-    if log_fresh:
-        log.writerow(["sweep", "residual", "wall_s"])
+    log = folder.log("solve_log.csv", ["sweep", "residual", "wall_s"], sweep if resume else None)
     qt = torch.from_numpy(q)
     active = torch.from_numpy(solver.active_index)
     bar = tqdm(total=config.max_sweeps, initial=sweep, desc="value iteration", unit="sweep",
@@ -292,11 +280,10 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
     converged = bool(residuals) and residuals[-1] < config.tolerance
 
     def checkpoint() -> None:
-        tmp = out_dir / "checkpoint.tmp.npz"
-        np.savez(tmp, q=qt.numpy(), sweep=np.int64(sweep), solve_s=np.float64(solve_s_before + time.perf_counter() - t_start),
-                 residuals=np.asarray(residuals, dtype=np.float64),
-                 config_json=np.frombuffer(json.dumps(config.to_dict()).encode(), dtype=np.uint8))
-        os.replace(tmp, ckpt_path)
+        solve_s = np.float64(solve_s_before + time.perf_counter() - t_start)
+        folder.save_checkpoint(lambda tmp: np.savez(
+            tmp, q=qt.numpy(), sweep=np.int64(sweep), solve_s=solve_s, residuals=np.asarray(residuals, dtype=np.float64),
+            config_json=np.frombuffer(json.dumps(config.to_dict()).encode(), dtype=np.uint8)))
 
     try:
         while not converged and sweep < config.max_sweeps:
@@ -306,7 +293,8 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
             sweep += 1
             residuals.append(residual)
             converged = residual < config.tolerance
-            log.writerow([sweep, f"{residual:.6g}", f"{solve_s_before + time.perf_counter() - t_start:.2f}"])
+            log.write({"sweep": sweep, "residual": f"{residual:.6g}",
+                       "wall_s": f"{solve_s_before + time.perf_counter() - t_start:.2f}"})
             if len(residuals) >= 3 and residuals[-2] > 0:
                 rate = min(residuals[-1] / residuals[-2], 0.9999)
                 if 0 < rate < 1 and residual > config.tolerance:
@@ -315,12 +303,11 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = True, progress: boo
             bar.set_postfix(residual=f"{residual:.2e}", refresh=False)
             bar.update(1)
             if time.perf_counter() - last_ckpt >= config.checkpoint_every_s:
-                log_file.flush()  # before the checkpoint: the log on disk covers every sweep it holds
-                checkpoint()
+                checkpoint()  # the log is flushed per row: on disk it covers every sweep the checkpoint holds
                 last_ckpt = time.perf_counter()
     finally:
         bar.close()
-        log_file.close()
+        log.close()
     solve_s = solve_s_before + time.perf_counter() - t_start
     checkpoint()
     summary = {
@@ -358,24 +345,25 @@ def build_config(argv: list[str] | None = None) -> tuple[SolveConfig, argparse.N
                     "same encounter model, reward and actions as the DQN. Writes OUT/table.npz, a policy file "
                     "acas-eval, acas-compare and the advisory node (policy_type table) read.")
     parser.add_argument("--config", type=Path, default=None, help="YAML preset (config/table/*.yaml)")
-    parser.add_argument("--out", type=Path, required=True, help="run folder (resumes from its checkpoint)")
-    parser.add_argument("--fresh", action="store_true", help="ignore an existing checkpoint in --out")
+    parser.add_argument("--out", type=Path, help="run folder to create")
+    parser.add_argument("--resume", type=Path, metavar="RUN",
+                        help="continue the solve in this folder from its last checkpoint")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_config_arguments(parser, SolveConfig)
     args = parser.parse_args(argv)
-    base = load_yaml(args.config) if args.config else {}
-    return SolveConfig.from_dict(merge_overrides(base, args, SolveConfig)), args
+    args.out, config = resolve_run(parser, args, SolveConfig, checkpoint="checkpoint.npz")
+    return config, args
 
 
 def main(argv: list[str] | None = None) -> int:
     try:
         config, args = build_config(argv)
-        summary = solve(config, args.out, resume=not args.fresh, progress=not args.no_progress)
+        summary = solve(config, args.out, resume=bool(args.resume), progress=not args.no_progress)
     except (ValueError, FileNotFoundError, OSError) as exc:
         print(f"acas-solve-table: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("acas-solve-table: interrupted; rerun the same command to resume from the checkpoint",
+        print("acas-solve-table: interrupted; resume with --resume RUN_FOLDER",
               file=sys.stderr)
         return 130
     print(json.dumps(summary, indent=2))

@@ -2,9 +2,7 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import json
-import os
 import subprocess
 import sys
 import time
@@ -13,13 +11,14 @@ from pathlib import Path
 import numpy as np
 import torch
 from acas_dqn_ros.core import __version__
-from acas_dqn_ros.core.checkpoint import save_weights
+from acas_dqn_ros.core.weights_file import save_weights
 from acas_dqn_ros.core.model import EncounterModel
 from tqdm import tqdm
 
-from .config import TrainConfig, add_config_arguments, dump_yaml, resolve_run
+from .config import TrainConfig, add_config_arguments, resolve_run
 from .dqn import QLearner, SampleGenerator, epsilon_at
-from .replay import ReplayMemory
+from .replay_memory import ReplayMemory
+from .run_folder import RunFolder
 
 LOG_COLUMNS = ("update", "samples", "wall_s", "train/loss", "train/q_mean", "train/target_mean",
                "train/epsilon", "perf/updates_per_s", "replay/size")
@@ -50,52 +49,35 @@ def pick_device(name: str) -> torch.device:
 
 
 class RunLogger:
-    """Namespaced scalars to CSV (always) and TensorBoard (when installed)."""
+    """Namespaced scalars to the run's CSV log (always) and TensorBoard (when installed)."""
 
-    def __init__(self, out_dir: Path, resume: bool):
-        self.csv_path = out_dir / "train_log.csv"
-        fresh = not (resume and self.csv_path.exists())
-        self._file = open(self.csv_path, "w" if fresh else "a", newline="")
-        self._csv = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
-        if fresh:
-            self._csv.writeheader()
+    def __init__(self, folder: RunFolder, resume_after: int | None):
+        self._csv = folder.log("train_log.csv", list(LOG_COLUMNS), resume_after)
         try:
             from torch.utils.tensorboard import SummaryWriter
-            self._tb = SummaryWriter(str(out_dir / "tensorboard"))
+            self._tb = SummaryWriter(str(folder.path / "tensorboard"))
         except ImportError:
             self._tb = None
 
     def log(self, row: dict) -> None:
-        self._csv.writerow(row)
-        self._file.flush()
+        self._csv.write(row)
         if self._tb is not None:
             for key, value in row.items():
                 if "/" in key:
                     self._tb.add_scalar(key, value, row["update"])
 
-    def truncate_after(self, update: int) -> None:
-        """Drop rows logged after the checkpoint a resumed run restarts from."""
-        self._file.close()
-        with open(self.csv_path, newline="") as f:
-            rows = [r for r in csv.DictReader(f) if int(r["update"]) <= update]
-        with open(self.csv_path, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
-            writer.writeheader()
-            writer.writerows(rows)
-        self._file = open(self.csv_path, "a", newline="")
-        self._csv = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
-
     def close(self) -> None:
-        self._file.close()
+        self._csv.close()
         if self._tb is not None:
             self._tb.close()
 
 
-def _save_checkpoint(out_dir: Path, learner: QLearner, generator: SampleGenerator, replay: ReplayMemory,
+def _save_checkpoint(folder: RunFolder, learner: QLearner, generator: SampleGenerator, replay: ReplayMemory,
                      rng: np.random.Generator, wall_s: float, config: TrainConfig) -> None:
     # The replay memory goes to a file of its own generation, named in the checkpoint, and
     # older generations are removed only once the new checkpoint is in place: a kill at any
     # point leaves a checkpoint whose replay file is the one saved with it.
+    out_dir = folder.path
     replay_name = f"replay.{learner.updates}.npz" if config.save_replay else ""
     if replay_name:
         replay.save(out_dir / replay_name)
@@ -110,9 +92,7 @@ def _save_checkpoint(out_dir: Path, learner: QLearner, generator: SampleGenerato
         "replay_file": replay_name,
         "config": config.to_dict(),
     }
-    tmp = out_dir / "checkpoint.pt.tmp"
-    torch.save(state, tmp)
-    os.replace(tmp, out_dir / "checkpoint.pt")
+    folder.save_checkpoint(lambda tmp: torch.save(state, tmp))
     for old in out_dir.glob("replay*.npz"):
         if old.name != replay_name:
             old.unlink()
@@ -121,7 +101,7 @@ def _save_checkpoint(out_dir: Path, learner: QLearner, generator: SampleGenerato
 def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bool = True,
           export: bool = True) -> Path:
     """Run (or resume) training; returns the path of the final weights file."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    folder = RunFolder(out_dir, config)
     if config.torch_threads > 0:
         torch.set_num_threads(config.torch_threads)
     rng = seed_everything(config.seed)
@@ -131,10 +111,9 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
     replay = ReplayMemory(config.replay_capacity, config.n_successors)
     generator = SampleGenerator(model, config.samples_per_update, config.n_successors, rng,
                                 coherent=config.policy_kind == "coherent")
-    logger = RunLogger(out_dir, resume)
     wall_before = 0.0
     if resume:
-        state = torch.load(out_dir / "checkpoint.pt", map_location=device, weights_only=True)
+        state = torch.load(folder.checkpoint_path, map_location=device, weights_only=True)
         learner.load_state_dict(state["learner"])
         generator.states = state["trajectory_states"].numpy().copy()
         if "trajectory_modes" in state:
@@ -145,10 +124,9 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
         replay_file = out_dir / state.get("replay_file", "replay.npz")
         if state["replay_saved"] and replay_file.is_file():
             replay.load(replay_file)
-        logger.truncate_after(learner.updates)
         print(f"resumed {out_dir} at update {learner.updates:,} ({learner.samples:,} samples, "
               f"replay {'restored' if len(replay) else 'to be refilled'})", file=sys.stderr)
-    dump_yaml(config, out_dir / "config.yaml")
+    logger = RunLogger(folder, learner.updates if resume else None)
 
     start = time.monotonic()
     # Algorithm 2 draws random actions for the first replay_initial_samples; a resumed run
@@ -193,14 +171,14 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
             due_time = time.monotonic() - last_ckpt >= config.checkpoint_every_s
             due_count = config.checkpoint_every_updates and learner.updates % config.checkpoint_every_updates == 0
             if due_time or due_count:
-                _save_checkpoint(out_dir, learner, generator, replay, rng,
+                _save_checkpoint(folder, learner, generator, replay, rng,
                                  wall_before + time.monotonic() - start, config)
                 last_ckpt = time.monotonic()
     finally:
         bar.close()
         logger.close()
     wall_s = wall_before + time.monotonic() - start
-    _save_checkpoint(out_dir, learner, generator, replay, rng, wall_s, config)
+    _save_checkpoint(folder, learner, generator, replay, rng, wall_s, config)
     weights = save_weights(
         out_dir / "weights.pt", learner.online.cpu(), config.model, outputs=learner.space.metadata(),
         train_config=config.to_dict(), seed=config.seed, code_version=code_version(),
@@ -248,7 +226,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="acas-train", description="Train the ACAS DQN (offline, ROS-free) and write its weights.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--config", type=Path, help="YAML preset, e.g. config/train/fast.yaml")
+    parser.add_argument("--config", type=Path, help="YAML preset, e.g. config/train/paper.yaml")
     parser.add_argument("--out", type=Path, help="run folder to create (runs/NAME)")
     parser.add_argument("--resume", type=Path, metavar="RUN",
                         help="continue the run in this folder from its last checkpoint")

@@ -26,6 +26,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from acas_dqn_ros.core.network import relu_mlp_forward
 
 @dataclass
 class ReluNetwork:
@@ -51,11 +52,8 @@ class ReluNetwork:
     def n_relus(self) -> int:
         return sum(w.shape[0] for w in self.weights[:-1])
 
-    def forward(self, x: np.ndarray) -> np.ndarray:
-        h = np.asarray(x, dtype=np.float64)
-        for w, b in zip(self.weights[:-1], self.biases[:-1]):
-            h = np.maximum(h @ w.T + b, 0.0)
-        return h @ self.weights[-1].T + self.biases[-1]
+    def forward(self, x: np.ndarray, active: list | None = None) -> np.ndarray:
+        return relu_mlp_forward(self.weights, self.biases, x, active)
 
     def with_output_map(self, out_matrix: np.ndarray, out_offset: np.ndarray) -> "ReluNetwork":
         """The same network followed by y' = out_matrix y + out_offset (folded into the last layer)."""
@@ -228,12 +226,8 @@ def attack_case(net: ReluNetwork, case: Case, x_lo, x_hi, rng: np.random.Generat
     x = rng.uniform(x_lo, x_hi, size=(starts, len(x_lo)))
     step = width / 10.0
     for k in range(steps):
-        acts, h = [], x
-        for w, b in zip(net.weights[:-1], net.biases[:-1]):
-            z = h @ w.T + b
-            acts.append(z > 0)
-            h = np.maximum(z, 0.0)
-        rows = (h @ net.weights[-1].T + net.biases[-1]) @ case.matrix.T + case.offset
+        acts: list = []
+        rows = net.forward(x, acts) @ case.matrix.T + case.offset
         worst = np.argmin(rows, axis=1)
         g = case.matrix[worst] @ net.weights[-1]  # d row / d h_last, per start
         for i in range(len(net.weights) - 2, -1, -1):

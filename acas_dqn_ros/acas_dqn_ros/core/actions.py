@@ -43,3 +43,23 @@ def action_table() -> list[dict]:
         {"code": i, "name": name, "bank_deg": bank}
         for i, (name, bank) in enumerate(zip(ACTION_NAMES, ACTION_BANK_DEG))
     ]
+
+
+INVALID_LABEL = "INVALID"
+"""What an advisory that must not be followed is called wherever advisories are shown."""
+
+
+def advisory_label(code: int, valid: bool = True) -> str:
+    """The name of an advisory as shown to people: its action name, or INVALID."""
+    return ACTION_NAMES[code] if valid and 0 <= code < NUM_ACTIONS else INVALID_LABEL
+
+
+ADVISORY_COLORS: tuple[str, ...] = ("#1b7f3b", "#8fd18f", "#f4f4f4", "#8fb8e8", "#5a5a8c", "#f2d94e")
+"""One colour per advisory (action order), used by every plot and by the RViz markers."""
+INVALID_COLOR = "#e02020"
+
+
+def advisory_rgb(code: int, valid: bool = True) -> tuple[float, float, float]:
+    """An advisory's colour as RGB in 0..1 (RViz markers)."""
+    hex_color = ADVISORY_COLORS[code] if valid and 0 <= code < NUM_ACTIONS else INVALID_COLOR
+    return tuple(int(hex_color[i:i + 2], 16) / 255.0 for i in (1, 3, 5))

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import IS_ALERT, NUM_ACTIONS, PSI, RANGE, STATE_DIM, THETA, TURN_SENSE, V_OWN
+from .actions import IS_ALERT, NUM_ACTIONS, RANGE, STATE_DIM, TURN_SENSE
 from .advisor import INITIAL_MODE, Advisor
-from .model import EncounterModel, wrap_angle
+from .model import EncounterModel
 
 
 @dataclass(frozen=True)
@@ -254,22 +254,3 @@ def format_report(report: dict) -> str:
             cells.append(("n/a" if value is None else fmt.format(value)).rjust(width))
         lines.append(label.ljust(22) + " | " + " | ".join(cells))
     return "\n".join(lines)
-
-
-def world_tracks(states: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Rebuild top-down tracks from a relative-state history (T + 1, N, 5).
-
-    The ownship starts at the origin heading east; in the model it flies straight through
-    each period and turns at its end by -(psi' - psi). Returns (own_xy, intruder_xy), each
-    (T + 1, N, 2), in metres.
-    """
-    n_t, n = states.shape[:2]
-    own = np.zeros((n_t, n, 2))
-    headings = np.zeros((n_t, n))
-    for t in range(n_t - 1):
-        step = (states[t, :, V_OWN] * dt_s)[:, None]
-        own[t + 1] = own[t] + step * np.stack([np.cos(headings[t]), np.sin(headings[t])], axis=1)
-        headings[t + 1] = headings[t] - wrap_angle(states[t + 1, :, PSI] - states[t, :, PSI])
-    bearing = headings + states[:, :, THETA]
-    intruder = own + states[:, :, RANGE, None] * np.stack([np.cos(bearing), np.sin(bearing)], axis=2)
-    return own, intruder

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS
+from .network import denormalize_states, normalize_states, relu_mlp_forward
 from .advisor import MODE_LOOKUP, OutputSpace, output_space
 from .network import QNetwork
 
@@ -204,9 +205,6 @@ class NNetModel:
 
     def evaluate(self, states: np.ndarray) -> np.ndarray:
         x = np.clip(np.asarray(states, dtype=np.float64), self.input_min, self.input_max)
-        h = (x - self.mean[:-1]) / self.range[:-1]
-        for i, (w, b) in enumerate(self.layers):
-            h = h @ w.T + b
-            if i < len(self.layers) - 1:
-                h = np.maximum(h, 0.0)
-        return h * self.range[-1] + self.mean[-1]
+        h = normalize_states(x, self.mean[:-1], self.range[:-1])
+        out = relu_mlp_forward([w for w, _ in self.layers], [b for _, b in self.layers], h)
+        return denormalize_states(out, self.mean[-1], self.range[-1])

@@ -9,10 +9,35 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import numpy as np
 import torch
 from torch import nn
 
 from .actions import NUM_ACTIONS, STATE_DIM
+
+
+def normalize_states(raw, state_mean, state_range):
+    """Raw SI states to the network's input units (numpy or torch)."""
+    return (raw - state_mean) / state_range
+
+
+def denormalize_states(normalized, state_mean, state_range):
+    """The network's input units back to raw SI states."""
+    return normalized * state_range + state_mean
+
+
+def relu_mlp_forward(weights: Sequence[np.ndarray], biases: Sequence[np.ndarray], x: np.ndarray,
+                     active: list | None = None) -> np.ndarray:
+    """The numpy forward pass of a ReLU MLP (float64): y = W[-1] relu(... relu(W[0] x + b[0]) ...)
+    + b[-1]; every consumer of exported weights (NNet files, the verifier) uses this one.
+    With `active` a list, each hidden layer's ReLU on/off mask is appended to it."""
+    h = np.asarray(x, dtype=np.float64)
+    for w, b in zip(weights[:-1], biases[:-1]):
+        z = h @ w.T + b
+        if active is not None:
+            active.append(z > 0)
+        h = np.maximum(z, 0.0)
+    return h @ weights[-1].T + biases[-1]
 
 
 class QNetwork(nn.Module):
@@ -34,7 +59,7 @@ class QNetwork(nn.Module):
         self.layers = nn.Sequential(*layers)
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
-        return self.layers((state - self.state_mean) / self.state_range)
+        return self.layers(normalize_states(state, self.state_mean, self.state_range))
 
     def linear_layers(self) -> list[nn.Linear]:
         return [m for m in self.layers if isinstance(m, nn.Linear)]

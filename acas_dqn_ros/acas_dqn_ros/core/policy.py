@@ -14,7 +14,7 @@ import torch
 
 from .actions import COC, NUM_ACTIONS
 from .advisor import OutputSpace, output_space, output_space_from_metadata
-from .checkpoint import WeightsFileError, load_weights, model_config_of
+from .weights_file import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
 from .network import QNetwork
 
@@ -66,11 +66,13 @@ class CocPolicy:
         return q
 
 
-SHIPPED_WEIGHTS = {"coherent": "acas_dqn_coherent.pt", "memoryless": "acas_dqn_fast.pt"}
-SHIPPED_TABLES = {"coherent": "score_table_coherent.npz", "memoryless": "score_table_default.npz"}
 POLICY_VARIANTS = {"coherent": "coherent", "paper": "memoryless"}
-"""Shipped variants: coherent (the default: the mode is part of the state) and paper (the
-paper's memoryless MDP)."""
+"""Shipped variants and the output-space kind each one has: coherent (the default: the mode
+is part of the state) and paper (the paper's MDP, whose policy has no memory: the kind the
+policy files record is "memoryless"). Files, presets, flags and result folders are named by
+the variant: acas_dqn_<variant>.pt, score_table_<variant>.npz, config/train/<variant>.yaml."""
+SHIPPED_WEIGHTS = {variant: f"acas_dqn_{variant}.pt" for variant in POLICY_VARIANTS}
+SHIPPED_TABLES = {variant: f"score_table_{variant}.npz" for variant in POLICY_VARIANTS}
 
 
 def _weights_dir() -> Path:
@@ -78,16 +80,16 @@ def _weights_dir() -> Path:
 
 
 def default_weights_path(variant: str = "coherent") -> Path:
-    """The shipped network of a variant (config/train/coherent.yaml or config/train/fast.yaml)."""
-    return _weights_dir() / SHIPPED_WEIGHTS[POLICY_VARIANTS[variant]]
+    """The shipped network of a variant (config/train/coherent.yaml or config/train/paper.yaml)."""
+    return _weights_dir() / SHIPPED_WEIGHTS[variant]
 
 
 POLICY_TYPES = ("dqn", "table")
 
 
 def default_table_path(variant: str = "coherent") -> Path:
-    """The shipped score table of a variant (config/table/coherent.yaml or config/table/default.yaml)."""
-    return _weights_dir() / SHIPPED_TABLES[POLICY_VARIANTS[variant]]
+    """The shipped score table of a variant (config/table/coherent.yaml or config/table/paper.yaml)."""
+    return _weights_dir() / SHIPPED_TABLES[variant]
 
 
 def default_policy_path(policy_type: str = "dqn", variant: str = "coherent") -> Path:

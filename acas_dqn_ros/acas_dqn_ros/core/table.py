@@ -22,7 +22,7 @@ import numpy as np
 
 from .actions import PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
 from .advisor import output_space_from_metadata
-from .checkpoint import WeightsFileError, layout_metadata, validate_layout
+from .weights_file import WeightsFileError, layout_metadata, validate_layout
 from .config import EncounterModelConfig
 
 TABLE_FORMAT_NAME = "acas-dqn-score-table"

@@ -16,8 +16,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .actions import BANK_MEAN_DEG, COC, IS_ALERT
-from .model import EncounterModel, relative_state, wrap_angle
+from .actions import BANK_MEAN_DEG, COC, IS_ALERT, PSI, RANGE, THETA, V_OWN
+from .model import EncounterModel, relative_state, segment_min_distance, wrap_angle
+from .timing import PeriodClock
 
 
 @dataclass(frozen=True)
@@ -113,46 +114,67 @@ def relative_states_at(own: Kinematics, intruders: list[Kinematics], t_s: float)
     return relative_state([o.x_m, o.y_m], o.heading_rad, o.speed_mps, xy, k[:, 3], k[:, 4])
 
 
-def period_min_separation(own: Kinematics, intruder: Kinematics, dt_s: float) -> float:
-    """Smallest separation while both fly straight for dt_s from the same time."""
-    from .model import segment_min_distance
-
-    p0 = np.array([intruder.x_m - own.x_m, intruder.y_m - own.y_m])
+def relative_motion(own: Kinematics, intruder: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+    """The intruder's position (m) and velocity (m/s) relative to the ownship, both taken
+    at their own times' positions: the one definition every separation figure uses."""
+    p = np.array([intruder.x_m - own.x_m, intruder.y_m - own.y_m])
     v = np.array([intruder.speed_mps * np.cos(intruder.heading_rad) - own.speed_mps * np.cos(own.heading_rad),
                   intruder.speed_mps * np.sin(intruder.heading_rad) - own.speed_mps * np.sin(own.heading_rad)])
-    return float(segment_min_distance(p0[0], p0[1], v[0] * dt_s, v[1] * dt_s))
+    return p, v
 
 
-def alert_bank(code: int) -> float:
-    """Commanded bank of an advisory in degrees; NaN under COC."""
-    return float(BANK_MEAN_DEG[code]) if IS_ALERT[code] else float("nan")
-
-
-def period_boundary_at_or_after(t_s: float, dt_s: float) -> float:
-    """The advisory timing, one definition for every node: advisory periods start at whole
-    multiples of dt_s on the (sim) clock; this is the first boundary at or after t_s."""
-    return float(np.ceil(t_s / dt_s - 1e-9) * dt_s)
-
-
-def period_start_at(t_s: float, dt_s: float) -> float:
-    """Start of the advisory period that contains t_s (see period_boundary_at_or_after)."""
-    return float(np.floor(t_s / dt_s + 1e-9) * dt_s)
-
-
-def check_encounter_start(start_s: float, dt_s: float) -> None:
-    """An encounter starts on an advisory period boundary (0: at the first clock reading)."""
-    if start_s > 0.0 and abs(period_boundary_at_or_after(start_s, dt_s) - start_s) > 1e-6:
-        raise ValueError(f"encounter_start_s {start_s:g} s is not a multiple of the advisory period {dt_s:g} s: "
-                         f"advisories are issued at multiples of the period; use "
-                         f"{period_boundary_at_or_after(start_s, dt_s):g}")
+def period_min_separation(own: Kinematics, intruder: Kinematics, dt_s: float) -> float:
+    """Smallest separation while both fly straight for dt_s from the same time."""
+    p, v = relative_motion(own, intruder)
+    return float(segment_min_distance(p[0], p[1], v[0] * dt_s, v[1] * dt_s))
 
 
 def closest_approach(own: Kinematics, intruder: Kinematics) -> tuple[float, float]:
     """Straight-line time (s, from own.t_s) and distance (m) of closest approach of two
     aircraft at the same time."""
-    px, py = intruder.x_m - own.x_m, intruder.y_m - own.y_m
-    vx = intruder.speed_mps * np.cos(intruder.heading_rad) - own.speed_mps * np.cos(own.heading_rad)
-    vy = intruder.speed_mps * np.sin(intruder.heading_rad) - own.speed_mps * np.sin(own.heading_rad)
-    v2 = vx * vx + vy * vy
-    t = 0.0 if v2 < 1e-12 else -(px * vx + py * vy) / v2
-    return float(t), float(np.hypot(px + vx * max(t, 0.0), py + vy * max(t, 0.0)))
+    p, v = relative_motion(own, intruder)
+    v2 = float(v @ v)
+    t = 0.0 if v2 < 1e-12 else -float(p @ v) / v2
+    return t, float(np.hypot(*(p + v * max(t, 0.0))))
+
+
+def separation_between(own0: Kinematics, int0: Kinematics, own1: Kinematics, int1: Kinematics,
+                       clock: PeriodClock) -> float:
+    """Exact smallest separation between two samples of the same two aircraft (each pair at
+    one time): both fly straight except at period boundaries, so the interval is split at
+    the boundary and each straight piece is measured. A gap of more than one boundary has
+    no exact path: the samples and the boundary are measured instead."""
+    points = [(int0.x_m - own0.x_m, int0.y_m - own0.y_m)]
+    t_b = clock.next_boundary_after(own0.t_s)
+    if own0.t_s < t_b < own1.t_s:
+        a, b = int0.at(t_b), own0.at(t_b)  # flown straight until the boundary
+        points.append((a.x_m - b.x_m, a.y_m - b.y_m))
+        if own1.t_s > t_b + clock.period_s:
+            points.append((int1.x_m - own1.x_m, int1.y_m - own1.y_m))
+            return float(min(np.hypot(*q) for q in points))
+    points.append((int1.x_m - own1.x_m, int1.y_m - own1.y_m))
+    return float(min(segment_min_distance(p[0], p[1], q[0] - p[0], q[1] - p[1]) for p, q in zip(points, points[1:])))
+
+
+def world_tracks(states: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rebuild top-down tracks from a relative-state history (T + 1, N, 5).
+
+    The ownship starts at the origin heading east; in the model it flies straight through
+    each period and turns at its end by -(psi' - psi). Returns (own_xy, intruder_xy), each
+    (T + 1, N, 2), in metres.
+    """
+    n_t, n = states.shape[:2]
+    own = np.zeros((n_t, n, 2))
+    headings = np.zeros((n_t, n))
+    for t in range(n_t - 1):
+        step = (states[t, :, V_OWN] * dt_s)[:, None]
+        own[t + 1] = own[t] + step * np.stack([np.cos(headings[t]), np.sin(headings[t])], axis=1)
+        headings[t + 1] = headings[t] - wrap_angle(states[t + 1, :, PSI] - states[t, :, PSI])
+    bearing = headings + states[:, :, THETA]
+    intruder = own + states[:, :, RANGE, None] * np.stack([np.cos(bearing), np.sin(bearing)], axis=2)
+    return own, intruder
+
+
+def alert_bank(code: int) -> float:
+    """Commanded bank of an advisory in degrees; NaN under COC."""
+    return float(BANK_MEAN_DEG[code]) if IS_ALERT[code] else float("nan")

@@ -7,7 +7,7 @@ from ..common import declare
 from ..core.config import EncounterModelConfig
 from ..core.model import EncounterModel
 from ..core.scenario import load_scenario
-from ..core.world import check_encounter_start
+from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
 
 
 def declare_model(node) -> EncounterModelConfig:
@@ -28,7 +28,7 @@ def declare_scenario(node, model):
 
 def declare_flight(node, noise: str):
     """Parameters shared by the nodes that fly aircraft. Returns (model, scenario, seed);
-    sets node.rate_hz, node.frame_id and node.start_s."""
+    sets node.rate_hz, node.frame_id, node.start_s and node.periods (the PeriodClock)."""
     model = EncounterModel(declare_model(node))
     scenario = declare_scenario(node, model)
     node.rate_hz = declare(node, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
@@ -36,8 +36,9 @@ def declare_flight(node, noise: str):
     node.frame_id = declare(node, "frame_id", "map", "local ENU frame of the published states", read_only=True)
     seed = declare(node, "seed", -1, f"{noise} seed; -1: the scenario's", read_only=True,
                    min_value=-1, max_value=2**31 - 1)
-    node.start_s = declare(node, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s: a "
+    node.start_s = declare(node, "encounter_start_s", DEFAULT_ENCOUNTER_START_S, "ROS time at which the encounter starts, s: a "
                            "multiple of the advisory period; 0: the period in progress at the first clock reading",
                            read_only=True, min_value=0.0, max_value=1.0e10)
-    check_encounter_start(node.start_s, model.config.dt_s)
+    node.periods = PeriodClock(model.config.dt_s)
+    node.periods.check_start(node.start_s)
     return model, scenario, (scenario.seed if seed < 0 else seed)

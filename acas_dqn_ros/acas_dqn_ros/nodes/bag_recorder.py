@@ -6,7 +6,9 @@ from pathlib import Path
 
 from rclpy.node import Node
 
-from ..bag import RECORDED_TOPICS, TYPE_OF, msg_class, typestore
+from .. import topics
+from ..bag import msg_class, typestore
+from ..topics import RECORDED_TOPICS, TYPE_OF
 from ..common import StartupError, declare, reject_runtime_changes, run_node
 from ..qos import ADVISORY_SUB_QOS, STATE_QOS, STATUS_QOS
 
@@ -30,7 +32,7 @@ class BagRecorder(Node):
         self.writer.open()
         self.count = 0
         for topic in RECORDED_TOPICS:
-            qos = ADVISORY_SUB_QOS if topic == "advisory" else STATUS_QOS if topic.startswith("encounter") else STATE_QOS
+            qos = {topics.ADVISORY: ADVISORY_SUB_QOS, topics.ENCOUNTER_STATUS: STATUS_QOS}.get(topic, STATE_QOS)
             full = self.resolve_topic_name(topic)
             connection = self.writer.add_connection(full, TYPE_OF[topic], typestore=store)
             self.create_subscription(msg_class(TYPE_OF[topic]), topic,

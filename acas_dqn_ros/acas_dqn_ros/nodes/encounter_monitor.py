@@ -14,31 +14,15 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray, EncounterStatus, IntruderSeparation
 
-from ..common import (
-    TOPIC_ADVISORY,
-    TOPIC_INTRUDER_ARRAY,
-    TOPIC_INTRUDER_STATES,
-    TOPIC_MARKERS,
-    TOPIC_OWNSHIP_STATE,
-    TOPIC_STATUS,
-    StartupError,
-    declare,
-    now_s,
-    reject_runtime_changes,
-    run_node,
-    s_to_stamp,
-    stamp_to_s,
-)
-from ..core.actions import ACTION_NAMES, NUM_ACTIONS
+from .. import topics
+from ..common import StartupError, declare, now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s
+from ..core.actions import COC, NUM_ACTIONS, advisory_label, advisory_rgb
 from ..core.config import EncounterModelConfig
 from ..core.evaluate import alert_statistics
-from ..core.model import segment_min_distance
 from ..core.scenario import load_scenario
-from ..core.world import Kinematics, check_encounter_start, closest_approach
+from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
+from ..core.world import Kinematics, closest_approach, separation_between
 from ..qos import ADVISORY_SUB_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
-
-ADVISORY_RGB = {0: (0.1, 0.5, 0.23), 1: (0.56, 0.82, 0.56), 2: (0.95, 0.95, 0.95), 3: (0.56, 0.72, 0.91),
-                4: (0.35, 0.35, 0.55), 5: (0.95, 0.85, 0.3)}
 
 
 class EncounterMonitor(Node):
@@ -51,7 +35,7 @@ class EncounterMonitor(Node):
                                    read_only=True, min_value=0.0, max_value=1e5)
             self.nmac_m = declare(self, "nmac_threshold_m", defaults.nmac_m, "NMAC below this, m",
                                   read_only=True, min_value=0.0, max_value=1e5)
-            self.start_s = declare(self, "encounter_start_s", 10.0, "ROS time at which the encounter starts, s",
+            self.start_s = declare(self, "encounter_start_s", DEFAULT_ENCOUNTER_START_S, "ROS time at which the encounter starts, s",
                                    read_only=True, min_value=0.0, max_value=1e10)
             self.duration_s = declare(self, "duration_s", 0.0, "encounter length, s; 0: the scenario's, in whole "
                                       "advisory periods (no scenario: until shutdown)",
@@ -68,13 +52,14 @@ class EncounterMonitor(Node):
                                     read_only=True, min_value=0.01, max_value=600.0)
             self.marker_period_s = declare(self, "marker_period_s", 0.5, "simulated seconds between marker updates",
                                            read_only=True, min_value=0.01, max_value=60.0)
+            self.periods = PeriodClock(self.period_s)
             self.scenario = ""
             if scenario:
                 spec = load_scenario(scenario)
                 self.scenario = spec.name
                 if self.duration_s == 0.0:
-                    self.duration_s = math.ceil(spec.duration_s / self.period_s - 1e-9) * self.period_s
-            check_encounter_start(self.start_s, self.period_s)
+                    self.duration_s = self.periods.whole_periods(spec.duration_s)
+            self.periods.check_start(self.start_s)
         except (ValueError, FileNotFoundError) as exc:
             raise StartupError(f"encounter_monitor: {exc}") from exc
         reject_runtime_changes(self)
@@ -88,13 +73,13 @@ class EncounterMonitor(Node):
         self.finished = False
         self.done = False  # run_node stops spinning once set
         self.last_marker_s = -math.inf
-        self.pub_status = self.create_publisher(EncounterStatus, TOPIC_STATUS, STATUS_QOS)
-        self.pub_markers = self.create_publisher(MarkerArray, TOPIC_MARKERS, MARKER_QOS)
-        self.create_subscription(AircraftState, TOPIC_OWNSHIP_STATE, self._on_own, STATE_QOS)
-        self.create_subscription(AircraftState, TOPIC_INTRUDER_STATES, self._on_intruder, STATE_QOS)
-        self.create_subscription(AircraftStateArray, TOPIC_INTRUDER_ARRAY,
+        self.pub_status = self.create_publisher(EncounterStatus, topics.ENCOUNTER_STATUS, STATUS_QOS)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.ENCOUNTER_MARKERS, MARKER_QOS)
+        self.create_subscription(AircraftState, topics.OWNSHIP_STATE, self._on_own, STATE_QOS)
+        self.create_subscription(AircraftState, topics.INTRUDER_STATES, self._on_intruder, STATE_QOS)
+        self.create_subscription(AircraftStateArray, topics.INTRUDER_ARRAY,
                                  lambda arr: [self._on_intruder(m) for m in arr.states], STATE_QOS)
-        self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
+        self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(0.1, self._on_timer)
 
     @staticmethod
@@ -117,7 +102,7 @@ class EncounterMonitor(Node):
             return  # an advisory for a period after the encounter's last one
         code = int(msg.code)
         self.advisories.append({"t_s": round(t, 3), "code": code, "valid": bool(msg.valid),
-                                "advisory": ACTION_NAMES[code] if code < NUM_ACTIONS else "INVALID",
+                                "advisory": advisory_label(code, bool(msg.valid)),
                                 "reason": msg.reason})
 
     def _on_own(self, msg: AircraftState) -> None:
@@ -141,10 +126,10 @@ class EncounterMonitor(Node):
             rng = math.hypot(at.x_m - own.x_m, at.y_m - own.y_m)
             # Extrapolation is exact only inside one period (speeds step at boundaries):
             # the minimum is advanced from state pairs in the same period.
-            if self._exact(intr.t_s, own.t_s):
+            if self.periods.straight_between(intr.t_s, own.t_s):
                 sep = rng
                 if iid in self.prev and own.t_s > self.prev[iid][0].t_s:
-                    sep = self._separation_since(*self.prev[iid], own, at)
+                    sep = separation_between(*self.prev[iid], own, at, self.periods)
                 self.prev[iid] = (own, at)
                 self.min_sep[iid] = min(self.min_sep.get(iid, math.inf), sep)
             elif iid not in self.min_sep:
@@ -164,32 +149,6 @@ class EncounterMonitor(Node):
             self.last_marker_s = own.t_s
             self.pub_markers.publish(self._markers(own))
 
-    def _period(self, t_s: float) -> int:
-        return math.floor((t_s - self.start_s) / self.period_s + 1e-9)
-
-    def _exact(self, t_from: float, t_to: float) -> bool:
-        """Whether a state at t_from extrapolates exactly to t_to: no period boundary
-        between them (flying up to a boundary is fine, back across one is not)."""
-        k = self._period(t_from)
-        if t_to >= t_from:
-            return t_to <= self.start_s + (k + 1) * self.period_s + 1e-9
-        return t_to >= self.start_s + k * self.period_s - 1e-9
-
-    def _separation_since(self, own0: Kinematics, int0: Kinematics, own1: Kinematics, int1: Kinematics) -> float:
-        """Exact smallest separation between two samples: both fly straight except at
-        period boundaries, so split the interval there and take each linear piece."""
-        points = [(own0.t_s, int0.x_m - own0.x_m, int0.y_m - own0.y_m)]
-        t_b = self.start_s + (self._period(own0.t_s) + 1) * self.period_s
-        if own0.t_s < t_b < own1.t_s:
-            a, b = int0.at(t_b), own0.at(t_b)  # flown straight until the boundary
-            points.append((t_b, a.x_m - b.x_m, a.y_m - b.y_m))
-            if own1.t_s > t_b + self.period_s:  # a gap of several periods: no exact path
-                points.append((own1.t_s, int1.x_m - own1.x_m, int1.y_m - own1.y_m))
-                return min(math.hypot(p[1], p[2]) for p in points)
-        points.append((own1.t_s, int1.x_m - own1.x_m, int1.y_m - own1.y_m))
-        return min(float(segment_min_distance(p[1], p[2], q[1] - p[1], q[2] - p[2]))
-                   for p, q in zip(points, points[1:]))
-
     def _marker(self, ns: str, mid: int, mtype: int, rgb, scale: float, stamp) -> Marker:
         m = Marker()
         m.header.frame_id = self.frame_id
@@ -204,7 +163,7 @@ class EncounterMonitor(Node):
         arr = MarkerArray()
         stamp = self.get_clock().now().to_msg()
         s_to_stamp(own.t_s, stamp)
-        code = self.advisories[-1]["code"] if self.advisories else 5
+        code = self.advisories[-1]["code"] if self.advisories else COC
         valid = self.advisories[-1]["valid"] if self.advisories else True
         aircraft = [(self.own_id, own, (0.1, 0.3, 0.9))] + [
             (iid, k.at(own.t_s), (0.9, 0.15, 0.15)) for iid, k in sorted(self.intruders.items())]
@@ -219,9 +178,9 @@ class EncounterMonitor(Node):
             track.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in self.tracks.get(
                 "ownship" if i == 0 else name, [])[-600:]]
             arr.markers.append(track)
-        text = self._marker("advisory", 0, Marker.TEXT_VIEW_FACING, ADVISORY_RGB.get(code, (1, 0, 0)), 80.0, stamp)
+        text = self._marker("advisory", 0, Marker.TEXT_VIEW_FACING, advisory_rgb(code, valid), 80.0, stamp)
         text.pose.position.x, text.pose.position.y, text.pose.position.z = own.x_m, own.y_m + 150.0, 50.0
-        text.text = (ACTION_NAMES[code] if valid and code < NUM_ACTIONS else "INVALID") + \
+        text.text = advisory_label(code, valid) + \
             f"  sep {min(self.min_sep.values(), default=float('nan')):.0f} m"
         arr.markers.append(text)
         return arr

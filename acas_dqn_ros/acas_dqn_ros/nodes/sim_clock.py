@@ -9,17 +9,10 @@ from rosgraph_msgs.msg import Clock
 
 from acas_msgs_py.msg import Advisory
 
-from ..common import (
-    TOPIC_ADVISORY,
-    TOPIC_INTRUDER_ARRAY,
-    TOPIC_OWNSHIP_STATE,
-    StartupError,
-    declare,
-    reject_runtime_changes,
-    run_node,
-    s_to_stamp,
-    stamp_to_s,
-)
+from .. import topics
+from ..common import StartupError, declare, encounter_graph_ready, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s
+from ..core.config import EncounterModelConfig
+from ..core.timing import DEFAULT_ENCOUNTER_START_S
 from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS
 
 
@@ -31,7 +24,7 @@ class SimClock(Node):
                                  min_value=0.01, max_value=1000.0)
             self.step_s = declare(self, "step_s", 0.05, "simulated seconds per /clock message", read_only=True,
                                   min_value=0.001, max_value=1.0)
-            self.t_s = declare(self, "start_s", 10.0, "simulated time of the first /clock message, s",
+            self.t_s = declare(self, "start_s", DEFAULT_ENCOUNTER_START_S, "simulated time of the first /clock message, s",
                                read_only=True, min_value=0.0, max_value=1.0e10)
             self.end_s = declare(self, "end_s", 0.0, "stop advancing at this simulated time (0: never), s",
                                  read_only=True, min_value=0.0, max_value=1.0e10)
@@ -47,7 +40,8 @@ class SimClock(Node):
             self.lockstep = declare(self, "lockstep", False,
                                     "hold the clock half-way through a period until that period's advisory "
                                     "is out (equipped graphs: deterministic on a loaded machine)", read_only=True)
-            self.period_s = declare(self, "advisory_period_s", 5.0, "the advisory period (lockstep), s",
+            self.period_s = declare(self, "advisory_period_s", EncounterModelConfig().dt_s,
+                                    "the advisory period (lockstep), s; default: the model's dt",
                                     read_only=True, min_value=0.01, max_value=600.0)
             self.extra_subscribers = declare(self, "extra_subscribers", 0, "further subscribers of every stream "
                                              "to wait for (a bag recorder: 1)", read_only=True,
@@ -55,15 +49,16 @@ class SimClock(Node):
         except ValueError as exc:
             raise StartupError(f"sim_clock: {exc}") from exc
         reject_runtime_changes(self)
-        self.pub = self.create_publisher(Clock, "/clock", CLOCK_QOS)
+        self.pub = self.create_publisher(Clock, topics.CLOCK, CLOCK_QOS)
         self.t0_real = None if self.wait_for_graph else time.monotonic() + self.hold_s
         self.start_s = self.t_s
         self.first_cycle_done = False
         self.last_advisory_s: float | None = None
-        if (self.wait_for_graph or self.lockstep) and self.equipped:
+        self.listens = (self.wait_for_graph or self.lockstep) and self.equipped
+        if self.listens:
             # The advisory node computes the start's cycle while the clock holds, once it has
             # every state stamped at the start: that advisory says the graph carries data.
-            self.create_subscription(Advisory, TOPIC_ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
+            self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
         self.create_timer(self.step_s / self.scale, self._tick)
 
     def _on_advisory(self, msg: Advisory) -> None:
@@ -73,17 +68,10 @@ class SimClock(Node):
             self.last_advisory_s = max(t, self.last_advisory_s or t)
 
     def graph_ready(self) -> bool:
-        """Every stream of the encounter has its publisher and subscribers (relative names:
-        the graph in this node's namespace)."""
-        n = int(self.equipped) + self.extra_subscribers
-        ready = (self.count_publishers(TOPIC_OWNSHIP_STATE) >= 1
-                 and self.count_subscribers(TOPIC_OWNSHIP_STATE) >= 1 + n
-                 and self.count_publishers(TOPIC_INTRUDER_ARRAY) >= 1
-                 and self.count_subscribers(TOPIC_INTRUDER_ARRAY) >= 1 + n)
-        if self.equipped:  # ownship_dynamics and the monitor listen to the advisories
-            ready = (ready and self.first_cycle_done and self.count_publishers(TOPIC_ADVISORY) >= 1
-                     and self.count_subscribers(TOPIC_ADVISORY) >= 3 + self.extra_subscribers)  # and this node
-        return ready
+        """The encounter's streams are connected and, when equipped, the advisory of the
+        start's cycle is out (the graph carries data, not only endpoints)."""
+        connected = encounter_graph_ready(self, self.equipped, self.extra_subscribers, self.listens)
+        return connected and (self.first_cycle_done or not self.equipped)
 
     def _tick(self) -> None:
         if self.t0_real is None:

@@ -23,6 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import topics
+from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
+
 
 def platform_jitter(duration_s: float = 10.0) -> dict:
     """What the machine itself does to a latency tail, with no ROS at all.
@@ -107,8 +110,8 @@ def relay_main() -> int:
 
         def __init__(self):
             super().__init__("acas_bench_relay")
-            self.pub = self.create_publisher(Advisory, "advisory", ADVISORY_QOS)
-            self.create_subscription(AircraftState, "ownship/state", self.relay, STATE_QOS)
+            self.pub = self.create_publisher(Advisory, topics.ADVISORY, ADVISORY_QOS)
+            self.create_subscription(AircraftState, topics.OWNSHIP_STATE, self.relay, STATE_QOS)
 
         def relay(self, msg: AircraftState) -> None:
             out = Advisory()
@@ -129,6 +132,8 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     from ..common import s_to_stamp, stop_process
     from ..qos import ADVISORY_SUB_QOS, STATE_QOS
 
+    periods = PeriodClock(period_s)
+
     if relay:
         cmd = [sys.executable, "-m", "acas_dqn_ros.tools.bench_ros", "--relay"]
     else:
@@ -138,20 +143,20 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
                "-p", "diagnostics_rate_hz:=0.1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     node = rclpy.create_node(f"acas_bench_{n_intruders}")
-    pub_own = node.create_publisher(AircraftState, "ownship/state", STATE_QOS)
-    pub_int = node.create_publisher(AircraftState, "intruders/state", STATE_QOS)
-    pub_arr = node.create_publisher(AircraftStateArray, "intruders/state_array", STATE_QOS)
+    pub_own = node.create_publisher(AircraftState, topics.OWNSHIP_STATE, STATE_QOS)
+    pub_int = node.create_publisher(AircraftState, topics.INTRUDER_STATES, STATE_QOS)
+    pub_arr = node.create_publisher(AircraftStateArray, topics.INTRUDER_ARRAY, STATE_QOS)
     sent: dict[int, float] = {}
     lat: list[float] = []
     valid = [0]
 
     def on_adv(msg: Advisory) -> None:
-        key = round((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9) / period_s)
+        key = periods.index_at(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
         if key in sent:
             lat.append(time.perf_counter() - sent.pop(key))
             valid[0] += bool(msg.valid)
 
-    node.create_subscription(Advisory, "advisory", on_adv, ADVISORY_SUB_QOS)
+    node.create_subscription(Advisory, topics.ADVISORY, on_adv, ADVISORY_SUB_QOS)
     # one executor for the whole run: rclpy.spin_once(node) would rebuild one per call and add
     # that overhead to every latency sample
     bench_executor = rclpy.executors.SingleThreadedExecutor()
@@ -172,7 +177,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     hd = rng.uniform(-math.pi, math.pi, n_intruders)
     try:
         deadline = time.monotonic() + 60
-        while node.count_subscribers("ownship/state") == 0 or node.count_publishers("advisory") == 0:
+        while node.count_subscribers(topics.OWNSHIP_STATE) == 0 or node.count_publishers(topics.ADVISORY) == 0:
             spin_once(timeout_sec=0.05)
             if time.monotonic() > deadline:
                 raise RuntimeError("advisory_node did not come up")
@@ -181,7 +186,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
         gc.freeze()  # as the nodes do: the collector leaves start-up objects alone
         for k in range(cycles + warmup):
             now = node.get_clock().now().nanoseconds * 1e-9
-            t_c = (math.floor(now / period_s) + 1) * period_s
+            t_c = periods.next_boundary_after(now)
             while node.get_clock().now().nanoseconds * 1e-9 < t_c + 0.01:
                 spin_once(timeout_sec=0.002)
             t = node.get_clock().now().nanoseconds * 1e-9
@@ -198,7 +203,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
                     pub_int.publish(m)
             msg = state("ownship", 0.0, 0.0, 0.0, t)
             if k >= warmup:
-                sent[round(t_c / period_s)] = time.perf_counter()
+                sent[periods.index_at(t_c)] = time.perf_counter()
             pub_own.publish(msg)
             end = time.monotonic() + period_s * 0.6
             while time.monotonic() < end:
@@ -223,7 +228,7 @@ def encounter_wall(time_scales: list[float]) -> list[dict]:
 
     policy = QNetworkPolicy.from_file(default_weights_path())
     ref = fly_scenario(load_scenario("head_on"), EncounterModel(policy.model_config), Advisor(policy),
-                       start_time_s=10.0)
+                       start_time_s=DEFAULT_ENCOUNTER_START_S)
     rows = []
     for scale in time_scales:
         s = run_encounter("head_on", time_scale=scale, echo=lambda line: None)

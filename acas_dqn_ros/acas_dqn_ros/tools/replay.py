@@ -17,18 +17,14 @@ import tempfile
 import time
 from pathlib import Path
 
-STATE_TOPICS = ("ownship/state", "intruders/state", "intruders/state_array")
-
-
-def _suffix(topic: str) -> str | None:
-    for name in STATE_TOPICS + ("advisory",):
-        if topic == name or topic.endswith("/" + name):
-            return name
-    return None
+from .. import topics
+from ..core.cycle import CycleLimits
+from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
 
 
 def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_variant: str = "coherent",
-           namespace: str = "/acas_replay", cycle_timeout_s: float = 20.0, echo=print) -> dict:
+           namespace: str = "/acas_replay", cycle_timeout_s: float = 20.0, echo=print,
+           params_file: Path | None = None) -> dict:
     import rclpy
     from rclpy.serialization import deserialize_message
     from rosgraph_msgs.msg import Clock
@@ -36,25 +32,25 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
     from ..bag import read_bag
-    from ..common import SHUTDOWN_REASON, s_to_stamp, stamp_to_s, stop_process
-    from ..core.actions import ACTION_NAMES, NUM_ACTIONS
+    from ..common import s_to_stamp, stamp_to_s, stop_process
+    from ..core.actions import advisory_label
     from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATE_QOS
-    from .sim import default_params_file, node_command
+    from .sim import default_params_file, node_command, node_parameters
 
     # Each message is replayed on its own stamp, not on its log time: the recorder logs on
     # its own view of the sim clock, which can trail the stamps, and across topics DDS keeps
     # no order, so an advisory can be logged before the state that completed its cycle.
-    state_types = {"ownship/state": AircraftState, "intruders/state": AircraftState,
-                   "intruders/state_array": AircraftStateArray}
+    state_types = {topics.OWNSHIP_STATE: AircraftState, topics.INTRUDER_STATES: AircraftState,
+                   topics.INTRUDER_ARRAY: AircraftStateArray}
     events, recorded = [], {}
     for topic, _, _, raw in read_bag(bag):
-        name = _suffix(topic)
+        name = topics.stream_of(topic)
         if name in state_types:
             t_s = stamp_to_s(deserialize_message(raw, state_types[name]).header.stamp)
             events.append((t_s, 0, name, raw))
-        elif name == "advisory":
+        elif name == topics.ADVISORY:
             adv = deserialize_message(raw, Advisory)
-            if adv.reason == SHUTDOWN_REASON:
+            if adv.reason in (topics.SHUTDOWN_REASON, topics.DEACTIVATED_REASON):
                 continue  # the recorded node's last word, not a cycle
             t_c = round(stamp_to_s(adv.header.stamp), 6)
             if t_c not in recorded:
@@ -66,19 +62,21 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
     work = Path(tempfile.mkdtemp(prefix="acas_replay_"))
     params = {"use_sim_time": True, "weights_path": weights, "policy_type": policy_type,
               "policy_variant": policy_variant}
+    params_file = params_file or default_params_file()
+    # how long the replayed node waits for a cycle's states: what it runs with, not a guess
+    max_wait_s = float(node_parameters("advisory_node", params_file, params).get("max_wait_s",
+                                                                                  CycleLimits().max_wait_s))
     log_path = work / "advisory_node.log"
     log = open(log_path, "w")
-    proc = subprocess.Popen(node_command("advisory_node", default_params_file(), params, namespace, work),
+    proc = subprocess.Popen(node_command("advisory_node", params_file, params, namespace, work),
                             stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy())
     rclpy.init()
     node = rclpy.create_node("acas_replay", namespace=namespace)
     try:
-        pub_clock = node.create_publisher(Clock, "/clock", CLOCK_QOS)
-        pubs = {"ownship/state": node.create_publisher(AircraftState, "ownship/state", STATE_QOS),
-                "intruders/state": node.create_publisher(AircraftState, "intruders/state", STATE_QOS),
-                "intruders/state_array": node.create_publisher(AircraftStateArray, "intruders/state_array", STATE_QOS)}
+        pub_clock = node.create_publisher(Clock, topics.CLOCK, CLOCK_QOS)
+        pubs = {name: node.create_publisher(kind, name, STATE_QOS) for name, kind in state_types.items()}
         replayed: dict[float, object] = {}
-        node.create_subscription(Advisory, "advisory", lambda m: replayed.setdefault(
+        node.create_subscription(Advisory, topics.ADVISORY, lambda m: replayed.setdefault(
             round(stamp_to_s(m.header.stamp), 6), m), ADVISORY_SUB_QOS)
 
         clock = Clock()
@@ -107,10 +105,9 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
             return True
 
         spin_until(lambda: all(p.get_subscription_count() >= 1 for p in pubs.values())
-                   and pub_clock.get_subscription_count() >= 1 and node.count_publishers("advisory") >= 1, 60.0,
+                   and pub_clock.get_subscription_count() >= 1 and node.count_publishers(topics.ADVISORY) >= 1, 60.0,
                    "the advisory node's endpoints")
         differences, compared = [], 0
-        max_wait_s = 0.5  # the node's max_wait_s default: a cycle the recorded node ran on stale states
         for t_s, _, name, raw in events:
             if t_s > stamp_to_s(clock.clock):
                 s_to_stamp(t_s, clock.clock)
@@ -128,7 +125,7 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
             compared += 1
 
             def label(m) -> str:
-                return ACTION_NAMES[m.code] if m.valid and m.code < NUM_ACTIONS else "INVALID"
+                return advisory_label(m.code, m.valid)
 
             if (old.valid, old.code) != (new.valid, new.code):
                 differences.append({"t_s": t_c, "recorded": label(old), "replayed": label(new),
@@ -149,8 +146,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="acas-replay", description=__doc__.split("\n\n")[0])
     parser.add_argument("bag", type=Path, help="a bag folder written by acas-sim --record (or the launch's record:=)")
     parser.add_argument("--weights", default="", help="policy file for the replayed node (default: the shipped one)")
-    parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"))
-    parser.add_argument("--policy-variant", default="coherent", choices=("coherent", "paper"))
+    parser.add_argument("--policy-type", default="dqn", choices=POLICY_TYPES)
+    parser.add_argument("--policy-variant", default="coherent", choices=tuple(POLICY_VARIANTS))
+    parser.add_argument("--params-file", type=Path, default=None,
+                        help="ROS params file of the replayed node (default: the installed config/params.yaml)")
     parser.add_argument("--namespace", default="/acas_replay", help="namespace of the replayed node")
     parser.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (keep it off a live graph's)")
     parser.add_argument("--json", type=Path, default=None, help="write the report here")
@@ -160,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     try:
         report = replay(args.bag, args.weights, args.policy_type, args.policy_variant, args.namespace,
-                        echo=lambda line: print(line, flush=True))
+                        echo=lambda line: print(line, flush=True), params_file=args.params_file)
     except (RuntimeError, ValueError, OSError) as exc:
         print(f"acas-replay: error: {exc}", file=sys.stderr)
         return 1

@@ -20,19 +20,30 @@ from pathlib import Path
 
 import yaml
 
+from .. import topics
+from ..core.advisor import FUSION_MODES
+from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
+from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
+
 NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor")
 
 
-def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str, work: Path) -> list[str]:
-    """The command of one node process. Its parameters go in one YAML file: the base
-    params file's sections for all nodes and for this node, then the overrides (rcl
-    applies a params file over -p arguments, so overrides cannot travel as -p)."""
+def node_parameters(name: str, params_file: Path | None, overrides: dict) -> dict:
+    """The parameters a node process runs with: the params file's sections for all nodes
+    and for this node, then the overrides (the node's own defaults for the rest)."""
     merged: dict = {}
     if params_file is not None:
         base = yaml.safe_load(params_file.read_text()) or {}
         for section in ("/**", name, f"/**/{name}"):
             merged.update((base.get(section) or {}).get("ros__parameters", {}))
     merged.update(overrides)
+    return merged
+
+
+def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str, work: Path) -> list[str]:
+    """The command of one node process. Its parameters (`node_parameters`) go in one YAML
+    file (rcl applies a params file over -p arguments, so overrides cannot travel as -p)."""
+    merged = node_parameters(name, params_file, overrides)
     path = work / f"{name}.params.yaml"
     path.write_text(yaml.safe_dump({"/**": {"ros__parameters": merged}}))  # one file per node process
     cmd = [sys.executable, "-m", f"acas_dqn_ros.nodes.{name}", "--ros-args", "--params-file", str(path)]
@@ -53,7 +64,7 @@ def default_params_file() -> Path | None:
 def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "", policy_type: str = "dqn",
                   policy_variant: str = "coherent", fusion: str = "max_sum", equipped: bool = True, seed: int = -1, namespace: str = "",
                   params_file: Path | None = None, model_overrides: dict | None = None, echo=print,
-                  log_dir: Path | None = None, start_s: float = 10.0, timeout_s: float | None = None,
+                  log_dir: Path | None = None, start_s: float = DEFAULT_ENCOUNTER_START_S, timeout_s: float | None = None,
                   record: Path | None = None) -> dict:
     """Fly one scenario in a ROS graph; returns the monitor's summary (plus timing)."""
     import rclpy
@@ -61,7 +72,8 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
 
     from acas_msgs_py.msg import Advisory
 
-    from ..core.actions import ACTION_NAMES, NUM_ACTIONS
+    from ..common import encounter_graph_ready, stop_process
+    from ..core.actions import advisory_label
     from ..core.config import EncounterModelConfig
     from ..core.scenario import load_scenario
     from ..qos import ADVISORY_SUB_QOS
@@ -69,7 +81,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     spec = load_scenario(scenario)
     dt_s = EncounterModelConfig(**{k: float(v) for k, v in (model_overrides or {}).items()}).dt_s
-    duration_s = math.ceil(spec.duration_s / dt_s - 1e-9) * dt_s  # whole periods, as the core flies them
+    duration_s = PeriodClock(dt_s).whole_periods(spec.duration_s)  # as the core flies them
     params_file = params_file or default_params_file()
     work = Path(tempfile.mkdtemp(prefix="acas_sim_"))
     log_dir = log_dir or work
@@ -102,28 +114,19 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_s
         if issued and issued[-1][0] == t:
             return
-        name = ACTION_NAMES[msg.code] if msg.valid and msg.code < NUM_ACTIONS else "INVALID"
+        name = advisory_label(msg.code, msg.valid)
         issued.append((t, name))
         bank = "" if math.isnan(msg.commanded_bank_deg) else f" bank {msg.commanded_bank_deg:+.0f} deg"
         extra = f"  mode {msg.mode_name}" if msg.valid else f" ({msg.reason})"
         echo(f"t = {t:6.1f} s  {name:<8}{bank:<14} vs {', '.join(msg.intruder_ids)}{extra}")
 
-    node.create_subscription(Advisory, "advisory", on_advisory, ADVISORY_SUB_QOS)
+    node.create_subscription(Advisory, topics.ADVISORY, on_advisory, ADVISORY_SUB_QOS)
     wall_start = time.monotonic()
     try:
         for name in names:
             logs[name] = open(log_dir / f"{name}.log", "w")
             procs[name] = subprocess.Popen(node_command(name, params_file, per_node[name], namespace, work),
                                            stdout=logs[name], stderr=subprocess.STDOUT, env=os.environ.copy())
-        def graph_ready() -> bool:
-            """Every stream's endpoints discovered (not only the nodes)."""
-            n = int(equipped) + int(record is not None)
-            return (node.count_publishers("ownship/state") >= 1 and node.count_subscribers("ownship/state") >= 1 + n
-                    and node.count_publishers("intruders/state_array") >= 1
-                    and node.count_subscribers("intruders/state_array") >= 1 + n
-                    and (not equipped or (node.count_publishers("advisory") >= 1
-                                          and node.count_subscribers("advisory") >= 3 + int(record is not None))))
-
         # Start the clock only once the graph is connected, so no node misses the first period.
         expected = set(names)
         deadline = time.monotonic() + 60.0
@@ -133,7 +136,8 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                 if p.poll() is not None:
                     raise RuntimeError(f"{name} exited with {p.returncode} during start-up:\n"
                                        + (log_dir / f"{name}.log").read_text()[-2000:])
-            if expected <= set(node.get_node_names()) and graph_ready():
+            if expected <= set(node.get_node_names()) and encounter_graph_ready(
+                    node, equipped, int(record is not None), listens_to_advisories=True):
                 break
         else:
             raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
@@ -157,15 +161,11 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
         encounter_wall_s = time.monotonic() - sim_start
         summary = json.loads(summary_path.read_text())
     finally:
-        for p in procs.values():
+        for p in procs.values():  # all asked at once, then each waited for
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
-        for name, p in procs.items():
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+        for p in procs.values():
+            stop_process(p)
         for f in logs.values():
             f.close()
         node.destroy_node()
@@ -190,12 +190,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="head_on", help=f"one of {', '.join(scenario_names())}, or a YAML path")
     parser.add_argument("--time-scale", type=float, default=20.0, help="simulated seconds per real second")
     parser.add_argument("--weights", default="", help="policy file (default: the shipped weights)")
-    parser.add_argument("--policy-type", default="dqn", choices=("dqn", "table"),
+    parser.add_argument("--policy-type", default="dqn", choices=POLICY_TYPES,
                         help="the advisory node's policy: dqn (the network) or table (the score-table baseline)")
-    parser.add_argument("--policy-variant", default="coherent", choices=("coherent", "paper"),
+    parser.add_argument("--policy-variant", default="coherent", choices=tuple(POLICY_VARIANTS),
                         help="shipped policy when --weights is not given: coherent (the default: the advisory "
                              "in force is part of the state) or paper (the paper's memoryless MDP)")
-    parser.add_argument("--fusion", default="max_sum", choices=("max_sum", "max_min"))
+    parser.add_argument("--fusion", default="max_sum", choices=FUSION_MODES)
     parser.add_argument("--unequipped", action="store_true", help="no advisory node: the ownship flies COC")
     parser.add_argument("--seed", type=int, default=-1, help="noise seed (default: the scenario's)")
     parser.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /uav1")

@@ -1,0 +1,103 @@
+"""The advisory node's parameters: declared with descriptors, validated, some changeable at
+run time (applied only once the whole set is accepted)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rcl_interfaces.msg import SetParametersResult
+
+from ..common import EXECUTOR_KINDS, StartupError, declare, reject_runtime_changes
+from ..core.advisor import DEFAULT_COC_MARGIN, FUSION_MODES, INITIAL_MODE, MODE_NAMES, mode_by_name
+from ..core.cycle import CycleLimits
+from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
+
+RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s")
+"""What `ros2 param set` may change on a running node."""
+
+
+@dataclass
+class AdvisoryParams:
+    weights_path: str
+    policy_type: str
+    policy_variant: str
+    initial_mode: int
+    fusion: str
+    advisory_period_s: float
+    diagnostics_rate_hz: float
+    executor_kind: str
+    limits: CycleLimits
+
+
+def declare_advisory_params(node) -> AdvisoryParams:
+    """Declare every parameter but coc_margin (its default depends on the policy); a bad
+    value stops the node with the parameter's name."""
+    try:
+        return _declare(node)
+    except ValueError as exc:
+        raise StartupError(f"advisory_node: {exc}") from exc
+
+
+def _declare(node) -> AdvisoryParams:
+    weights_path = declare(node, "weights_path", "", "policy file (.pt weights for dqn, .npz score table for "
+                           "table); empty: the shipped file of policy_type", read_only=True)
+    policy_type = declare(node, "policy_type", "dqn", "policy behind the advisories: dqn (the network) or "
+                          "table (the score table)", read_only=True, choices=POLICY_TYPES)
+    variant = declare(node, "policy_variant", "coherent", "shipped policy used when weights_path is empty: "
+                      "coherent (advisory mode in the state) or paper (the paper's memoryless MDP)",
+                      read_only=True, choices=tuple(POLICY_VARIANTS))
+    initial = declare(node, "initial_mode", MODE_NAMES[INITIAL_MODE], "mode a (re)started node assumes in force "
+                      "until its first advisory: " + ", ".join(MODE_NAMES), read_only=True, choices=MODE_NAMES)
+    fusion = declare(node, "fusion_mode", "max_sum", "multi-intruder fusion of pairwise Q-values",
+                     choices=FUSION_MODES)
+    period_s = declare(node, "advisory_period_s", 0.0, "advisory period in s; 0: the policy's dt",
+                       read_only=True, min_value=0.0, max_value=60.0)
+    d = CycleLimits()  # the defaults
+    limits = CycleLimits(
+        frame_id=declare(node, "frame_id", d.frame_id, "the local ENU frame states must be in", read_only=True),
+        max_state_age_s=declare(node, "max_state_age_s", d.max_state_age_s, "oldest usable state at a cycle, s",
+                                min_value=0.0, max_value=60.0),
+        max_wait_s=declare(node, "max_wait_s", d.max_wait_s, "how long a cycle waits for its completing states, s",
+                           min_value=0.0, max_value=10.0),
+        intruder_timeout_s=declare(node, "intruder_timeout_s", d.intruder_timeout_s, "an intruder unheard for this long has "
+                                   "left and is dropped, s", min_value=0.1, max_value=600.0),
+        speed_tolerance_mps=declare(node, "speed_tolerance_mps", d.speed_tolerance_mps, "speeds this far outside the model's "
+                                    "range are clipped into it; beyond, invalid", min_value=0.0, max_value=50.0),
+        max_position_m=declare(node, "max_position_m", d.max_position_m, "largest usable |x| or |y| in m",
+                               min_value=1.0, max_value=1.0e9),
+        max_future_s=declare(node, "max_future_s", d.max_future_s, "a stamp this far ahead of the clock is rejected, s",
+                             min_value=0.0, max_value=60.0),
+    )
+    rate = declare(node, "diagnostics_rate_hz", 1.0, "health messages on /diagnostics per wall-clock second",
+                   read_only=True, min_value=0.01, max_value=100.0)
+    executor = declare(node, "executor", "events", "rclpy executor: events (C++, lowest latency) or "
+                       "single_threaded", read_only=True, choices=EXECUTOR_KINDS)
+    return AdvisoryParams(weights_path, policy_type, variant, mode_by_name(initial), fusion, period_s, rate,
+                          executor, limits)
+
+
+def declare_coc_margin(node, kind: str) -> float:
+    """coc_margin, whose default depends on the policy kind (declared once the policy is
+    loaded; a managed node configured again keeps the value it has)."""
+    if node.has_parameter("coc_margin"):
+        return float(node.get_parameter("coc_margin").value)
+    try:
+        return declare(node, "coc_margin", DEFAULT_COC_MARGIN[kind], "online cost favouring COC: alert only "
+                       f"when it beats COC by this much Q (default for a {kind} policy: {DEFAULT_COC_MARGIN[kind]})",
+                       min_value=0.0, max_value=10.0)
+    except ValueError as exc:
+        raise StartupError(f"advisory_node: {exc}") from exc
+
+
+def watch_runtime_changes(node, apply) -> None:
+    """Refuse changes of fixed parameters, check the changeable ones, then call
+    apply(name, value) for each parameter of an accepted set."""
+    reject_runtime_changes(node, allowed=RUNTIME_PARAMETERS)
+
+    def check(params) -> SetParametersResult:
+        for p in params:
+            if p.name == "fusion_mode" and p.value not in FUSION_MODES:
+                return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(check)
+    node.add_post_set_parameters_callback(lambda params: [apply(p.name, p.value) for p in params])

@@ -1,0 +1,45 @@
+seed: 0
+total_updates: 7500
+hidden_sizes:
+- 128
+- 512
+- 512
+- 128
+- 128
+- 128
+replay_initial_samples: 200000
+replay_capacity: 1500000
+samples_per_update: 20
+batch_size: 512
+n_successors: 16
+target_update_every: 15000
+gamma: 0.97
+epsilon_start: 1.0
+epsilon_final: 0.1
+epsilon_decay_samples: 7500000
+optimizer: adamax
+learning_rate: 0.002
+loss: mse
+max_grad_norm: 0.0
+device: auto
+torch_threads: 0
+checkpoint_every_s: 300
+checkpoint_every_updates: 0
+save_replay: true
+log_every_updates: 250
+eval_encounters: 20000
+model:
+  dt_s: 5.0
+  gravity_mps2: 9.81
+  range_max_m: 3000.0
+  speed_min_mps: 10.0
+  speed_max_mps: 20.0
+  bank_noise_deg: 4.0
+  coc_bank_noise_deg: 10.0
+  speed_noise_mps: 2.0
+  r_min_m: 500.0
+  smoothing_c_m: 100.0
+  separation_weight: 1.0
+  bank_penalty_per_deg2: 0.0002
+  alert_penalty: 0.03
+  nmac_m: 152.4

@@ -1,0 +1,27 @@
+"""A trial's figures from its evaluation report, with the risk ratio's interval."""
+from __future__ import annotations
+
+import math
+
+
+def _risk_ratio_ci(a: int, n_a: int, b: int, n_b: int) -> tuple[float, float]:
+    """95 % interval of p_a / p_b (Katz log method, 0.5 added to empty counts). It treats the
+    two sets as independent, which is conservative for the paired encounters flown here."""
+    a_, b_ = max(a, 0.5), max(b, 0.5)
+    ratio = (a_ / n_a) / (b_ / n_b)
+    se = math.sqrt(max(1 / a_ - 1 / n_a + 1 / b_ - 1 / n_b, 0.0))
+    return ratio * math.exp(-1.96 * se), ratio * math.exp(1.96 * se)
+
+
+def metrics_of(eval_report: dict) -> dict:
+    names = [n for n in eval_report["policies"] if n != "COC"]
+    pol, coc = eval_report["policies"][names[0]], eval_report["policies"]["COC"]
+    conflict, benign = pol["conflict"], pol["benign"]
+    n = conflict["encounters"]
+    a, b = round(conflict["p_nmac"] * n), round(coc["conflict"]["p_nmac"] * n)
+    lo, hi = _risk_ratio_ci(a, n, b, n)
+    return {"nmac_risk_ratio": conflict["nmac_risk_ratio"], "nmac_risk_ratio_ci_low": lo,
+            "nmac_risk_ratio_ci_high": hi, "los_risk_ratio": conflict["los_risk_ratio"],
+            "alert_rate": conflict["alert_rate"], "alerts_per_conflict": conflict["alerts_per_encounter"],
+            "reversal_rate": conflict["reversal_rate"], "false_alert_rate": benign["false_alert_rate"],
+            "mean_alert_duration_s": conflict["mean_alert_duration_s"], "nmac_count": a, "coc_nmac_count": b}
