@@ -5,7 +5,6 @@ a failure in CI (ACAS_REQUIRE_ROS2_CLI=1)."""
 from __future__ import annotations
 
 import json
-import math
 import os
 import signal
 import subprocess
@@ -18,7 +17,7 @@ from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
 
-from .conftest import ros_env
+from .conftest import StateFeeder, ros_env
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros2cli]
 PREFIX = Path(sys.prefix)
@@ -145,38 +144,29 @@ def test_ros2_run_each_executable_without_an_activated_venv(exe, tmp_path, test_
     assert "No module named" not in log.read_text()
 
 
-class _Fed:
+class _Fed(StateFeeder):
     """An advisory node in its own namespace, fed ownship and intruder states by the test."""
 
     def __init__(self, node, start_node, ns, params=None):
-        from acas_dqn_ros.qos import ADVISORY_SUB_QOS, STATE_QOS
+        from acas_dqn_ros.qos import ADVISORY_SUB_QOS
 
-        from acas_msgs_py.msg import Advisory, AircraftState
+        from acas_msgs_py.msg import Advisory
 
-        self.node, self.ns = node, ns
         self.proc = start_node("advisory_node", {"use_sim_time": False, "advisory_period_s": 0.25, "max_wait_s": 0.1,
                                                  **(params or {})}, namespace=ns)
-        self.pub_own = node.create_publisher(AircraftState, f"{ns}/ownship/state", STATE_QOS)
-        self.pub_int = node.create_publisher(AircraftState, f"{ns}/intruders/state", STATE_QOS)
+        super().__init__(node, ns)
         self.advisories = []
         node.create_subscription(Advisory, f"{ns}/advisory", self.advisories.append, ADVISORY_SUB_QOS)
-        self.AircraftState = AircraftState
-        node.create_timer(0.05, self.feed)
         assert node.spin_until(lambda: sum(m.valid for m in self.advisories) >= 3, 30.0), self.proc.output()
-
-    def feed(self):
-        t = self.node.get_clock().now().nanoseconds * 1e-9
-        for pub, aid, x, y, heading in ((self.pub_own, "ownship", 0.0, 0.0, 0.0),
-                                        (self.pub_int, "intruder_1", 1200.0, 100.0, math.pi)):
-            msg = self.AircraftState()
-            msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1.0) * 1e9)
-            msg.header.frame_id, msg.aircraft_id = "map", aid
-            msg.position.x, msg.position.y, msg.heading_rad, msg.ground_speed_mps = x, y, heading, 15.0
-            pub.publish(msg)
 
 
 def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
+    """A late `ros2 topic echo --once` gets the advisory in force (transient local, a history
+    of one): here the invalid one that followed many valid ones, not an older valid one."""
     fed = _Fed(test_node, start_node, f"/echo{os.getpid()}")
+    fed.feed_intruder = False  # the intruder's state goes stale: the advisory in force turns invalid
+    n = len(fed.advisories)
+    assert test_node.spin_until(lambda: any(not m.valid and "old" in m.reason for m in fed.advisories[n:]), 20.0)
     echo = subprocess.Popen([ROS2, "topic", "echo", "--once", "--no-daemon", "--spin-time", "5", f"{fed.ns}/advisory",
                              "acas_msgs_py/msg/Advisory"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=user_env())
@@ -187,7 +177,7 @@ def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
     out, err = echo.communicate(timeout=10)
     assert echo.returncode == 0, err
     assert out.count("---") == 1, out
-    assert "valid: true" in out and "mode_name:" in out, out  # the advisory in force, not stale history
+    assert "valid: false" in out and "intruder_1: state" in out and "mode_name:" in out, out
 
 
 def test_param_set_refusals_change_nothing(test_node, start_node):
@@ -233,8 +223,8 @@ def _lifecycle(*args) -> str:
 def test_managed_advisory_node_under_ros2_lifecycle(test_node, tmp_path, weights_ok):
     """configure loads and checks the policy, activate starts advisories, deactivate publishes
     an invalid advisory saying so; a bad policy file fails configure and changes nothing."""
-    from acas_msgs_py.msg import Advisory, AircraftState
-    from acas_dqn_ros.qos import ADVISORY_SUB_QOS, STATE_QOS
+    from acas_msgs_py.msg import Advisory
+    from acas_dqn_ros.qos import ADVISORY_SUB_QOS
 
     ns = f"/managed{os.getpid()}_{int(weights_ok)}"
     params = ["-p", "use_sim_time:=false", "-p", "advisory_period_s:=0.25", "-p", "max_wait_s:=0.1"]
@@ -247,20 +237,8 @@ def test_managed_advisory_node_under_ros2_lifecycle(test_node, tmp_path, weights
                                 start_new_session=True)
     node_name = f"{ns}/advisory_node"
     advisories = []
-    test_node.create_subscription(Advisory, f"{ns}/advisory", advisories.append, ADVISORY_SUB_QOS)
-    pubs = [test_node.create_publisher(AircraftState, f"{ns}/{t}", STATE_QOS) for t in ("ownship/state",
-                                                                                       "intruders/state")]
-
-    def feed():
-        t = test_node.get_clock().now().nanoseconds * 1e-9
-        for pub, (aid, x, heading) in zip(pubs, (("ownship", 0.0, 0.0), ("intruder_1", 1200.0, math.pi))):
-            msg = AircraftState()
-            msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1.0) * 1e9)
-            msg.header.frame_id, msg.aircraft_id = "map", aid
-            msg.position.x, msg.heading_rad, msg.ground_speed_mps = x, heading, 15.0
-            pub.publish(msg)
-
-    test_node.create_timer(0.05, feed)
+    advisory_sub = test_node.create_subscription(Advisory, f"{ns}/advisory", advisories.append, ADVISORY_SUB_QOS)
+    feeder = StateFeeder(test_node, ns)
     try:
         assert test_node.spin_until(lambda: any(n == "advisory_node" and s == ns for n, s in
                                                 test_node.get_node_names_and_namespaces()), 40.0), log.read_text()
@@ -273,7 +251,12 @@ def test_managed_advisory_node_under_ros2_lifecycle(test_node, tmp_path, weights
             return
         assert "Transitioning successful" in configured, configured + log.read_text()
         assert "inactive" in _lifecycle("get", node_name)
-        assert not advisories  # configured, not active: nothing advised yet
+        # configured, not active: its subscriptions hear the feed, its advisory publisher is
+        # matched with ours, and still nothing is advised over several periods
+        assert test_node.spin_until(lambda: feeder.connected() and test_node.count_publishers(f"{ns}/advisory") >= 1
+                                    and advisory_sub.get_publisher_count() >= 1, 20.0)
+        test_node.spin_until(lambda: bool(advisories), 8 * 0.25)
+        assert not advisories, [m.reason for m in advisories]
         assert "Transitioning successful" in _lifecycle("set", node_name, "activate")
         assert test_node.spin_until(lambda: any(m.valid for m in advisories), 20.0), log.read_text()
         assert "Transitioning successful" in _lifecycle("set", node_name, "deactivate")
