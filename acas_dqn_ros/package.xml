@@ -14,9 +14,12 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>acas_msgs_py</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pymap3d-pip</exec_depend>
   <exec_depend version_eq="2.13.0">python3-pytorch-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

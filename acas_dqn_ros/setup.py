@@ -20,6 +20,7 @@ ENTRY_POINTS = {  # executable: (module under acas_dqn_ros.nodes, function)
     "encounter_monitor": ("encounter_monitor", "main"),
     "sim_clock": ("sim_clock", "main"),
     "bag_recorder": ("bag_recorder", "main"),
+    "traffic_adapter": ("traffic_adapter", "main"),
 }
 executables = list(ENTRY_POINTS)
 

@@ -54,6 +54,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Advisory.msg"
   "msg/IntruderSeparation.msg"
   "msg/EncounterStatus.msg"
+  "msg/TrafficReport.msg"
+  "msg/TrafficReportArray.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

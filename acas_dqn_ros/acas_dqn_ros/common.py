@@ -2,6 +2,7 @@
 lifecycle. Thin on purpose: the encounter model lives in `core`."""
 from __future__ import annotations
 
+import faulthandler
 import gc
 import math
 import signal
@@ -23,14 +24,18 @@ ADVISORY_LISTENERS = ("ownship_dynamics", "encounter_monitor")
 
 
 def encounter_graph_ready(node: Node, equipped: bool, extra_subscribers: int = 0,
-                          listens_to_advisories: bool = False) -> bool:
+                          listens_to_advisories: bool = False, drone_stack: bool = False) -> bool:
     """Every stream of an encounter (relative names: the graph in node's namespace) has its
     publisher and its subscribers: states heard by the monitor (and the advisory node when
     equipped), advisories by ADVISORY_LISTENERS; extra_subscribers more on every stream (a
-    bag recorder), and `node` itself on the advisories when it listens to them."""
+    bag recorder), and `node` itself on the advisories when it listens to them; with
+    drone_stack, the traffic reports and the odometry heard by traffic_adapter too."""
     state_listeners = 1 + int(equipped) + extra_subscribers
     ready = all(node.count_publishers(t) >= 1 and node.count_subscribers(t) >= state_listeners
                 for t in (topics.OWNSHIP_STATE, topics.INTRUDER_ARRAY))
+    if drone_stack:
+        ready = ready and all(node.count_publishers(t) >= 1 and node.count_subscribers(t) >= 1 + extra_subscribers
+                              for t in (topics.TRAFFIC_REPORT_ARRAY, topics.OWNSHIP_ODOMETRY))
     if equipped:
         advisory_listeners = len(ADVISORY_LISTENERS) + extra_subscribers + int(listens_to_advisories)
         ready = (ready and node.count_publishers(topics.ADVISORY) >= 1
@@ -128,6 +133,9 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     stop = threading.Event()
 
     def terminate(signum, frame):
+        # A node that has not ended 8 s after being asked writes every thread's stack to its
+        # log (stop_process kills it at 10 s): a hang at teardown says where it is.
+        faulthandler.dump_traceback_later(8.0, exit=False)
         # While spinning, only a flag: an exception raised from a signal handler can land in
         # the Python half of rclpy's message conversion, where pybind11 turns it into a
         # RuntimeError ("Unable to convert call argument") that kills the node with status 1.
@@ -139,6 +147,7 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     signal.signal(signal.SIGTERM, terminate)
     signal.signal(signal.SIGINT, terminate)
     node = None
+    executor = None
     code = 0
     try:
         node = make_node()
@@ -165,9 +174,18 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
                     on_shutdown(node)
                 except Exception as exc:  # teardown must not mask the exit
                     print(f"[WARN] shutdown hook failed: {exc}", file=sys.stderr)
+            if executor is not None:
+                # The executor keeps the iterator of its last wait between spin_once calls, and
+                # with it the node's entities in use: destroy_node would wait for them forever
+                # (seen: ownship_dynamics hung there after SIGINT, 1 encounter in 6).
+                try:
+                    executor.shutdown(timeout_sec=2.0)
+                except Exception as exc:
+                    print(f"[WARN] executor shutdown failed: {exc}", file=sys.stderr)
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+        faulthandler.cancel_dump_traceback_later()
     return code
 
 

@@ -11,6 +11,13 @@ INTRUDER_ARRAY = "intruders/state_array"
 ADVISORY = "advisory"
 ENCOUNTER_STATUS = "encounter/status"
 ENCOUNTER_MARKERS = "encounter/markers"
+TRAFFIC_REPORTS = "traffic/reports"
+TRAFFIC_REPORT_ARRAY = "traffic/report_array"
+OWNSHIP_ODOMETRY = "ownship/odometry"
+OWNSHIP_FIX = "ownship/fix"
+OWNSHIP_VELOCITY = "ownship/velocity"
+GEODETIC_REFERENCE = "geodetic_reference"
+"""The traffic adapter's defaults (each also a parameter of traffic_adapter)."""
 DIAGNOSTICS = "/diagnostics"
 CLOCK = "/clock"
 
@@ -23,10 +30,13 @@ TYPE_OF = {
     INTRUDER_ARRAY: "acas_msgs_py/msg/AircraftStateArray",
     ADVISORY: "acas_msgs_py/msg/Advisory",
     ENCOUNTER_STATUS: "acas_msgs_py/msg/EncounterStatus",
+    TRAFFIC_REPORT_ARRAY: "acas_msgs_py/msg/TrafficReportArray",
+    OWNSHIP_ODOMETRY: "nav_msgs/msg/Odometry",
 }
 """Message type of each stream ('package/msg/Name')."""
 
-RECORDED_TOPICS = (OWNSHIP_STATE, INTRUDER_STATES, INTRUDER_ARRAY, ADVISORY, ENCOUNTER_STATUS)
+RECORDED_TOPICS = (OWNSHIP_STATE, INTRUDER_STATES, INTRUDER_ARRAY, ADVISORY, ENCOUNTER_STATUS, TRAFFIC_REPORT_ARRAY,
+                   OWNSHIP_ODOMETRY)
 """The streams a bag of an encounter holds."""
 
 SHUTDOWN_REASON = "advisory node shutting down"

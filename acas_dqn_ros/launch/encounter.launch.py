@@ -18,7 +18,11 @@ from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 
-NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor", "sim_clock", "bag_recorder")
+from acas_dqn_ros.core.timing import DEFAULT_ENCOUNTER_START_S
+from acas_dqn_ros.core.traffic import SIM_REFERENCE
+
+NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor", "sim_clock", "bag_recorder",
+         "traffic_adapter")
 
 
 def _typed(name: str, value_type):
@@ -53,6 +57,7 @@ def generate_launch_description():
     scenario = LaunchConfiguration("scenario")
     namespace = LaunchConfiguration("namespace")
     equipped = LaunchConfiguration("equipped")
+    inputs = LaunchConfiguration("inputs")
     # Nodes resolve a scenario name in <share>/config/scenarios through AMENT_PREFIX_PATH.
     common = {"use_sim_time": True, "encounter_start_s": _typed("encounter_start_s", float)}
     flight = {"scenario": scenario, "seed": _typed("seed", int)}
@@ -75,7 +80,7 @@ def generate_launch_description():
         DeclareLaunchArgument("equipped", default_value="true",
                               description="false: no advisory node, the ownship flies COC (same noise)"),
         DeclareLaunchArgument("seed", default_value="-1", description="noise seed; -1: the scenario's"),
-        DeclareLaunchArgument("encounter_start_s", default_value="10.0",
+        DeclareLaunchArgument("encounter_start_s", default_value=str(DEFAULT_ENCOUNTER_START_S),
                               description="sim time of the start (rounded up to an advisory period boundary)"),
         DeclareLaunchArgument("summary_path", default_value="",
                               description="write the monitor's encounter summary (JSON) here"),
@@ -83,8 +88,16 @@ def generate_launch_description():
                               description="record the encounter into a rosbag2 bag (MCAP) in this new folder"),
         DeclareLaunchArgument("duration_s", default_value="0.0",
                               description="encounter length in s; 0: the scenario's duration"),
-        node("intruder_sim", flight),
-        node("ownship_dynamics", {**flight, "follow_advisories": _typed("equipped", bool)}),
+        DeclareLaunchArgument("inputs", default_value="native",
+                              description="native (AircraftState) or drone_stack: intruders as WGS84 traffic "
+                                          "reports, the ownship as nav_msgs/Odometry, through traffic_adapter"),
+        node("intruder_sim", {**flight, "output": PythonExpression(
+            ["'traffic_reports' if '", inputs, "' == 'drone_stack' else 'states'"])}),
+        node("ownship_dynamics", {**flight, "follow_advisories": _typed("equipped", bool), "output": PythonExpression(
+            ["'odometry' if '", inputs, "' == 'drone_stack' else 'state'"])}),
+        node("traffic_adapter", {"ownship_input": "odometry", "reference.latitude_deg": SIM_REFERENCE[0],
+                                 "reference.longitude_deg": SIM_REFERENCE[1], "reference.altitude_m": SIM_REFERENCE[2]},
+             condition=IfCondition(PythonExpression(["'", inputs, "' == 'drone_stack'"]))),
         node("advisory_node", {"weights_path": LaunchConfiguration("weights_path"),
                                "policy_type": LaunchConfiguration("policy_type"),
                                "policy_variant": LaunchConfiguration("policy_variant"),

@@ -201,3 +201,34 @@ def test_reasons_are_bounded_at_whole_problems():
     assert bounded_reason(["a", "b", "a"]) == "a; b"
     problems = check_report(own(0.0, frame="odom"), CycleLimits(), (8.0, 22.0))
     assert problems == ["unknown frame 'odom' (expected 'map')"]
+
+
+def test_stamps_in_whole_nanoseconds_fall_on_their_boundary():
+    """A boundary carried through a ROS stamp (integer ns) is still that boundary, whatever
+    the period (0.1 s periods put float error and ns rounding at 1e-9 of a period)."""
+    for period in (0.1, 0.25, 5.0):
+        c = PeriodClock(period)
+        for k in (1, 7, 123457, 3_000_001):
+            t = k * period
+            via_stamp = round(t * 1e9) / 1e9
+            for s in (via_stamp - 5e-10, via_stamp, via_stamp + 5e-10):
+                assert c.index_at(s) == k and c.boundary_at_or_after(s) == pytest.approx(t) and c.is_boundary(s)
+
+
+def test_cycles_stay_on_the_boundaries_at_wall_clock_times(advisor):
+    """At wall-clock times (1.8e9 s) sums of a 0.1 s period drift off the boundaries; the
+    schedule must not: every cycle time is the clock's own boundary."""
+    clock = PeriodClock(0.1)
+    cy = AdvisoryCycle(advisor, clock, CycleLimits(max_wait_s=0.05))
+    t0 = 1_797_295_800.0
+    assert cy.step(t0 - 0.05) is None  # the schedule starts at t0
+    times = []
+    for k in range(300):
+        t_c = clock.start_of(clock.index_at(t0) + k)
+        cy.offer_ownship(own(t_c + 0.01), t_c + 0.01)
+        cy.offer_intruder(intruder(t_c + 0.01), t_c + 0.01)
+        result = cy.step(t_c + 0.011)
+        assert result is not None, k
+        times.append(result.t_s)
+    assert [clock.index_at(t) for t in times] == list(range(clock.index_at(t0), clock.index_at(t0) + 300))
+    assert all(t == clock.start_of(clock.index_at(t)) for t in times)

@@ -250,10 +250,11 @@ def test_score_table_policy_runs_in_the_node(test_node, start_node, variant, fil
     assert m.policy == f"table:{file_name}", m.policy
     q = np.array(m.q_values, dtype=np.float64)
     assert np.isfinite(q).all() and q.shape == (6,) and m.code == int(np.argmax(q))
-    # The node's Q is the table's at the fed geometry, extrapolated from the state's stamp to
-    # the cycle time by an age below max_state_age_s; the network's Q there is another.
+    # The node's Q is the table's at the fed geometry, extrapolated from the states' stamp to
+    # the cycle time (back by up to one feed interval when the cycle ran on the states that
+    # completed it, forward by less than max_state_age_s otherwise); the network's Q is another.
     own, intruder = (Kinematics(0.0, *rig.OWNSHIP[1:], 15.0), Kinematics(0.0, *rig.INTRUDER[1:], 15.0))
-    ages = np.linspace(0.0, 1.0, 401)
+    ages = np.linspace(-0.25, 1.0, 501)
 
     def closest(path):
         advisor = Advisor(load_policy_file(path))
@@ -308,17 +309,17 @@ def test_a_refused_parameter_set_changes_nothing(rclpy_context):
     threads = torch.get_num_threads()  # the node sets one thread for itself
     node = AdvisoryNode(context=rclpy_context, parameter_overrides=[Parameter("use_sim_time", value=False)])
     try:
-        before = node.advisor.coc_margin
+        before = node.cycle.advisor.coc_margin
         refused = node.set_parameters_atomically([Parameter("coc_margin", value=0.5),
                                                   Parameter("policy_type", value="table")])
         assert not refused.successful and "policy_type" in refused.reason
-        assert node.advisor.coc_margin == before == node.get_parameter("coc_margin").value
+        assert node.cycle.advisor.coc_margin == before == node.get_parameter("coc_margin").value
         refused = node.set_parameters_atomically([Parameter("fusion_mode", value="max_min"),
                                                   Parameter("coc_margin", value=50.0)])  # out of range
-        assert not refused.successful and node.advisor.fusion == "max_sum"
+        assert not refused.successful and node.cycle.advisor.fusion == "max_sum"
         accepted = node.set_parameters_atomically([Parameter("coc_margin", value=0.5),
                                                    Parameter("fusion_mode", value="max_min")])
-        assert accepted.successful and node.advisor.coc_margin == 0.5 and node.advisor.fusion == "max_min"
+        assert accepted.successful and node.cycle.advisor.coc_margin == 0.5 and node.cycle.advisor.fusion == "max_min"
     finally:
         node.destroy_node()
         torch.set_num_threads(threads)

@@ -99,7 +99,7 @@ def test_replay_of_a_recording_with_a_timed_out_cycle(tmp_path):
     from acas_dqn_ros.core.cycle import AdvisoryCycle, CycleLimits, StateReport
     from acas_dqn_ros.core.policy import default_weights_path, load_policy_file
     from acas_dqn_ros.core.timing import PeriodClock
-    from acas_dqn_ros.nodes.advisory_node import advisory_msg
+    from acas_dqn_ros.nodes.advisory_messages import advisory_msg
 
     from acas_msgs_py.msg import AircraftState
 

@@ -23,8 +23,9 @@ from .conftest import ros_env
 
 pytestmark = [pytest.mark.ros, pytest.mark.ros2cli]
 VENV = Path(sys.prefix)
-EXECUTABLES = ("advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock")
-MESSAGES = ("Advisory", "AircraftState", "AircraftStateArray", "EncounterStatus", "IntruderSeparation")
+EXECUTABLES = ("advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock", "traffic_adapter")
+MESSAGES = ("Advisory", "AircraftState", "AircraftStateArray", "EncounterStatus", "IntruderSeparation", "TrafficReport",
+            "TrafficReportArray")
 
 
 def shell_env() -> dict:
@@ -96,7 +97,8 @@ def test_installed_files_are_the_repositorys(workspace):
 @pytest.mark.parametrize("exe", EXECUTABLES)
 def test_each_executable_runs_from_the_install_and_stops_on_sigint(workspace, exe, tmp_path, test_node):
     ns = f"/colcon_{exe}_{os.getpid()}"
-    extra = " -p encounter_start_s:=0.0" if exe in ("intruder_sim", "ownship_dynamics") else ""
+    extra = {"intruder_sim": " -p encounter_start_s:=0.0", "ownship_dynamics": " -p encounter_start_s:=0.0",
+             "traffic_adapter": " -p reference.latitude_deg:=47.4 -p reference.longitude_deg:=8.5"}.get(exe, "")
     log = tmp_path / f"{exe}.log"
     with open(log, "w") as fh:
         proc = subprocess.Popen(["bash", "-c", "source install/setup.bash && exec ros2 run acas_dqn_ros "

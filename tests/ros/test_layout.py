@@ -16,7 +16,7 @@ from .conftest import ros_env, yaml_value
 
 pytestmark = pytest.mark.ros
 PREFIX = Path(sys.prefix)
-EXECUTABLES = ("advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock")
+EXECUTABLES = ("advisory_node", "intruder_sim", "ownship_dynamics", "encounter_monitor", "sim_clock", "traffic_adapter")
 
 
 def test_advisory_constants_match_the_action_table():
@@ -56,7 +56,7 @@ def test_installed_layout_for_ros2_run_and_launch():
 
 
 TOPIC_OF = {"advisory_node": "/advisory", "intruder_sim": "/intruders/state_array", "ownship_dynamics": "/ownship/state",
-            "encounter_monitor": "/encounter/status", "sim_clock": "/clock"}
+            "encounter_monitor": "/encounter/status", "sim_clock": "/clock", "traffic_adapter": "/geodetic_reference"}
 
 
 @pytest.mark.parametrize("exe", EXECUTABLES)
@@ -64,6 +64,8 @@ def test_executable_starts_answers_and_stops_on_sigint(exe, test_node, tmp_path)
     params = {"use_sim_time": False}
     if exe in ("intruder_sim", "ownship_dynamics"):
         params["encounter_start_s"] = 0.0
+    if exe == "traffic_adapter":
+        params.update({"reference.latitude_deg": 47.4, "reference.longitude_deg": 8.5})
     cmd = [str(PREFIX / "lib" / "acas_dqn_ros" / exe), "--ros-args"]
     for k, v in params.items():
         cmd += ["-p", f"{k}:={yaml_value(v)}"]

@@ -205,7 +205,9 @@ class AdvisoryCycle:
         return t_c
 
     def _advance_schedule(self, t_c: float, now_s: float) -> None:
-        self.next_cycle_s = t_c + self.clock.period_s
+        # from the clock, not t_c + period: sums of periods drift off the boundaries (at
+        # wall-clock times of 1.8e9 s one addition of 0.1 s can be off by 2e-7 s)
+        self.next_cycle_s = self.clock.next_boundary_after(t_c)
         if now_s >= self.next_cycle_s + self.clock.period_s:  # fell behind (paused clock, jump)
             self.next_cycle_s = self.clock.boundary_at_or_after(now_s)
 

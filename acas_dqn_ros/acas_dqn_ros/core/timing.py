@@ -15,8 +15,9 @@ DEFAULT_ENCOUNTER_START_S = 10.0
 """ROS time at which a simulated encounter starts (a period boundary for any period that
 divides it): late enough that every node has seen the clock before."""
 
-EPS_S = 1e-9
-"""Times this close to a boundary are on it (floating-point sums of periods)."""
+EPS_S = 1e-6
+"""Times this close to a boundary are on it: sums of periods in floating point, and stamps
+carried in whole nanoseconds, land within this of the boundary they mean."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +38,7 @@ class PeriodClock:
 
     def index_at(self, t_s: float) -> int:
         """Number of the period that contains t_s (a boundary belongs to the period it opens)."""
-        return math.floor(t_s / self.period_s + EPS_S)
+        return math.floor((t_s + EPS_S) / self.period_s)
 
     def start_of(self, index: int) -> float:
         return index * self.period_s
@@ -48,7 +49,7 @@ class PeriodClock:
 
     def boundary_at_or_after(self, t_s: float) -> float:
         """The first boundary at or after t_s."""
-        return math.ceil(t_s / self.period_s - EPS_S) * self.period_s
+        return math.ceil((t_s - EPS_S) / self.period_s) * self.period_s
 
     def next_boundary_after(self, t_s: float) -> float:
         """The first boundary strictly after t_s (a boundary itself gives the next one)."""
@@ -67,7 +68,7 @@ class PeriodClock:
 
     def n_periods(self, duration_s: float) -> int:
         """Whole periods covering duration_s (rounded up)."""
-        return max(0, math.ceil(duration_s / self.period_s - EPS_S))
+        return max(0, math.ceil((duration_s - EPS_S) / self.period_s))
 
     def whole_periods(self, duration_s: float) -> float:
         """duration_s rounded up to whole periods, s."""

@@ -15,38 +15,24 @@ from rclpy.node import Node
 from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 
 from .. import topics
-from ..common import StartupError, now_s, run_node, s_to_stamp, stamp_to_s
+from ..common import StartupError, now_s, run_node
 from ..core.actions import ACTION_NAMES, advisory_label
-from ..core.advisor import MODE_NAMES, MODE_SENSE, Advisor
-from ..core.weights_file import WeightsFileError
-from ..core.cycle import AdvisoryCycle, CycleResult, StateReport
+from ..core.advisor import MODE_NAMES, Advisor
+from ..core.cycle import AdvisoryCycle, CycleResult
 from ..core.policy import default_policy_path, load_policy_file
 from ..core.timing import PeriodClock
-from ..core.world import alert_bank
+from ..core.weights_file import WeightsFileError
 from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from .advisory_diagnostics import CycleRate, diagnostic_array, diagnostic_status
-from .advisory_params import declare_advisory_params, declare_coc_margin, watch_runtime_changes
+from .advisory_messages import advisory_msg, report_of
+from .advisory_params import (
+    declare_advisory_params,
+    declare_coc_margin,
+    watch_runtime_changes,
+)
 
 LAST_MESSAGE_ACK_TIMEOUT_S = 2.0
 """How long shutdown waits for the subscribers to acknowledge the last advisory."""
-
-
-def report_of(msg: AircraftState) -> StateReport:
-    return StateReport(msg.aircraft_id, stamp_to_s(msg.header.stamp), msg.header.frame_id, msg.position.x,
-                       msg.position.y, msg.heading_rad, msg.ground_speed_mps)
-
-
-def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -> Advisory:
-    msg = Advisory()
-    s_to_stamp(result.t_s, msg.header.stamp)
-    msg.header.frame_id = frame_id
-    msg.code, msg.valid, msg.reason = int(result.code), bool(result.valid), result.reason
-    msg.commanded_bank_deg = alert_bank(result.code) if result.valid else float("nan")
-    msg.q_values = result.q_values.astype("float32")
-    msg.intruder_ids = list(result.intruder_ids)
-    msg.policy, msg.fusion = policy, fusion
-    msg.mode, msg.mode_name, msg.last_sense = int(result.mode), MODE_NAMES[result.mode], int(MODE_SENSE[result.mode])
-    return msg
 
 
 class AdvisoryAdapter:
@@ -109,37 +95,42 @@ class AdvisoryAdapter:
             setattr(cycle.limits, name, float(value))
 
     # ------------------------------------------------------------------ input
-    def _offer(self, msg, offer) -> None:
+    # One clock reading per message: it stamps the acceptance checks and asks the cycle
+    # (reading the ROS clock is the largest per-message cost of a burst of states).
+    def _offer(self, msg, offer, now: float) -> None:
         try:
-            offer(report_of(msg), now_s(self))
+            offer(report_of(msg), now)
         except Exception as exc:  # a malformed message must never take the node down
             self.cycle.refuse(f"unreadable state ({exc})")
 
     def _on_ownship(self, msg: AircraftState) -> None:
-        self._offer(msg, self.cycle.offer_ownship)
-        self._try_cycle()
+        now = now_s(self)
+        self._offer(msg, self.cycle.offer_ownship, now)
+        self._try_cycle(now)
 
     def _on_intruder(self, msg: AircraftState) -> None:
-        self._offer(msg, self.cycle.offer_intruder)
-        self._try_cycle()
+        now = now_s(self)
+        self._offer(msg, self.cycle.offer_intruder, now)
+        self._try_cycle(now)
 
     def _on_array(self, msg: AircraftStateArray) -> None:
         """All traffic in one message: each state taken as if it came alone (an unstamped
         one takes the array's stamp and frame), then the cycle tried once."""
+        now = now_s(self)
         try:
             for state in msg.states:
                 if state.header.stamp.sec == 0 and state.header.stamp.nanosec == 0:
                     state.header.stamp = msg.header.stamp
                     state.header.frame_id = state.header.frame_id or msg.header.frame_id
-                self._offer(state, self.cycle.offer_intruder)
+                self._offer(state, self.cycle.offer_intruder, now)
         except Exception as exc:
             self.cycle.refuse(f"intruder array: unreadable ({exc})")
-        self._try_cycle()
+        self._try_cycle(now)
 
     # ------------------------------------------------------------------ output
-    def _try_cycle(self) -> None:
+    def _try_cycle(self, now: float | None = None) -> None:
         if self.active and self.cycle is not None:
-            result = self.cycle.step(now_s(self))
+            result = self.cycle.step(now_s(self) if now is None else now)
             if result is not None:
                 self._publish(result)
 

@@ -7,7 +7,13 @@ from dataclasses import dataclass
 from rcl_interfaces.msg import SetParametersResult
 
 from ..common import EXECUTOR_KINDS, StartupError, declare, reject_runtime_changes
-from ..core.advisor import DEFAULT_COC_MARGIN, FUSION_MODES, INITIAL_MODE, MODE_NAMES, mode_by_name
+from ..core.advisor import (
+    DEFAULT_COC_MARGIN,
+    FUSION_MODES,
+    INITIAL_MODE,
+    MODE_NAMES,
+    mode_by_name,
+)
 from ..core.cycle import CycleLimits
 from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
 

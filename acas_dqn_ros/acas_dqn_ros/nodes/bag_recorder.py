@@ -8,9 +8,9 @@ from rclpy.node import Node
 
 from .. import topics
 from ..bag import msg_class, typestore
-from ..topics import RECORDED_TOPICS, TYPE_OF
 from ..common import StartupError, declare, reject_runtime_changes, run_node
 from ..qos import ADVISORY_SUB_QOS, STATE_QOS, STATUS_QOS
+from ..topics import RECORDED_TOPICS, TYPE_OF
 
 
 class BagRecorder(Node):

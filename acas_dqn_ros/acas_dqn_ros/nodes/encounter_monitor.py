@@ -12,10 +12,24 @@ from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray, EncounterStatus, IntruderSeparation
+from acas_msgs_py.msg import (
+    Advisory,
+    AircraftState,
+    AircraftStateArray,
+    EncounterStatus,
+    IntruderSeparation,
+)
 
 from .. import topics
-from ..common import StartupError, declare, now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s
+from ..common import (
+    StartupError,
+    declare,
+    now_s,
+    reject_runtime_changes,
+    run_node,
+    s_to_stamp,
+    stamp_to_s,
+)
 from ..core.actions import COC, NUM_ACTIONS, advisory_label, advisory_rgb
 from ..core.config import EncounterModelConfig
 from ..core.evaluate import alert_statistics

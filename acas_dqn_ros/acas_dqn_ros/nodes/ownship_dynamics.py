@@ -4,16 +4,20 @@ Each advisory period the true bank is drawn around the advised bank (around 0 un
 without a valid advisory); the aircraft flies straight through the period and turns at
 its end, exactly as the trainer's model (core.world). It publishes its state at
 publish_rate_hz on the ROS clock (sim time under acas-sim), period by period as every
-aircraft node does (aircraft_runner).
+aircraft node does (aircraft_runner). With output odometry it publishes what a drone
+stack's state estimator would instead: nav_msgs/Odometry (REP 105: pose in the odometry
+frame, twist in the child frame) on ownship/odometry (for the traffic_adapter).
 """
 from __future__ import annotations
 
 import math
 
+from nav_msgs.msg import Odometry
+
 from acas_msgs_py.msg import Advisory, AircraftState
 
 from .. import topics
-from ..common import declare, fill_state_msg, run_node, stamp_to_s
+from ..common import declare, fill_state_msg, run_node, s_to_stamp, stamp_to_s
 from ..core.actions import COC, NUM_ACTIONS
 from ..core.world import OwnshipPilot, noise_stream
 from ..qos import ADVISORY_SUB_QOS, STATE_QOS
@@ -31,9 +35,16 @@ class OwnshipDynamics(AircraftRunner):
     def declare_own_parameters(self) -> None:
         self.follow = declare(self, "follow_advisories", True, "false: fly unequipped (COC throughout)",
                               read_only=True)
+        self.output = declare(self, "output", "state", "state (AircraftState) or odometry (nav_msgs/Odometry, as a "
+                              "drone stack publishes it)", read_only=True, choices=("state", "odometry"))
+        self.child_frame = declare(self, "child_frame_id", "base_link", "child frame of the odometry twist",
+                                   read_only=True)
 
     def create_streams(self) -> None:
-        self.pub = self.create_publisher(AircraftState, topics.OWNSHIP_STATE, STATE_QOS)
+        if self.output == "odometry":
+            self.pub = self.create_publisher(Odometry, topics.OWNSHIP_ODOMETRY, STATE_QOS)
+        else:
+            self.pub = self.create_publisher(AircraftState, topics.OWNSHIP_STATE, STATE_QOS)
         self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
 
     def start_aircraft(self, t_s: float) -> None:
@@ -45,8 +56,24 @@ class OwnshipDynamics(AircraftRunner):
         self.pilot.begin_period(self.code)
 
     def publish_at(self, t_s: float) -> None:
-        self.pub.publish(fill_state_msg(AircraftState(), self.pilot.state.at(t_s), self.scenario.ownship.aircraft_id,
-                                        self.frame_id, self.pilot.true_bank_deg))
+        kin = self.pilot.state.at(t_s)
+        if self.output == "odometry":
+            self.pub.publish(self._odometry(kin))
+            return
+        self.pub.publish(fill_state_msg(AircraftState(), kin, self.scenario.ownship.aircraft_id, self.frame_id,
+                                        self.pilot.true_bank_deg))
+
+    def _odometry(self, kin) -> Odometry:
+        """No wind in the model: the aircraft points along its track, so the child-frame twist
+        is forward speed only."""
+        msg = Odometry()
+        s_to_stamp(kin.t_s, msg.header.stamp)
+        msg.header.frame_id, msg.child_frame_id = self.frame_id, self.child_frame
+        msg.pose.pose.position.x, msg.pose.pose.position.y = float(kin.x_m), float(kin.y_m)
+        msg.pose.pose.orientation.z = math.sin(kin.heading_rad / 2.0)
+        msg.pose.pose.orientation.w = math.cos(kin.heading_rad / 2.0)
+        msg.twist.twist.linear.x = float(kin.speed_mps)
+        return msg
 
     def _on_advisory(self, msg: Advisory) -> None:
         try:

@@ -10,7 +10,15 @@ from rosgraph_msgs.msg import Clock
 from acas_msgs_py.msg import Advisory
 
 from .. import topics
-from ..common import StartupError, declare, encounter_graph_ready, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s
+from ..common import (
+    StartupError,
+    declare,
+    encounter_graph_ready,
+    reject_runtime_changes,
+    run_node,
+    s_to_stamp,
+    stamp_to_s,
+)
 from ..core.config import EncounterModelConfig
 from ..core.timing import DEFAULT_ENCOUNTER_START_S
 from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS

@@ -24,8 +24,12 @@ from .. import topics
 from ..core.advisor import FUSION_MODES
 from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
 from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
+from ..core.traffic import SIM_REFERENCE
 
 NODES = ("intruder_sim", "ownship_dynamics", "advisory_node", "encounter_monitor")
+INPUTS = ("native", "drone_stack")
+"""native: the nodes publish AircraftState; drone_stack: the intruders come as WGS84 traffic
+reports and the ownship as nav_msgs/Odometry, through traffic_adapter."""
 
 
 def node_parameters(name: str, params_file: Path | None, overrides: dict) -> dict:
@@ -65,7 +69,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                   policy_variant: str = "coherent", fusion: str = "max_sum", equipped: bool = True, seed: int = -1, namespace: str = "",
                   params_file: Path | None = None, model_overrides: dict | None = None, echo=print,
                   log_dir: Path | None = None, start_s: float = DEFAULT_ENCOUNTER_START_S, timeout_s: float | None = None,
-                  record: Path | None = None) -> dict:
+                  record: Path | None = None, inputs: str = "native") -> dict:
     """Fly one scenario in a ROS graph; returns the monitor's summary (plus timing)."""
     import rclpy
     from rclpy.parameter import Parameter
@@ -99,7 +103,17 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     }
     if record is not None:
         per_node["bag_recorder"] = {"use_sim_time": True, "path": str(Path(record).resolve())}
-    names = [n for n in NODES if equipped or n != "advisory_node"] + (["bag_recorder"] if record is not None else [])
+    drone_stack = inputs == "drone_stack"
+    if drone_stack:  # what a drone stack publishes, through the adapter
+        per_node["intruder_sim"]["output"] = "traffic_reports"
+        per_node["ownship_dynamics"]["output"] = "odometry"
+        per_node["traffic_adapter"] = {"use_sim_time": True, "ownship_input": "odometry",
+                                       **{f"reference.{k}": v for k, v in zip(
+                                           ("latitude_deg", "longitude_deg", "altitude_m"), SIM_REFERENCE)}}
+    elif inputs != "native":
+        raise ValueError(f"inputs must be one of {INPUTS}, got {inputs!r}")
+    names = ([n for n in NODES if equipped or n != "advisory_node"] + (["traffic_adapter"] if drone_stack else [])
+             + (["bag_recorder"] if record is not None else []))
     procs: dict[str, subprocess.Popen] = {}
     logs = {}
     rclpy.init()
@@ -137,7 +151,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                     raise RuntimeError(f"{name} exited with {p.returncode} during start-up:\n"
                                        + (log_dir / f"{name}.log").read_text()[-2000:])
             if expected <= set(node.get_node_names()) and encounter_graph_ready(
-                    node, equipped, int(record is not None), listens_to_advisories=True):
+                    node, equipped, int(record is not None), listens_to_advisories=True, drone_stack=drone_stack):
                 break
         else:
             raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
@@ -197,6 +211,9 @@ def main(argv: list[str] | None = None) -> int:
                              "in force is part of the state) or paper (the paper's memoryless MDP)")
     parser.add_argument("--fusion", default="max_sum", choices=FUSION_MODES)
     parser.add_argument("--unequipped", action="store_true", help="no advisory node: the ownship flies COC")
+    parser.add_argument("--inputs", default="native", choices=INPUTS,
+                        help="native (AircraftState) or drone_stack (intruders as WGS84 traffic reports, the ownship "
+                             "as nav_msgs/Odometry, converted by traffic_adapter)")
     parser.add_argument("--seed", type=int, default=-1, help="noise seed (default: the scenario's)")
     parser.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /uav1")
     parser.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID for the graph")
@@ -213,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
         summary = run_encounter(args.scenario, time_scale=args.time_scale, weights=args.weights,
                                 policy_type=args.policy_type, policy_variant=args.policy_variant,
                                 fusion=args.fusion, equipped=not args.unequipped,
-                                seed=args.seed, namespace=args.namespace, record=args.record,
+                                seed=args.seed, namespace=args.namespace, record=args.record, inputs=args.inputs,
                                 echo=lambda line: print(line, flush=True))
     except (RuntimeError, FileNotFoundError, ValueError) as exc:
         print(f"acas-sim: error: {exc}", file=sys.stderr)

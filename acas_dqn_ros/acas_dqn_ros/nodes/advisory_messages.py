@@ -1,0 +1,28 @@
+"""The advisory node's messages: an AircraftState as the core's StateReport, a cycle's
+result as an Advisory."""
+from __future__ import annotations
+
+from acas_msgs_py.msg import Advisory, AircraftState
+
+from ..common import s_to_stamp, stamp_to_s
+from ..core.advisor import MODE_NAMES, MODE_SENSE
+from ..core.cycle import CycleResult, StateReport
+from ..core.world import alert_bank
+
+
+def report_of(msg: AircraftState) -> StateReport:
+    return StateReport(msg.aircraft_id, stamp_to_s(msg.header.stamp), msg.header.frame_id, msg.position.x,
+                       msg.position.y, msg.heading_rad, msg.ground_speed_mps)
+
+
+def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -> Advisory:
+    msg = Advisory()
+    s_to_stamp(result.t_s, msg.header.stamp)
+    msg.header.frame_id = frame_id
+    msg.code, msg.valid, msg.reason = int(result.code), bool(result.valid), result.reason
+    msg.commanded_bank_deg = alert_bank(result.code) if result.valid else float("nan")
+    msg.q_values = result.q_values.astype("float32")
+    msg.intruder_ids = list(result.intruder_ids)
+    msg.policy, msg.fusion = policy, fusion
+    msg.mode, msg.mode_name, msg.last_sense = int(result.mode), MODE_NAMES[result.mode], int(MODE_SENSE[result.mode])
+    return msg
