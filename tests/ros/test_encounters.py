@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import pytest
+from acas_dqn_ros.core.timing import DEFAULT_ENCOUNTER_START_S
 from acas_dqn_ros.core.actions import ACTION_NAMES
 from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.evaluate import alert_statistics
@@ -24,7 +25,7 @@ from .conftest import ros_env
 pytestmark = pytest.mark.ros
 TOLERANCE_M = 1.0
 TIME_SCALE = 20.0  # the README's; acas-bench-ros measures up to 100x
-START_S = 10.0
+START_S = DEFAULT_ENCOUNTER_START_S
 
 
 def acas_sim(tmp_path, scenario, *extra):

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+from acas_dqn_ros.core.timing import DEFAULT_ENCOUNTER_START_S
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
@@ -50,7 +51,7 @@ def core_reference(scenario: str, variant: str = "coherent", policy_type: str = 
 
     policy = load_policy_file(default_policy_path(policy_type, variant))
     return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), Advisor(policy),
-                        start_time_s=10.0)
+                        start_time_s=DEFAULT_ENCOUNTER_START_S)
 
 
 def _outcome(summary: dict) -> tuple:

@@ -60,8 +60,9 @@ class AdapterRig:
                                  REFERENCE_QOS)
         node.create_subscription(DiagnosticArray, "/diagnostics", lambda a: self.diagnostics.extend(
             s for s in a.status if s.name.startswith(self.ns + "/")), 10)
-        assert node.spin_until(lambda: self.pub_report.get_subscription_count() >= 1
-                               and self.pub_odom.get_subscription_count() >= 1 and self.diagnostics, 30.0), \
+        odometry = (params or {}).get("ownship_input", "odometry") == "odometry"
+        assert node.spin_until(lambda: self.pub_report.get_subscription_count() >= 1 and self.diagnostics
+                               and (self.pub_odom.get_subscription_count() >= 1 or not odometry), 30.0), \
             self.proc.output()
 
     def now_s(self) -> float:
@@ -126,6 +127,53 @@ def test_the_ownship_from_odometry_and_the_reference_for_every_node(test_node, s
     assert test_node.spin_until(lambda: rig.references, 10.0)
     ref = rig.references[-1]
     assert (ref.latitude, ref.longitude, ref.altitude) == (REF.latitude_deg, REF.longitude_deg, REF.altitude_m)
+
+
+def test_the_ownship_from_gnss_fixes_and_the_first_fix_as_reference(test_node, start_node):
+    from geometry_msgs.msg import TwistStamped
+    from sensor_msgs.msg import NavSatFix, NavSatStatus
+
+    from acas_dqn_ros import topics
+    from acas_dqn_ros.common import s_to_stamp
+    from acas_dqn_ros.qos import STATE_QOS
+
+    rig = AdapterRig(test_node, start_node, {"ownship_input": "navsatfix", "reference_source": "first_fix"})
+    pub_fix = test_node.create_publisher(NavSatFix, f"{rig.ns}/{topics.OWNSHIP_FIX}", STATE_QOS)
+    pub_vel = test_node.create_publisher(TwistStamped, f"{rig.ns}/{topics.OWNSHIP_VELOCITY}", STATE_QOS)
+    assert test_node.spin_until(lambda: pub_fix.get_subscription_count() >= 1
+                                and pub_vel.get_subscription_count() >= 1, 20.0)
+    assert test_node.spin_until(lambda: rig.counters().get("reference") == "", 10.0)  # none before the first fix
+
+    def send(east, north, up):
+        """A velocity, then its fix; DDS keeps no order across topics, so the fix is sent
+        again until the adapter has used it (a fix before its velocity is dropped, counted)."""
+        t = rig.now_s()
+        vel = TwistStamped()
+        s_to_stamp(t, vel.header.stamp)
+        vel.twist.linear.x, vel.twist.linear.y = 0.0, 12.0  # ENU: flying north
+        pub_vel.publish(vel)
+        fix = NavSatFix()
+        s_to_stamp(t, fix.header.stamp)
+        fix.status.status = NavSatStatus.STATUS_FIX
+        fix.latitude, fix.longitude, fix.altitude = enu_to_geodetic(east, north, up, REF)
+        n = len(rig.ownship)
+        for _ in range(10):
+            pub_fix.publish(fix)
+            if test_node.spin_until(lambda: len(rig.ownship) > n, 1.0):
+                return
+        raise AssertionError(rig.proc.output())
+
+    send(0.0, 0.0, 0.0)
+    assert test_node.spin_until(lambda: rig.ownship and rig.references, 10.0), rig.proc.output()
+    ref = rig.references[-1]
+    assert (ref.latitude, ref.longitude, ref.altitude) == pytest.approx((REF.latitude_deg, REF.longitude_deg,
+                                                                          REF.altitude_m), abs=1e-9)
+    assert (rig.ownship[-1].position.x, rig.ownship[-1].position.y) == pytest.approx((0.0, 0.0), abs=1e-6)
+    send(0.0, 1000.0, 100.0)  # 1 km north and 100 m up of the first fix
+    assert test_node.spin_until(lambda: len(rig.ownship) >= 2, 10.0)
+    own = rig.ownship[-1]
+    assert (own.position.x, own.position.y, own.position.z) == pytest.approx((0.0, 1000.0, 100.0), abs=0.01)
+    assert own.heading_rad == pytest.approx(math.pi / 2) and own.ground_speed_mps == pytest.approx(12.0)
 
 
 BAD_REPORTS = st.one_of(

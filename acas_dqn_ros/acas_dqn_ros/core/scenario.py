@@ -6,7 +6,6 @@ dynamics and the same seeded noise streams, which is what the graph is checked a
 """
 from __future__ import annotations
 
-import math
 import os
 import sys
 from dataclasses import dataclass, field
@@ -19,6 +18,7 @@ from .actions import COC
 from .advisor import INITIAL_MODE, Advisor
 from .evaluate import EncounterSetConfig, make_encounter_set
 from .model import EncounterModel
+from .timing import PeriodClock
 from .world import Kinematics, OwnshipPilot, StraightFlyer, noise_stream, period_min_separation, relative_to
 
 
@@ -102,7 +102,7 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
                                                rc.get("t_cpa_s", (40.0, 80.0)), rc.get("miss_m", (0.0, 150.0)))
         intruders = (intruder,)
         # whole advisory periods, 40 s past the closest approach at least
-        duration = float(data.get("duration_s", math.ceil((t_cpa + 40.0) / model.config.dt_s) * model.config.dt_s))
+        duration = float(data.get("duration_s", PeriodClock(model.config.dt_s).whole_periods(t_cpa + 40.0)))
     else:
         own = _aircraft(data.get("ownship", {}), f"{path}: ownship")
         raw = data.get("intruders") or []
@@ -140,7 +140,7 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0))
     intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1))
                  for i, spec in enumerate(scenario.intruders)]
-    n_periods = int(np.ceil(scenario.duration_s / c.dt_s - 1e-9))
+    n_periods = PeriodClock(c.dt_s).n_periods(scenario.duration_s)
     min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
     advisories = []
     modes = []
