@@ -46,6 +46,8 @@ class AdvisoryAdapter:
         self.executor_kind = self.params.executor_kind
         self.rate = CycleRate()
         self.last_code: int | None = None
+        self.pub = self.diag_pub = None
+        self._subscriptions_and_timers: list = []
         watch_runtime_changes(self, self._apply_param)
 
     def _configure(self, create_publisher) -> None:
@@ -68,7 +70,7 @@ class AdvisoryAdapter:
         self.policy_name = f"{p.policy_type}:{path.rsplit('/', 1)[-1]}"
         self.pub = create_publisher(Advisory, topics.ADVISORY, ADVISORY_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, DIAGNOSTICS_QOS)
-        self._entities = [
+        self._subscriptions_and_timers = [
             self.create_subscription(AircraftState, topics.OWNSHIP_STATE, self._on_ownship, STATE_QOS),
             self.create_subscription(AircraftState, topics.INTRUDER_STATES, self._on_intruder, STATE_QOS),
             self.create_subscription(AircraftStateArray, topics.INTRUDER_ARRAY, self._on_array, STATE_QOS),

@@ -5,6 +5,7 @@ it, cleanup drops the policy and the streams."""
 from __future__ import annotations
 
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from rclpy.timer import Timer
 
 from .. import topics
 from ..common import StartupError, run_node
@@ -49,16 +50,14 @@ class ManagedAdvisoryNode(AdvisoryAdapter, LifecycleNode):
         if self.pub is not None and self.pub.is_activated:
             super().publish_final(reason)
 
-    pub = None
-
     def _destroy_streams(self) -> None:
-        for entity in getattr(self, "_entities", []):
-            (self.destroy_timer if hasattr(entity, "timer_period_ns") else self.destroy_subscription)(entity)
+        for entity in self._subscriptions_and_timers:
+            (self.destroy_timer if isinstance(entity, Timer) else self.destroy_subscription)(entity)
         if self.pub is not None:
             self.destroy_lifecycle_publisher(self.pub)
-        if getattr(self, "diag_pub", None) is not None:
+        if self.diag_pub is not None:
             self.destroy_publisher(self.diag_pub)
-        self._entities, self.pub, self.diag_pub, self.cycle = [], None, None, None
+        self._subscriptions_and_timers, self.pub, self.diag_pub, self.cycle = [], None, None, None
 
 
 def main(args=None) -> int:
