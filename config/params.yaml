@@ -13,6 +13,7 @@
     time_scale: 20.0
     step_s: 0.1
     start_s: 10.0
+    hold_real_s: 3.0          # real seconds held at the start once the graph is connected: every reader matches its writers (as acas-sim)
 
 /**/advisory_node:
   ros__parameters:
