@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .topics import RECORDED_TOPICS, TYPE_OF  # noqa: F401  (relative names, resolved in the recorder's namespace)
 
 
 def typestore():

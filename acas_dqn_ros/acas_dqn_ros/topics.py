@@ -21,9 +21,6 @@ GEODETIC_REFERENCE = "geodetic_reference"
 DIAGNOSTICS = "/diagnostics"
 CLOCK = "/clock"
 
-STATE_TOPICS = (OWNSHIP_STATE, INTRUDER_STATES, INTRUDER_ARRAY)
-"""Where the advisory node hears aircraft states."""
-
 TYPE_OF = {
     OWNSHIP_STATE: "acas_msgs_py/msg/AircraftState",
     INTRUDER_STATES: "acas_msgs_py/msg/AircraftState",

@@ -167,3 +167,19 @@ class StateFeeder:
             self.pub_own.publish(self.state(*self.OWNSHIP))
         if self.feed_intruder:
             self.pub_int.publish(self.state(*self.INTRUDER))
+
+
+class ModuleGraph:
+    """For module-scoped rigs (fuzz tests): an rclpy node with its own executor, and a
+    start_node function whose processes log into one folder; close() tears the node down."""
+
+    def __init__(self, name: str, context, log_dir: Path):
+        self.node, self._executor = spinning_node(name, context)
+        self._log_dir = log_dir
+
+    def start_node(self, name, params=None, namespace=""):
+        return NodeProcess(name, params, self._log_dir, namespace=namespace)
+
+    def close(self) -> None:
+        self._executor.remove_node(self.node)
+        self.node.destroy_node()

@@ -93,16 +93,10 @@ CASES = st.one_of(
 
 @pytest.fixture(scope="module")
 def fuzz_rig(rclpy_context, tmp_path_factory):
-    from .conftest import NodeProcess, spinning_node
+    from .conftest import ModuleGraph
 
-    node, executor = spinning_node("acas_fuzz", rclpy_context)
-    procs = []
-
-    def start(name, params=None, namespace=""):
-        procs.append(NodeProcess(name, params, tmp_path_factory.mktemp("fuzz"), namespace=namespace))
-        return procs[-1]
-
-    rig = Rig(node, start, params={"max_state_age_s": 5.0})  # staleness has its own test
+    graph = ModuleGraph("acas_fuzz", rclpy_context, tmp_path_factory.mktemp("fuzz"))
+    rig = Rig(graph.node, graph.start_node, params={"max_state_age_s": 5.0})  # staleness has its own test
     # end-to-end warm-up: a known bad message must come back flagged before fuzzing starts
     deadline = time.monotonic() + 20.0
     while time.monotonic() < deadline:
@@ -116,8 +110,7 @@ def fuzz_rig(rclpy_context, tmp_path_factory):
     yield rig
     code = rig.proc.stop()
     assert code == 0, rig.proc.output()[-3000:]
-    executor.remove_node(node)
-    node.destroy_node()
+    graph.close()
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -195,20 +195,13 @@ EXPECTED = {"latitude_deg": ("position not finite", "latitude out of range"),
 
 @pytest.fixture(scope="module")
 def fuzz_adapter(rclpy_context, tmp_path_factory):
-    from .conftest import NodeProcess, spinning_node
+    from .conftest import ModuleGraph
 
-    node, executor = spinning_node("acas_adapter_fuzz", rclpy_context)
-    procs = []
-
-    def start(name, params=None, namespace=""):
-        procs.append(NodeProcess(name, params, tmp_path_factory.mktemp("adapter"), namespace=namespace))
-        return procs[-1]
-
-    rig = AdapterRig(node, start)
+    graph = ModuleGraph("acas_adapter_fuzz", rclpy_context, tmp_path_factory.mktemp("adapter"))
+    rig = AdapterRig(graph.node, graph.start_node)
     yield rig
     assert rig.proc.stop() == 0, rig.proc.output()[-3000:]
-    executor.remove_node(node)
-    node.destroy_node()
+    graph.close()
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -25,9 +25,6 @@ class RunFolder:
         self.checkpoint_path = self.path / checkpoint_name
         dump_yaml(config, self.path / "config.yaml")
 
-    def has_checkpoint(self) -> bool:
-        return self.checkpoint_path.exists()
-
     def write_atomically(self, path: Path, write: Callable[[Path], None]) -> None:
         """write(tmp) then rename tmp over path: readers see the old file or the new one."""
         tmp = path.with_name(f"{path.stem}.tmp{path.suffix}")

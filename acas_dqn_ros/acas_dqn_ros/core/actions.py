@@ -45,6 +45,8 @@ def action_table() -> list[dict]:
     ]
 
 
+INVALID_CODE = 255
+"""Code of an advisory that must not be followed (acas_msgs_py Advisory.INVALID)."""
 INVALID_LABEL = "INVALID"
 """What an advisory that must not be followed is called wherever advisories are shown."""
 

@@ -19,13 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import COC, NUM_ACTIONS
+from .actions import COC, INVALID_CODE, NUM_ACTIONS
 from .advisor import INITIAL_MODE, Advisor
 from .timing import PeriodClock
 from .world import Kinematics, relative_states_at
-
-INVALID_CODE = 255
-"""Code of an advisory that must not be followed (Advisory.INVALID)."""
 
 MAX_REASON_CHARS = 1000
 """Bound of an invalid advisory's reason: every problem is listed up to here, then a count."""

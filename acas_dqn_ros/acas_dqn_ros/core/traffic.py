@@ -50,14 +50,26 @@ class GeodeticReference:
         check_geodetic(self.latitude_deg, self.longitude_deg, self.altitude_m, "the geodetic reference")
 
 
+def position_problem(latitude_deg: float, longitude_deg: float) -> str:
+    """Why a WGS84 position is unusable (one of DROP_REASONS), or "" when it is usable."""
+    if not (math.isfinite(latitude_deg) and math.isfinite(longitude_deg)):
+        return "position not finite"
+    if not -90.0 <= latitude_deg <= 90.0:
+        return "latitude out of range"
+    if not -180.0 <= longitude_deg <= 180.0:
+        return "longitude out of range"
+    return ""
+
+
 def check_geodetic(latitude_deg: float, longitude_deg: float, altitude_m: float, what: str) -> None:
     """ValueError unless the point is a finite WGS84 point."""
-    if not all(math.isfinite(v) for v in (latitude_deg, longitude_deg, altitude_m)):
+    problem = position_problem(latitude_deg, longitude_deg)
+    if problem == "position not finite" or not math.isfinite(altitude_m):
         raise ValueError(f"{what}: non-finite latitude, longitude or altitude "
                          f"({latitude_deg}, {longitude_deg}, {altitude_m})")
-    if not -90.0 <= latitude_deg <= 90.0:
+    if problem == "latitude out of range":
         raise ValueError(f"{what}: latitude {latitude_deg} deg outside -90..90")
-    if not -180.0 <= longitude_deg <= 180.0:
+    if problem == "longitude out of range":
         raise ValueError(f"{what}: longitude {longitude_deg} deg outside -180..180")
 
 
@@ -142,12 +154,9 @@ def traffic_to_state(report: Traffic, ref: GeodeticReference | None, now_s: floa
         return None, "own transponder"
     if not report.position_valid:
         return None, "position invalid"
-    if not (math.isfinite(report.latitude_deg) and math.isfinite(report.longitude_deg)):
-        return None, "position not finite"
-    if not -90.0 <= report.latitude_deg <= 90.0:
-        return None, "latitude out of range"
-    if not -180.0 <= report.longitude_deg <= 180.0:
-        return None, "longitude out of range"
+    problem = position_problem(report.latitude_deg, report.longitude_deg)
+    if problem:
+        return None, problem
     if not (report.horizontal_velocity_valid and report.track_valid):
         return None, "velocity invalid"
     if not (math.isfinite(report.track_rad) and math.isfinite(report.horizontal_speed_mps)

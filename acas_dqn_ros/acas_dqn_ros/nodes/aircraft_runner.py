@@ -70,9 +70,9 @@ class AircraftRunner(Node):
 
     def advance_to(self, t_s: float, publish: bool = True) -> None:
         """End every period whose end is at or before t_s, publishing the boundary states."""
-        while t_s >= self.periods.next_boundary_after(self.period_start_s) - EPS_S:
+        while t_s >= (boundary := self.periods.next_boundary_after(self.period_start_s)) - EPS_S:
             self.end_period()
-            self.period_start_s = self.periods.next_boundary_after(self.period_start_s)
+            self.period_start_s = boundary
             if publish:
                 self.publish_at(self.period_start_s)
 

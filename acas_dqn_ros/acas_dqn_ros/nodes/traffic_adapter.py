@@ -201,9 +201,9 @@ class TrafficAdapter(Node):
             self.get_logger().warn(f"unusable geodetic reference on {self.reference_topic}: {exc}")
 
     # ------------------------------------------------------------------ traffic
-    def _convert(self, msg, read=traffic_of) -> AircraftState | None:
+    def _convert(self, msg, now: float, read=traffic_of) -> AircraftState | None:
         try:
-            state, why = traffic_to_state(read(msg), self.reference, now_s(self), self.max_age_s, self.ownship_icao)
+            state, why = traffic_to_state(read(msg), self.reference, now, self.max_age_s, self.ownship_icao)
         except Exception as exc:  # a malformed report must never take the node down
             state, why = None, f"unreadable ({type(exc).__name__})"
         if state is None:
@@ -213,22 +213,24 @@ class TrafficAdapter(Node):
         return state_msg(state, self.frame_id)
 
     def _on_report(self, msg: TrafficReport) -> None:
-        state = self._convert(msg)
+        state = self._convert(msg, now_s(self))
         if state is not None:
             self.pub_state.publish(state)
 
     def _on_foreign_report(self, msg) -> None:
         """MAVROS' ADSBVehicle is stamped; PX4's TransponderReport carries time since boot, so
         its receipt time stands for it."""
-        received = stamp_to_s(msg.header.stamp) if hasattr(msg, "header") else now_s(self)
-        state = self._convert(msg, lambda m: self.foreign_convert(m, received))
+        now = now_s(self)
+        received = stamp_to_s(msg.header.stamp) if hasattr(msg, "header") else now
+        state = self._convert(msg, now, lambda m: self.foreign_convert(m, received))
         if state is not None:
             self.pub_state.publish(state)
 
     def _on_report_array(self, msg: TrafficReportArray) -> None:
         out = AircraftStateArray()
         out.header.stamp, out.header.frame_id = msg.header.stamp, self.frame_id
-        out.states = [s for s in (self._convert(r) for r in msg.reports) if s is not None]
+        now = now_s(self)  # one clock reading for the whole scan
+        out.states = [s for s in (self._convert(r, now) for r in msg.reports) if s is not None]
         self.pub_array.publish(out)  # an empty array still says "nothing usable at this time"
 
     # ------------------------------------------------------------------ ownship
