@@ -87,6 +87,7 @@ class EncounterMonitor(Node):
         self.finished = False
         self.done = False  # run_node stops spinning once set
         self.last_marker_s = -math.inf
+        self.last_status: EncounterStatus | None = None
         self.pub_status = self.create_publisher(EncounterStatus, topics.ENCOUNTER_STATUS, STATUS_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, topics.ENCOUNTER_MARKERS, MARKER_QOS)
         self.create_subscription(AircraftState, topics.OWNSHIP_STATE, self._on_own, STATE_QOS)
@@ -118,6 +119,10 @@ class EncounterMonitor(Node):
         self.advisories.append({"t_s": round(t, 3), "code": code, "valid": bool(msg.valid),
                                 "advisory": advisory_label(code, bool(msg.valid)),
                                 "reason": msg.reason})
+        if len(self.advisories) == 1 and self.last_status is not None:
+            # a clock holding at the start waits for this: the advisory stream reaches the monitor
+            self.last_status.advisories_received = 1
+            self.pub_status.publish(self.last_status)
 
     def _on_own(self, msg: AircraftState) -> None:
         own = self._kin(msg)
@@ -158,7 +163,9 @@ class EncounterMonitor(Node):
         status.min_separation_m = overall
         status.loss_of_separation = overall < self.r_min_m
         status.nmac = overall < self.nmac_m
+        status.advisories_received = len(self.advisories)
         self.pub_status.publish(status)
+        self.last_status = status
         if own.t_s - self.last_marker_s >= self.marker_period_s:
             self.last_marker_s = own.t_s
             self.pub_markers.publish(self._markers(own))

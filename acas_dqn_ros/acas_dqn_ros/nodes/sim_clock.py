@@ -7,7 +7,7 @@ import time
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from acas_msgs_py.msg import Advisory
+from acas_msgs_py.msg import Advisory, EncounterStatus
 
 from .. import topics
 from ..common import (
@@ -21,7 +21,7 @@ from ..common import (
 )
 from ..core.config import EncounterModelConfig
 from ..core.timing import DEFAULT_ENCOUNTER_START_S
-from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS
+from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATUS_QOS
 
 
 class SimClock(Node):
@@ -61,12 +61,17 @@ class SimClock(Node):
         self.t0_real = None if self.wait_for_graph else time.monotonic() + self.hold_s
         self.start_s = self.t_s
         self.first_cycle_done = False
+        self.monitor_heard_advisory = False
         self.last_advisory_s: float | None = None
         self.listens = (self.wait_for_graph or self.lockstep) and self.equipped
         if self.listens:
             # The advisory node computes the start's cycle while the clock holds, once it has
             # every state stamped at the start: that advisory says the graph carries data.
             self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
+            # The graph counts say a reader exists, not that the advisory node's writer has
+            # matched it: the monitor's own word that it heard the start's advisory closes that
+            # gap (a monitor matched late once missed the first advisories of an encounter).
+            self.create_subscription(EncounterStatus, topics.ENCOUNTER_STATUS, self._on_status, STATUS_QOS)
         self.create_timer(self.step_s / self.scale, self._tick)
 
     def _on_advisory(self, msg: Advisory) -> None:
@@ -75,11 +80,16 @@ class SimClock(Node):
             self.first_cycle_done = self.first_cycle_done or msg.valid
             self.last_advisory_s = max(t, self.last_advisory_s or t)
 
+    def _on_status(self, msg: EncounterStatus) -> None:
+        if stamp_to_s(msg.header.stamp) >= self.start_s - 1e-6 and msg.advisories_received > 0:
+            self.monitor_heard_advisory = True
+
     def graph_ready(self) -> bool:
         """The encounter's streams are connected and, when equipped, the advisory of the
-        start's cycle is out (the graph carries data, not only endpoints)."""
+        start's cycle is out and the monitor has heard it (the graph carries data, not only
+        endpoints)."""
         connected = encounter_graph_ready(self, self.equipped, self.extra_subscribers, self.listens)
-        return connected and (self.first_cycle_done or not self.equipped)
+        return connected and (not self.equipped or (self.first_cycle_done and self.monitor_heard_advisory))
 
     def _tick(self) -> None:
         if self.t0_real is None:
