@@ -43,6 +43,25 @@ def encounter_graph_ready(node: Node, equipped: bool, extra_subscribers: int = 0
     return ready
 
 
+def pair_graph_ready(node: Node, namespaces: list[str], equipped: bool, extra_subscribers: int = 0,
+                     listens_to_advisories: bool = False) -> bool:
+    """Every stream of an encounter whose aircraft each fly as an ownship in their own
+    namespace (a scenario with equipped_intruders): each ownship state heard by every
+    aircraft's monitor, and when equipped its advisory node (its own and the others', who see
+    it as their intruder), each advisory by its aircraft's ADVISORY_LISTENERS;
+    extra_subscribers more on every stream, `node` on the advisories when it listens."""
+    per_aircraft = 1 + int(equipped)
+    for ns in namespaces:
+        state, advisory = f"/{ns}/{topics.OWNSHIP_STATE}", f"/{ns}/{topics.ADVISORY}"
+        if not (node.count_publishers(state) >= 1
+                and node.count_subscribers(state) >= per_aircraft * len(namespaces) + extra_subscribers):
+            return False
+        if equipped and not (node.count_publishers(advisory) >= 1 and node.count_subscribers(advisory) >= (
+                len(ADVISORY_LISTENERS) + extra_subscribers + int(listens_to_advisories))):
+            return False
+    return True
+
+
 def declare(node: Node, name: str, default: Any, description: str, *, read_only: bool = False,
             min_value: float | None = None, max_value: float | None = None,
             choices: tuple[str, ...] | None = None) -> Any:

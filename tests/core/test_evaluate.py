@@ -134,3 +134,99 @@ def test_world_tracks_keep_the_relative_geometry():
     d = np.diff(intr, axis=0)
     heading = np.arctan2(d[..., 1], d[..., 0])
     np.testing.assert_allclose(np.cos(heading - heading[0]), 1.0, atol=1e-9)
+
+
+def _shipped_advisor():
+    from acas_dqn_ros.core.policy import default_weights_path, load_policy_file
+    return Advisor(load_policy_file(default_weights_path("coherent")))
+
+
+@pytest.mark.parametrize("intruder", ["straight", "random_turn", "manoeuvre"])
+def test_the_world_frame_simulation_agrees_with_the_relative_one(intruder):
+    """Unequipped intruders: the world-frame pair simulation and the relative-state one give
+    the same states, advisories and separations on the same noise."""
+    from acas_dqn_ros.core.evaluate import IntruderModel, simulate_world
+    model = EncounterModel()
+    enc = make_encounter_set(EncounterSetConfig("c", 400, 8), model)
+    spec = IntruderModel(intruder, intruder, bank_noise_deg=0.0 if intruder == "straight" else 8.0,
+                         turn_start_prob=0.2)
+    banks = enc.intruder_banks(spec)
+    assert (np.abs(banks).max() > 5.0) == (intruder != "straight")
+    advisor = _shipped_advisor()
+    rel = simulate(advisor, model, enc.initial_states, enc.noise, record=True, intruder_bank_deg=banks)
+    world = simulate_world(advisor, model, enc.initial_states, enc.noise, enc.intruder_normals,
+                           intruder_bank_deg=banks, record=True)
+    assert IS_ALERT_ANY(rel.actions)
+    np.testing.assert_array_equal(world.actions, rel.actions)
+    np.testing.assert_allclose(world.min_separation_m, rel.min_separation_m, rtol=1e-9, atol=1e-6)
+    d = world.states[..., 1:3] - rel.states[..., 1:3]
+    np.testing.assert_allclose(np.cos(d), 1.0, atol=1e-9)
+    np.testing.assert_allclose(world.states[..., [0, 3, 4]], rel.states[..., [0, 3, 4]], rtol=1e-9, atol=1e-6)
+
+
+def IS_ALERT_ANY(actions):
+    return bool((np.asarray(actions) != COC).any())
+
+
+def test_an_equipped_intruder_decides_from_its_own_view():
+    """Each aircraft of an equipped pair advises on its own relative state: the intruder's
+    advisories are the advisor's on the mirrored states, modes carried separately."""
+    from acas_dqn_ros.core.advisor import INITIAL_MODE
+    from acas_dqn_ros.core.evaluate import intruder_view, simulate_world
+    model = EncounterModel()
+    enc = make_encounter_set(EncounterSetConfig("c", 300, 4), model)
+    advisor = _shipped_advisor()
+    pair = simulate_world(advisor, model, enc.initial_states, enc.noise, enc.intruder_normals, advisor, record=True)
+    view = intruder_view(pair.states)
+    np.testing.assert_allclose(intruder_view(view)[..., [0, 3, 4]], pair.states[..., [0, 3, 4]])
+    np.testing.assert_allclose(np.cos(intruder_view(view)[..., 1:3] - pair.states[..., 1:3]), 1.0, atol=1e-12)
+    modes = np.full(300, INITIAL_MODE)
+    for t in range(pair.actions.shape[0]):
+        a, modes, _ = advisor.decide(view[t], modes)
+        np.testing.assert_array_equal(pair.intruder_actions[t], a)
+    assert (pair.intruder_actions != COC).any()
+    # the intruder, turning under its advisories, ends elsewhere than the unequipped one
+    alone = simulate_world(advisor, model, enc.initial_states, enc.noise, enc.intruder_normals, record=True)
+    assert np.abs(alone.intruder_xy_m[-1] - pair.intruder_xy_m[-1]).max() > 100.0
+
+
+def test_manoeuvre_schedules_have_the_drawn_turns():
+    from acas_dqn_ros.core.evaluate import IntruderModel
+    model = EncounterModel()
+    enc = make_encounter_set(EncounterSetConfig("c", 20_000, 3, post_cpa_s=400.0), model)
+    spec = IntruderModel("m", "manoeuvre", bank_noise_deg=0.0, turn_start_prob=0.1, turn_bank_deg=15.0, turn_periods=3.0)
+    banks = enc.intruder_banks(spec)
+    assert set(np.unique(banks)) == {-15.0, 0.0, 15.0}
+    share = float(np.mean(banks[:, 20:] != 0.0))  # past the start-up, the long-run share
+    assert share == pytest.approx(EncounterModelConfig(intruder_turn_start_prob=0.1).intruder_turn_share, abs=0.01)
+    assert float(np.mean(banks[:, 20:] > 0)) == pytest.approx(float(np.mean(banks[:, 20:] < 0)), abs=0.01)
+    starts = (banks[:, 1:] != 0) & (banks[:, :-1] == 0)
+    assert float(starts.sum() / (banks[:, :-1] == 0).sum()) == pytest.approx(0.1, abs=0.005)
+
+
+def test_the_report_holds_every_intruder_model_on_the_same_encounters():
+    from acas_dqn_ros.core.evaluate import default_intruder_models
+    model = EncounterModel()
+    sets = [EncounterSetConfig("conflict", 2000, 5), EncounterSetConfig("benign", 500, 6, miss_min_m=1500,
+                                                                          miss_max_m=3000, start_inside_range=False)]
+    advisor = _shipped_advisor()
+    models = default_intruder_models()
+    report = evaluate_policies([advisor], model, sets, models)
+    assert list(report["intruder_models"]) == [m.name for m in models]
+    assert report["policies"] == report["intruder_models"]["straight"]["policies"]
+    enc = make_encounter_set(sets[0], model)
+    for spec in models[1:4]:
+        roll = simulate(advisor, model, enc.initial_states, enc.noise, intruder_bank_deg=enc.intruder_banks(spec))
+        got = report["intruder_models"][spec.name]["policies"][advisor.name]["conflict"]
+        assert got["p_nmac"] == pytest.approx(float(np.mean(roll.min_separation_m < model.config.nmac_m)))
+    equipped = report["intruder_models"]["equipped"]["policies"]
+    assert "pair_reversal_rate" in equipped[advisor.name]["conflict"]
+    # the reference against an equipped intruder is the unequipped pair (both COC): its own
+    # figures differ from the straight intruder's, because a COC pilot banks at random
+    assert equipped["COC"]["conflict"]["p_nmac"] != report["policies"]["COC"]["conflict"]["p_nmac"]
+    assert "random_turn_10deg" in format_report_text(report)
+
+
+def format_report_text(report):
+    from acas_dqn_ros.core.evaluate import format_report
+    return format_report(report)

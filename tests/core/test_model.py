@@ -152,3 +152,59 @@ def test_bad_model_config_is_rejected():
         EncounterModelConfig(speed_min_mps=20.0, speed_max_mps=10.0)
     with pytest.raises(ValueError, match="unknown"):
         EncounterModelConfig.from_dict({"r_min": 3})
+
+
+def test_an_intruder_turn_rotates_psi_only_by_its_coordinated_turn():
+    """The intruder's bank acts at the period's end as the ownship's does: range and bearing
+    are those of the straight period, psi turns by g tan(bank) / v_int * dt (left positive)."""
+    model = EncounterModel()
+    state = np.array([1500.0, 0.7, -2.0, 12.0, 17.0])
+    straight = model.transition(state, A["COC"], 0.3, 0.1, -0.2)
+    for bank in (-20.0, 8.0):
+        turned = model.transition(state, A["COC"], 0.3, 0.1, -0.2, bank)
+        np.testing.assert_allclose(turned[0][[0, 1, 3, 4]], straight[0][[0, 1, 3, 4]], rtol=0, atol=1e-12)
+        dpsi = 9.81 * math.tan(math.radians(bank)) / 17.0 * 5.0
+        assert float(wrap_angle(turned[0][2] - straight[0][2] - dpsi)) == pytest.approx(0.0, abs=1e-12)
+        assert float(turned[2]) == float(straight[2]) and float(turned[1]) == float(straight[1])
+
+
+def test_the_intruder_bank_mixture_has_the_manoeuvre_models_moments():
+    cfg = EncounterModelConfig(intruder_bank_noise_deg=6.0, intruder_turn_start_prob=0.2, intruder_turn_bank_deg=15.0,
+                               intruder_turn_periods=3.0)
+    model = EncounterModel(cfg)
+    share = 0.2 * 3.0 / (0.2 * 3.0 + 1.0 - 0.2)
+    assert cfg.intruder_turn_share == pytest.approx(share)
+    nodes, weights = model.intruder_bank_quadrature(3)
+    assert len(nodes) == 9 and weights.sum() == pytest.approx(1.0)
+    assert float(weights @ nodes) == pytest.approx(0.0, abs=1e-12)
+    variance = 6.0 ** 2 + share * 15.0 ** 2
+    assert float(weights @ nodes ** 2) == pytest.approx(variance)
+    draws = model.sample_intruder_bank(np.random.default_rng(0), 400_000)
+    assert float(np.var(draws)) == pytest.approx(variance, rel=0.02)
+    assert float(np.mean(np.abs(draws) > 12.0)) == pytest.approx(share * 0.69 + (1 - share) * 0.046, abs=0.02)
+    straight = EncounterModel()
+    nodes, weights = straight.intruder_bank_quadrature(3)
+    assert nodes.tolist() == [0.0] and weights.tolist() == [1.0]
+    assert not straight.config.intruder_turns
+
+
+def test_the_straight_intruder_draws_the_same_successors_as_before():
+    """A model without intruder turns consumes the generator as the paper's sampler did, so
+    the shipped presets train on the very same samples."""
+    model = EncounterModel()
+    states = model.random_states(7, np.random.default_rng(1))
+    actions = np.arange(7) % NUM_ACTIONS
+    nxt, rewards, terminal = model.sample_successors(states, actions, 4, np.random.default_rng(5))
+    z = np.random.default_rng(5).standard_normal((3, 7, 4))
+    want = model.transition(states[:, None, :], actions[:, None], z[0], z[1], z[2])
+    np.testing.assert_array_equal(nxt, want[0])
+    np.testing.assert_array_equal(rewards, want[1])
+
+
+def test_the_nmac_penalty_is_pointed_at_the_nmac_distance():
+    plain = EncounterModel()
+    pointed = EncounterModel(EncounterModelConfig(nmac_penalty=4.0, nmac_smoothing_m=30.0))
+    r = np.array([50.0, 152.4, 400.0, 1500.0])
+    extra = pointed.separation_reward(r) - plain.separation_reward(r)
+    np.testing.assert_allclose(extra, -4.0 / (1.0 + np.exp((r - 152.4) / 30.0)), rtol=1e-9, atol=1e-12)
+    assert extra[1] == pytest.approx(-2.0) and extra[2] > -2e-3 and extra[3] > -1e-15

@@ -106,3 +106,25 @@ def test_score_table_in_the_same_graph(tmp_path, variant, file_name):
     assert summary["overall_min_separation_m"] > reference("head_on", equipped=False).overall_min_separation_m
     graph_codes = [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)]
     assert graph_codes == [ACTION_NAMES[c] for c in ref.advisories]
+
+
+def test_two_equipped_aircraft_each_in_its_namespace_match_the_core_model(tmp_path):
+    """two_equipped: /uav1 and /uav2 each run ownship_dynamics, advisory_node and
+    encounter_monitor, each seeing the other as its intruder; every aircraft's advisories and
+    the separation are the core's (fly_scenario with equipped intruders) for the same seed,
+    and unequipped the pair comes far closer."""
+    summary, printed = acas_sim(tmp_path, "two_equipped")
+    unequipped, _ = acas_sim(tmp_path, "two_equipped", "--unequipped")
+    assert summary["clean_exit"] and unequipped["clean_exit"]
+    assert set(summary["aircraft"]) == {"uav1", "uav2"}
+    ref, ref_coc = reference("two_equipped"), reference("two_equipped", equipped=False)
+    assert any(c != ACTION_NAMES.index("COC") for c in ref.intruder_advisories["uav2"])  # both do alert
+    for aircraft_id, other, codes in (("uav1", "uav2", ref.advisories), ("uav2", "uav1", ref.intruder_advisories["uav2"])):
+        own = summary["aircraft"][aircraft_id]
+        assert own["invalid_advisories"] == 0, [a["reason"] for a in own["advisories"] if not a["valid"]]
+        assert [a["advisory"] for a in own["advisories"]][: len(codes)] == [ACTION_NAMES[c] for c in codes]
+        assert abs(own["min_separation_m"][other] - ref.min_separation_m["uav2"]) <= TOLERANCE_M
+        assert f"{aircraft_id}: " in printed and f"vs {other}" in printed
+        assert abs(unequipped["aircraft"][aircraft_id]["min_separation_m"][other]
+                   - ref_coc.min_separation_m["uav2"]) <= TOLERANCE_M
+    assert summary["overall_min_separation_m"] > 500.0 > 300.0 > unequipped["overall_min_separation_m"]

@@ -9,7 +9,14 @@ from pathlib import Path
 
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
 from acas_dqn_ros.core.weights_file import WeightsFileError
-from acas_dqn_ros.core.evaluate import EncounterSetConfig, default_sets, evaluate_policies, format_report
+from acas_dqn_ros.core.evaluate import (
+    EncounterSetConfig,
+    IntruderModel,
+    default_intruder_models,
+    default_sets,
+    evaluate_policies,
+    format_report,
+)
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import load_policy_file
 
@@ -27,6 +34,30 @@ def load_advisor(path: Path, coc_margin: float | None = None) -> Advisor:
 
 def _policy_name(path: Path) -> str:
     return path.parent.name if path.stem in ("weights", "table") else path.stem
+
+
+def intruder_models(names: list[str] | None, intruder_policy: Path | None = None) -> list[IntruderModel]:
+    """Intruder models by name: the evaluator's defaults (default_intruder_models), or
+    random_turn_<SD>deg for any bank noise; with intruder_policy, one more: equipped_other,
+    the intruder running that file."""
+    defaults = {m.name: m for m in default_intruder_models()}
+    chosen = []
+    for name in names or list(defaults):
+        if name in defaults:
+            chosen.append(defaults[name])
+        elif name.startswith("random_turn_") and name.endswith("deg"):
+            try:
+                sd = float(name[len("random_turn_"):-3])
+            except ValueError:
+                raise ValueError(f"intruder model {name!r}: random_turn_<SD>deg needs a number") from None
+            chosen.append(IntruderModel(name, "random_turn", bank_noise_deg=sd))
+        else:
+            raise ValueError(f"unknown intruder model {name!r}: one of {', '.join(defaults)}, or random_turn_<SD>deg")
+    if "straight" not in [m.name for m in chosen]:
+        chosen.insert(0, defaults["straight"])
+    if intruder_policy is not None:
+        chosen.append(IntruderModel("equipped_other", "equipped", policy=str(intruder_policy)))
+    return chosen
 
 
 def evaluate_run(weights: Path, out_json: Path, n_encounters: int, seed: int = 12345) -> dict:
@@ -58,10 +89,19 @@ def main(argv: list[str] | None = None) -> int:
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
                              "paper); default: the advisory node's default for the policy's kind "
                              f"({', '.join(f'{k} {v:g}' for k, v in DEFAULT_COC_MARGIN.items())})")
+    parser.add_argument("--intruders", nargs="+", default=None, metavar="MODEL",
+                        help="intruder models to fly every policy against, on the same encounters and noise "
+                             f"(default: all of {', '.join(m.name for m in default_intruder_models())}; also "
+                             "random_turn_<SD>deg for any bank noise); the straight intruder is always included")
+    parser.add_argument("--intruder-policy", type=Path, default=None, metavar="FILE",
+                        help="also fly against an intruder equipped with this policy file (model equipped_other)")
     parser.add_argument("--json", type=Path, default=None, help="write the report here")
     args = parser.parse_args(argv)
     try:
         policies = [load_advisor(p, m) for p in args.weights for m in (args.coc_margin or [None])]
+        intruders = intruder_models(args.intruders, args.intruder_policy)
+        intruder_advisors = ({str(args.intruder_policy): load_advisor(args.intruder_policy)}
+                             if args.intruder_policy else {})
     except (WeightsFileError, ValueError, OSError) as exc:
         print(f"acas-eval: error: {exc}", file=sys.stderr)
         return 2
@@ -82,9 +122,9 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     start = time.perf_counter()
-    report = evaluate_policies(policies, model, sets)
+    report = evaluate_policies(policies, model, sets, intruders, intruder_advisors)
     elapsed = time.perf_counter() - start
-    n_flown = 2 * args.encounters * len(report["policies"])
+    n_flown = 2 * args.encounters * len(report["policies"]) * len(intruders)
     report["timing"] = {"wall_s": round(elapsed, 2), "encounters_flown": n_flown,
                         "encounters_per_s": round(n_flown / elapsed, 1)}
     print(format_report(report))

@@ -7,8 +7,9 @@ points (or samples), and successors are read off the grid by multilinear interpo
 Structure the solver exploits (all exact for the model):
 - the speed changes are independent of the bank and of the position update, so their
   expectation is a small matrix on each speed axis, applied to the utility once a sweep;
-- the position update and the turn depend on the bank only, so each (state, action) has
-  bank_points successors in (x, y, psi), each spread over 8 grid nodes: one sparse matrix,
+- the position update and the turns depend on the banks only, so each (state, action) has
+  one successor in (x, y, psi) per (ownship bank, intruder bank) point pair (bank_points for
+  the paper's straight intruder), each spread over 8 grid nodes: one sparse matrix,
   built once, applied as a CSR mat-vec every sweep;
 - the reward depends on the state and the action only (the separation of the straight
   5-second segment), so it is one precomputed array.
@@ -56,6 +57,9 @@ class SolveConfig(DictConfig):
     """Points (sigma) or samples (sampled) of the pilot's true bank per state and action."""
     speed_points: int = 3
     """Points (sigma) or samples (sampled) of each aircraft's speed change."""
+    intruder_bank_points: int = 3
+    """Gauss-Hermite points of the intruder's bank per component of its mixture (a turning
+    intruder's model only; the straight intruder has one point, at 0)."""
     tolerance: float = 1e-5
     """Stop when the largest Bellman residual max|Q_new - Q| of a sweep falls below this."""
     max_sweeps: int = 2000
@@ -91,7 +95,7 @@ class SolveConfig(DictConfig):
             problems.append(f"policy_kind must be one of {POLICY_KINDS} (got {self.policy_kind!r})")
         if self.noise_quadrature not in ("sigma", "sampled"):
             problems.append(f"noise_quadrature must be sigma or sampled (got {self.noise_quadrature!r})")
-        for name in ("bank_points", "speed_points", "max_sweeps", "build_chunk_states"):
+        for name in ("bank_points", "speed_points", "intruder_bank_points", "max_sweeps", "build_chunk_states"):
             if getattr(self, name) < 1:
                 problems.append(f"{name} must be >= 1")
         if not self.tolerance > 0:
@@ -139,7 +143,12 @@ class TableSolver:
         self.grid_xy_psi = UniformGrid(self.grid.lows[:3], self.grid.highs[:3], self.grid.counts[:3])
         self.n_speed_cells = int(self.grid.counts[3] * self.grid.counts[4])
         rng = np.random.default_rng(config.seed)
-        self.bank_nodes, self.bank_weights = noise_quadrature(config.noise_quadrature, config.bank_points, rng)
+        own_nodes, own_weights = noise_quadrature(config.noise_quadrature, config.bank_points, rng)
+        int_banks, int_weights = self.model.intruder_bank_quadrature(config.intruder_bank_points)
+        # every (ownship bank, intruder bank) pair is one successor in (x, y, psi)
+        self.bank_nodes = np.repeat(own_nodes, len(int_banks))
+        self.intruder_banks_deg = np.tile(int_banks, len(own_nodes))
+        self.bank_weights = np.outer(own_weights, int_weights).ravel()
         speed_nodes, speed_weights = noise_quadrature(config.noise_quadrature, config.speed_points, rng)
         axes = self.grid.axes()
         self.t_own = speed_transition(self.model, axes[3], speed_nodes, speed_weights)
@@ -176,7 +185,8 @@ class TableSolver:
             m = len(s)
             # (m, 6, k) successors of every state under every action and bank point
             nxt, reward, _, terminal = self.model.transition(
-                s[:, None, None, :], actions[None, :, None], self.bank_nodes[None, None, :], 0.0, 0.0)
+                s[:, None, None, :], actions[None, :, None], self.bank_nodes[None, None, :], 0.0, 0.0,
+                self.intruder_banks_deg[None, None, :])
             rewards[start:start + m] = reward[:, :, 0]
             xy_psi = states_to_grid_points(nxt)[:, :3]
             index3, w3 = self.grid_xy_psi.weights(xy_psi)

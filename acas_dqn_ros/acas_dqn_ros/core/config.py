@@ -35,26 +35,64 @@ class EncounterModelConfig:
     """Smoothing C of the sigmoid separation penalty R1 (m)."""
     separation_weight: float = 1.0
     """Scale of R1; the paper's penalty peaks at about -1."""
+    nmac_penalty: float = 0.0
+    """Scale of a second, pointed separation penalty centred on nmac_m (the paper's suggestion
+    of a more pointed reward): -nmac_penalty / (1 + exp((r_sep - nmac_m) / nmac_smoothing_m)).
+    0 is the paper's reward."""
+    nmac_smoothing_m: float = 30.0
+    """Smoothing of the NMAC penalty (m)."""
     bank_penalty_per_deg2: float = 0.0002
     """R2 = -bank_penalty_per_deg2 * phi^2, phi the advised bank in degrees."""
     alert_penalty: float = 0.03
     """R3: penalty for any advisory other than clear-of-conflict, per advisory period."""
     nmac_m: float = 152.4
     """Near mid-air collision threshold used by the evaluator and the monitor (500 ft, m)."""
+    intruder_bank_noise_deg: float = 0.0
+    """Random-turn intruder: standard deviation of the intruder's true bank, drawn afresh each
+    period (deg). 0 with no manoeuvres is the paper's straight-flying intruder."""
+    intruder_turn_start_prob: float = 0.0
+    """Manoeuvring intruder: probability per period that an intruder flying straight starts a
+    deliberate turn (either sense, equally likely)."""
+    intruder_turn_bank_deg: float = 15.0
+    """Bank of a deliberate intruder turn (deg)."""
+    intruder_turn_periods: float = 3.0
+    """Mean length of a deliberate intruder turn, in periods (geometric, at least one)."""
 
     def __post_init__(self) -> None:
         problems = []
-        for name in ("dt_s", "gravity_mps2", "range_max_m", "speed_min_mps", "smoothing_c_m", "nmac_m"):
+        for name in ("dt_s", "gravity_mps2", "range_max_m", "speed_min_mps", "smoothing_c_m", "nmac_m",
+                     "nmac_smoothing_m"):
             if not getattr(self, name) > 0:
                 problems.append(f"{name} must be > 0 (got {getattr(self, name)})")
         if not self.speed_max_mps > self.speed_min_mps:
             problems.append("speed_max_mps must be greater than speed_min_mps")
         for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "r_min_m",
-                     "bank_penalty_per_deg2", "alert_penalty", "separation_weight"):
+                     "bank_penalty_per_deg2", "alert_penalty", "separation_weight", "nmac_penalty",
+                     "intruder_bank_noise_deg", "intruder_turn_bank_deg"):
             if getattr(self, name) < 0:
                 problems.append(f"{name} must be >= 0 (got {getattr(self, name)})")
+        if not 0.0 <= self.intruder_turn_start_prob <= 1.0:
+            problems.append(f"intruder_turn_start_prob must be in [0, 1] (got {self.intruder_turn_start_prob})")
+        if not self.intruder_turn_periods >= 1.0:
+            problems.append(f"intruder_turn_periods must be >= 1 (got {self.intruder_turn_periods})")
+        if not abs(self.intruder_turn_bank_deg) < 80.0 or not self.intruder_bank_noise_deg < 80.0:
+            problems.append("intruder banks must stay under 80 deg")
         if problems:
             raise ValueError("invalid encounter model config: " + "; ".join(problems))
+
+    @property
+    def intruder_turn_share(self) -> float:
+        """Long-run share of periods an intruder of the manoeuvre model spends turning: a turn
+        starts in a period with probability p when none is under way and lasts D periods on
+        average, so (1 - p) / p straight periods separate turns and the share is
+        p D / (p D + 1 - p)."""
+        p, d = self.intruder_turn_start_prob, self.intruder_turn_periods
+        return p * d / (p * d + 1.0 - p) if p > 0.0 else 0.0
+
+    @property
+    def intruder_turns(self) -> bool:
+        """The intruder is not the paper's straight flyer."""
+        return self.intruder_bank_noise_deg > 0.0 or self.intruder_turn_start_prob > 0.0
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

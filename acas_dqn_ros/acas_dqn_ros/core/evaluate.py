@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import IS_ALERT, NUM_ACTIONS, RANGE, STATE_DIM, TURN_SENSE
+from .actions import COC, IS_ALERT, NUM_ACTIONS, RANGE, STATE_DIM, TURN_SENSE
 from .advisor import INITIAL_MODE, Advisor
-from .model import EncounterModel
+from .model import EncounterModel, relative_state, segment_min_distance, wrap_angle
 
 
 @dataclass(frozen=True)
@@ -50,6 +50,77 @@ def default_sets(n_encounters: int = 100_000, seed: int = 12345) -> list[Encount
     ]
 
 
+INTRUDER_KINDS = ("straight", "random_turn", "manoeuvre", "equipped")
+
+
+@dataclass(frozen=True)
+class IntruderModel:
+    """How the intruder flies in an evaluation: the paper's straight flyer, random turns (a
+    true bank drawn each period), deliberate turns (start with a probability per period, a
+    bank of either sense held for a geometric number of periods, random-turn noise on top),
+    or equipped (a policy of its own, deciding from its own relative state and mode, flown
+    with the pilot model; a world-frame simulation)."""
+
+    name: str = "straight"
+    kind: str = "straight"
+    bank_noise_deg: float = 0.0
+    """sd of the intruder's true bank each period (random_turn; manoeuvre: around its turn)."""
+    turn_start_prob: float = 0.0
+    """manoeuvre: probability per straight period that a turn starts."""
+    turn_bank_deg: float = 15.0
+    """manoeuvre: bank of a turn (deg)."""
+    turn_periods: float = 3.0
+    """manoeuvre: mean length of a turn (periods, geometric, at least 1)."""
+    policy: str = "same"
+    """equipped: `same` (each aircraft runs the policy evaluated) or a policy file."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in INTRUDER_KINDS:
+            raise ValueError(f"intruder model kind must be one of {INTRUDER_KINDS} (got {self.kind!r})")
+        if self.bank_noise_deg < 0 or not 0 <= self.turn_start_prob <= 1 or self.turn_periods < 1:
+            raise ValueError(f"invalid intruder model {self}")
+
+    def bank_schedule(self, uniforms: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """The intruder's true bank (deg) in every period, (N, T), from its noise: uniforms
+        (3, N, T) for turn start, sense and length, normals (N, T); zeros when straight or
+        equipped (an equipped intruder's bank comes from its advisories)."""
+        n, n_steps = normals.shape
+        if self.kind in ("straight", "equipped"):
+            return np.zeros((n, n_steps))
+        bank = self.bank_noise_deg * normals
+        if self.kind == "random_turn":
+            return bank
+        remaining = np.zeros(n, dtype=np.int64)
+        sense = np.zeros(n)
+        p_continue = 1.0 - 1.0 / self.turn_periods
+        for t in range(n_steps):
+            start = (remaining == 0) & (uniforms[0, :, t] < self.turn_start_prob)
+            sense = np.where(start, np.where(uniforms[1, :, t] < 0.5, -1.0, 1.0), sense)
+            if p_continue > 0:
+                length = 1 + np.floor(np.log(np.maximum(uniforms[2, :, t], 1e-300)) / np.log(p_continue))
+            else:
+                length = np.ones(n)
+            remaining = np.where(start, np.minimum(length, 10_000).astype(np.int64), remaining)
+            turning = remaining > 0
+            bank[:, t] += np.where(turning, sense * self.turn_bank_deg, 0.0)
+            remaining = np.maximum(remaining - 1, 0)
+        return bank
+
+
+def default_intruder_models() -> list[IntruderModel]:
+    """The evaluator's intruder models: straight (the paper), random turns at sd 5 and 10 deg,
+    deliberate 15-deg turns (one start in 10 periods on average, 3 periods long), and both
+    aircraft equipped with the same policy."""
+    return [
+        IntruderModel("straight"),
+        IntruderModel("random_turn_5deg", "random_turn", bank_noise_deg=5.0),
+        IntruderModel("random_turn_10deg", "random_turn", bank_noise_deg=10.0),
+        IntruderModel("manoeuvre", "manoeuvre", bank_noise_deg=2.0, turn_start_prob=0.1, turn_bank_deg=15.0,
+                      turn_periods=3.0),
+        IntruderModel("equipped", "equipped"),
+    ]
+
+
 @dataclass
 class EncounterSet:
     config: EncounterSetConfig
@@ -57,10 +128,15 @@ class EncounterSet:
     noise: np.ndarray  # (3, N, T): bank, ownship speed, intruder speed
     t_cpa_s: np.ndarray
     miss_m: np.ndarray
+    intruder_normals: np.ndarray | None = None  # (N, T): the intruder's bank noise or pilot noise
+    intruder_uniforms: np.ndarray | None = None  # (3, N, T): manoeuvre start, sense, length
 
     @property
     def n_steps(self) -> int:
         return self.noise.shape[2]
+
+    def intruder_banks(self, intruder: IntruderModel) -> np.ndarray:
+        return intruder.bank_schedule(self.intruder_uniforms, self.intruder_normals)
 
 
 def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> EncounterSet:
@@ -93,7 +169,10 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
     miss = np.concatenate([r[2] for r in rows])[:n]
     n_steps = int(math.ceil((cfg.t_cpa_max_s + cfg.post_cpa_s) / mc.dt_s))
     noise = rng.standard_normal((3, n, n_steps))
-    return EncounterSet(cfg, states, noise, t_cpa, miss)
+    # drawn after the paper's noise, so a set's straight-intruder rollouts stay as they were
+    intruder_normals = rng.standard_normal((n, n_steps))
+    intruder_uniforms = rng.random((3, n, n_steps))
+    return EncounterSet(cfg, states, noise, t_cpa, miss, intruder_normals, intruder_uniforms)
 
 
 @dataclass
@@ -106,9 +185,10 @@ class Rollout:
 
 
 def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
-             record: bool = False, chunk_size: int = 50_000) -> Rollout:
+             record: bool = False, chunk_size: int = 50_000, intruder_bank_deg: np.ndarray | None = None) -> Rollout:
     """Fly every encounter closed loop from COC: advise (the advisor's rule, its mode
-    carried from period to period), step the model with the given noise."""
+    carried from period to period), step the model with the given noise and the intruder's
+    true bank in each period ((N, T), deg; None: straight)."""
     n = len(initial_states)
     n_steps = noise.shape[2]
     min_sep = np.empty(n)
@@ -126,8 +206,9 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
             mode_history[0, lo:hi] = modes
         for t in range(n_steps):
             a, modes, _ = advisor.decide(states, modes)
+            intruder_bank = 0.0 if intruder_bank_deg is None else intruder_bank_deg[lo:hi, t]
             states, reward, r_sep, _ = model.transition(states, a, noise[0, lo:hi, t], noise[1, lo:hi, t],
-                                                        noise[2, lo:hi, t])
+                                                        noise[2, lo:hi, t], intruder_bank)
             np.minimum(sep, r_sep, out=sep)
             total_reward[lo:hi] += reward
             actions[t, lo:hi] = a
@@ -136,6 +217,98 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
                 mode_history[t + 1, lo:hi] = modes
         min_sep[lo:hi] = sep
     return Rollout(min_sep, actions, total_reward, history, mode_history)
+
+
+def intruder_view(states: np.ndarray) -> np.ndarray:
+    """The relative state of the ownship seen from the intruder: same range, bearing
+    theta + pi - psi, relative heading -psi, speeds swapped."""
+    states = np.asarray(states, dtype=np.float64)
+    view = np.empty_like(states)
+    view[..., 0] = states[..., 0]
+    view[..., 1] = wrap_angle(states[..., 1] + np.pi - states[..., 2])
+    view[..., 2] = wrap_angle(-states[..., 2])
+    view[..., 3] = states[..., 4]
+    view[..., 4] = states[..., 3]
+    return view
+
+
+@dataclass
+class PairRollout(Rollout):
+    intruder_actions: np.ndarray | None = None  # (T, N) the intruder's advisories (equipped)
+    own_xy_m: np.ndarray | None = None  # (T + 1, N, 2) when recorded
+    intruder_xy_m: np.ndarray | None = None
+
+
+def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
+                   intruder_normals: np.ndarray, intruder_advisor: Advisor | None = None,
+                   intruder_bank_deg: np.ndarray | None = None, record: bool = False) -> PairRollout:
+    """Both aircraft in the world frame (ENU; the ownship starts at the origin heading east):
+    every period each aircraft that is equipped decides from its own relative state and its
+    own mode, flies straight for dt and turns at the period's end by its true bank (the
+    pilot model around its advisory, its noise: the ownship's noise[0], the intruder's
+    intruder_normals), and both speeds take their step. Unequipped, the intruder banks
+    intruder_bank_deg (None: straight). Agrees with `simulate` when the intruder is
+    unequipped (tests/core/test_evaluate.py checks it)."""
+    c = model.config
+    s0 = np.asarray(initial_states, dtype=np.float64)
+    n, n_steps = len(s0), noise.shape[2]
+    own = np.zeros((n, 2))
+    own_heading = np.zeros(n)
+    own_speed = s0[:, 3].copy()
+    intr = s0[:, 0:1] * np.stack([np.cos(s0[:, 1]), np.sin(s0[:, 1])], axis=1)
+    int_heading = s0[:, 2].copy()
+    int_speed = s0[:, 4].copy()
+    modes = np.full(n, INITIAL_MODE, dtype=np.int64)
+    int_modes = np.full(n, INITIAL_MODE, dtype=np.int64)
+    sep = s0[:, RANGE].copy()
+    actions = np.empty((n_steps, n), dtype=np.int8)
+    int_actions = np.full((n_steps, n), COC, dtype=np.int8)
+    total_reward = np.zeros(n)
+    history = np.empty((n_steps + 1, n, STATE_DIM)) if record else None
+    mode_history = np.empty((n_steps + 1, n), dtype=np.int8) if record else None
+    own_xy = np.empty((n_steps + 1, n, 2)) if record else None
+    int_xy = np.empty((n_steps + 1, n, 2)) if record else None
+    for t in range(n_steps + 1):
+        states = relative_state(own, own_heading, own_speed, intr, int_heading, int_speed)
+        if record:
+            history[t], mode_history[t], own_xy[t], int_xy[t] = states, modes, own, intr
+        if t == n_steps:
+            break
+        a, modes, _ = advisor.decide(states, modes)
+        if intruder_advisor is not None:
+            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes)
+            int_actions[t] = a_int
+            int_bank = model.true_bank_deg(a_int, intruder_normals[:, t])
+        else:
+            int_bank = 0.0 if intruder_bank_deg is None else intruder_bank_deg[:, t]
+        own_v = own_speed[:, None] * np.stack([np.cos(own_heading), np.sin(own_heading)], axis=1)
+        int_v = int_speed[:, None] * np.stack([np.cos(int_heading), np.sin(int_heading)], axis=1)
+        d0 = intr - own
+        dd = (int_v - own_v) * c.dt_s
+        r_sep = segment_min_distance(d0[:, 0], d0[:, 1], dd[:, 0], dd[:, 1])
+        np.minimum(sep, r_sep, out=sep)
+        total_reward += model.reward(r_sep, a)
+        actions[t] = a
+        own = own + own_v * c.dt_s
+        intr = intr + int_v * c.dt_s
+        own_heading = wrap_angle(own_heading + model.heading_change_rad(model.true_bank_deg(a, noise[0, :, t]), own_speed))
+        int_heading = wrap_angle(int_heading + model.intruder_turn_rad(int_bank, int_speed))
+        own_speed = model.clip_speed(own_speed + c.speed_noise_mps * noise[1, :, t])
+        int_speed = model.clip_speed(int_speed + c.speed_noise_mps * noise[2, :, t])
+    return PairRollout(sep, actions, total_reward, history, mode_history, int_actions, own_xy, int_xy)
+
+
+def fly(advisor: Advisor, model: EncounterModel, encounters: "EncounterSet", intruder: IntruderModel,
+        intruder_advisor: Advisor | None = None) -> Rollout:
+    """One policy against one intruder model on a set: the relative simulation for an
+    unequipped intruder, the world-frame one for an equipped intruder (its advisor given)."""
+    if intruder.kind == "equipped":
+        if intruder_advisor is None:
+            raise ValueError("an equipped intruder needs its advisor")
+        return simulate_world(advisor, model, encounters.initial_states, encounters.noise,
+                              encounters.intruder_normals, intruder_advisor)
+    banks = None if intruder.kind == "straight" else encounters.intruder_banks(intruder)
+    return simulate(advisor, model, encounters.initial_states, encounters.noise, intruder_bank_deg=banks)
 
 
 def alert_statistics(actions: np.ndarray) -> dict[str, np.ndarray]:
@@ -196,38 +369,68 @@ def _ratio(value: float, reference: float) -> float | None:
     return None if reference == 0 else value / reference
 
 
-def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list[EncounterSetConfig]) -> dict:
-    """Compare advisors on the same encounter sets; COC is always included as reference."""
+def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list[EncounterSetConfig],
+                      intruders: list[IntruderModel] | None = None,
+                      intruder_advisors: dict[str, Advisor] | None = None) -> dict:
+    """Compare advisors on the same encounter sets, against each intruder model on the same
+    encounters and noise; COC is always included as reference (against an equipped intruder
+    the reference is the unequipped pair: both aircraft COC). report["policies"] and
+    report["paired_nmac"] hold the first intruder model's figures (the straight intruder by
+    default), report["intruder_models"] every model's. intruder_advisors: the advisors of
+    equipped intruders whose policy is a file, by that IntruderModel.policy."""
     from .policy import CocPolicy
 
+    intruders = intruders or [IntruderModel()]
+    coc = Advisor(CocPolicy(model.config))
     policies = list(advisors)
     if not any(p.name == "COC" for p in policies):
-        policies = [Advisor(CocPolicy(model.config))] + policies
+        policies = [coc] + policies
     report = {"model_config": model.config.to_dict(),
-              "sets": {s.name: dataclasses.asdict(s) for s in sets}, "policies": {}, "paired_nmac": {}}
-    for set_cfg in sets:
-        encounters = make_encounter_set(set_cfg, model)
-        separations = {}
-        for policy in policies:
-            rollout = simulate(policy, model, encounters.initial_states, encounters.noise)
-            separations[policy.name] = rollout.min_separation_m
-            summary = summarize(rollout, model)
-            summary["coherent"] = policy.space.kind == "coherent"
-            summary["coc_margin"] = policy.coc_margin
-            report["policies"].setdefault(policy.name, {})[set_cfg.name] = summary
-        if set_cfg.name == "conflict":
-            names = [p.name for p in policies if p.name != "COC"]
-            for i, a in enumerate(names):
-                for b in names[i + 1:]:
-                    report["paired_nmac"][f"{a} vs {b}"] = paired_nmac_test(
-                        separations[a], separations[b], model.config.nmac_m)
-    coc = report["policies"]["COC"]
-    for name, per_set in report["policies"].items():
-        if "conflict" in per_set and "conflict" in coc:
-            per_set["conflict"]["nmac_risk_ratio"] = _ratio(per_set["conflict"]["p_nmac"], coc["conflict"]["p_nmac"])
-            per_set["conflict"]["los_risk_ratio"] = _ratio(per_set["conflict"]["p_los"], coc["conflict"]["p_los"])
-        if "benign" in per_set:
-            per_set["benign"]["false_alert_rate"] = per_set["benign"]["alert_rate"]
+              "sets": {s.name: dataclasses.asdict(s) for s in sets}, "intruder_models": {}}
+    encounter_sets = [make_encounter_set(set_cfg, model) for set_cfg in sets]
+    for intruder in intruders:
+        per_model = {"intruder": dataclasses.asdict(intruder), "policies": {}, "paired_nmac": {}}
+        for set_cfg, encounters in zip(sets, encounter_sets):
+            separations = {}
+            for policy in policies:
+                other = None
+                if intruder.kind == "equipped":
+                    if policy.name == "COC" or intruder.policy == "same":
+                        other = policy
+                    else:
+                        other = (intruder_advisors or {}).get(intruder.policy)
+                        if other is None:
+                            raise ValueError(f"no advisor given for the equipped intruder's policy {intruder.policy}")
+                rollout = fly(policy, model, encounters, intruder, other)
+                separations[policy.name] = rollout.min_separation_m
+                summary = summarize(rollout, model)
+                summary["coherent"] = policy.space.kind == "coherent"
+                summary["coc_margin"] = policy.coc_margin
+                if isinstance(rollout, PairRollout) and intruder.kind == "equipped":
+                    both = np.concatenate([rollout.actions, rollout.intruder_actions], axis=1)
+                    stats = alert_statistics(both)
+                    summary["pair_reversal_rate"] = float(np.mean(stats["reversal"].reshape(2, -1).any(axis=0)))
+                    summary["intruder_reversal_rate"] = float(np.mean(stats["reversal"][len(rollout.actions[0]):]))
+                per_model["policies"].setdefault(policy.name, {})[set_cfg.name] = summary
+            if set_cfg.name == "conflict":
+                names = [p.name for p in policies if p.name != "COC"]
+                for i, a in enumerate(names):
+                    for b in names[i + 1:]:
+                        per_model["paired_nmac"][f"{a} vs {b}"] = paired_nmac_test(
+                            separations[a], separations[b], model.config.nmac_m)
+        reference = per_model["policies"]["COC"]
+        for name, per_set in per_model["policies"].items():
+            if "conflict" in per_set and "conflict" in reference:
+                per_set["conflict"]["nmac_risk_ratio"] = _ratio(per_set["conflict"]["p_nmac"],
+                                                                reference["conflict"]["p_nmac"])
+                per_set["conflict"]["los_risk_ratio"] = _ratio(per_set["conflict"]["p_los"],
+                                                               reference["conflict"]["p_los"])
+            if "benign" in per_set:
+                per_set["benign"]["false_alert_rate"] = per_set["benign"]["alert_rate"]
+        report["intruder_models"][intruder.name] = per_model
+    first = report["intruder_models"][intruders[0].name]
+    report["policies"] = first["policies"]
+    report["paired_nmac"] = first["paired_nmac"]
     return report
 
 
@@ -253,4 +456,22 @@ def format_report(report: dict) -> str:
             value = report["policies"][n].get(set_name, {}).get(key)
             cells.append(("n/a" if value is None else fmt.format(value)).rjust(width))
         lines.append(label.ljust(22) + " | " + " | ".join(cells))
+    models = report.get("intruder_models", {})
+    if len(models) > 1:
+        lines += ["", "against each intruder model (conflict set: NMAC risk ratio / reversal rate / alerts per "
+                  "conflict; benign set: false-alert rate)"]
+        head = "intruder model".ljust(22) + " | " + " | ".join(n.rjust(width + 12) for n in names if n != "COC")
+        lines += [head, "-" * len(head)]
+        for model_name, per_model in models.items():
+            cells = []
+            for n in names:
+                if n == "COC":
+                    continue
+                conflict = per_model["policies"][n].get("conflict", {})
+                benign = per_model["policies"][n].get("benign", {})
+                rr = conflict.get("nmac_risk_ratio")
+                cells.append((f"{'n/a' if rr is None else f'{rr:.3f}'} / {conflict.get('reversal_rate', 0):.3f} / "
+                              f"{conflict.get('alerts_per_encounter', 0):.2f} ; "
+                              f"{benign.get('false_alert_rate', float('nan')):.3f}").rjust(width + 12))
+            lines.append(model_name.ljust(22) + " | " + " | ".join(cells))
     return "\n".join(lines)

@@ -42,10 +42,16 @@ class EncounterModel:
 
     # ----------------------------------------------------------------- reward
     def separation_reward(self, r_sep_m: np.ndarray) -> np.ndarray:
-        """R1 = -w / (1 + exp((r_sep - r_min) / C))."""
+        """R1 = -w / (1 + exp((r_sep - r_min) / C)), plus the pointed NMAC penalty when its
+        scale is not 0."""
         c = self.config
-        z = np.clip((np.asarray(r_sep_m, dtype=np.float64) - c.r_min_m) / c.smoothing_c_m, -500.0, 500.0)
-        return -c.separation_weight / (1.0 + np.exp(z))
+        r_sep_m = np.asarray(r_sep_m, dtype=np.float64)
+        z = np.clip((r_sep_m - c.r_min_m) / c.smoothing_c_m, -500.0, 500.0)
+        r1 = -c.separation_weight / (1.0 + np.exp(z))
+        if c.nmac_penalty > 0.0:
+            z_nmac = np.clip((r_sep_m - c.nmac_m) / c.nmac_smoothing_m, -500.0, 500.0)
+            r1 = r1 - c.nmac_penalty / (1.0 + np.exp(z_nmac))
+        return r1
 
     def action_reward(self, actions: np.ndarray) -> np.ndarray:
         """R2 + R3: bank penalty on the advised bank and the alert penalty."""
@@ -74,23 +80,64 @@ class EncounterModel:
         c = self.config
         return c.gravity_mps2 * np.tan(np.deg2rad(bank_deg)) / speed_mps * c.dt_s
 
+    def intruder_turn_rad(self, intruder_bank_deg, speed_mps) -> np.ndarray:
+        """The intruder's heading change over one period at its true bank (left positive):
+        the same coordinated turn, applied at the period's end, as the ownship's."""
+        return self.heading_change_rad(intruder_bank_deg, speed_mps)
+
+    def intruder_bank_components(self) -> tuple[np.ndarray, np.ndarray]:
+        """The intruder's bank in one period as the relative MDP sees it: a mixture of normals
+        N(mean_k, intruder_bank_noise_deg) with weights w_k. The MDP does not hold whether the
+        intruder is in a deliberate turn, so it sees the manoeuvre model's long-run share of
+        turning periods, split over both senses (the evaluator flies the turns with memory)."""
+        c = self.config
+        share = c.intruder_turn_share
+        if share <= 0.0:
+            return np.zeros(1), np.ones(1)
+        b = c.intruder_turn_bank_deg
+        return np.array([0.0, -b, b]), np.array([1.0 - share, share / 2.0, share / 2.0])
+
+    def intruder_bank_quadrature(self, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+        """Nodes (deg) and weights (sum 1) of the intruder's bank for an expectation: n_points
+        Gauss-Hermite points per mixture component (one point at 0 for the straight intruder)."""
+        means, weights = self.intruder_bank_components()
+        sd = self.config.intruder_bank_noise_deg
+        if sd <= 0.0 or n_points <= 1:
+            return means, weights
+        z, w = np.polynomial.hermite_e.hermegauss(n_points)
+        w = w / w.sum()
+        return (means[:, None] + sd * z[None, :]).ravel(), (weights[:, None] * w[None, :]).ravel()
+
+    def sample_intruder_bank(self, rng: np.random.Generator, shape) -> np.ndarray:
+        """Draws of the intruder's bank (deg) from the MDP's view of it (see
+        intruder_bank_components); all zeros for the paper's straight intruder."""
+        means, weights = self.intruder_bank_components()
+        sd = self.config.intruder_bank_noise_deg
+        if len(means) == 1 and sd <= 0.0:
+            return np.zeros(shape)
+        bank = means[rng.choice(len(means), size=shape, p=weights)] if len(means) > 1 else np.zeros(shape)
+        return bank + sd * rng.standard_normal(shape) if sd > 0.0 else bank
+
     def clip_speed(self, speed_mps: np.ndarray) -> np.ndarray:
         return np.clip(speed_mps, self.config.speed_min_mps, self.config.speed_max_mps)
 
     def transition(self, states: np.ndarray, actions: np.ndarray, z_bank: np.ndarray,
-                   z_v_own: np.ndarray, z_v_int: np.ndarray):
+                   z_v_own: np.ndarray, z_v_int: np.ndarray, intruder_bank_deg=0.0):
         """Advance states one advisory period with given standard-normal noise.
 
-        `states` has shape (..., 5); `actions` and the noise arrays broadcast against
-        `states[..., 0]`. Returns (next_states, rewards, r_sep_m, terminal), where r_sep_m
-        is the smallest separation during the period and terminal marks an intruder past
-        range_max_m. Equations (3)-(8) of the paper, with atan2 for the bearing.
+        `states` has shape (..., 5); `actions`, the noise arrays and the intruder's true
+        bank this period (deg, left positive; 0 for the paper's straight intruder) broadcast
+        against `states[..., 0]`. Returns (next_states, rewards, r_sep_m, terminal), where
+        r_sep_m is the smallest separation during the period and terminal marks an intruder
+        past range_max_m. Equations (3)-(8) of the paper, with atan2 for the bearing; the
+        intruder's turn, like the ownship's, acts at the period's end, so it rotates psi and
+        leaves the bearing alone (the tracks bend at the period boundaries).
         """
         c = self.config
         states = np.asarray(states, dtype=np.float64)
         r, theta, psi = states[..., RANGE], states[..., THETA], states[..., PSI]
         v_own, v_int = states[..., V_OWN], states[..., V_INT]
-        shape = np.broadcast_shapes(r.shape, np.shape(actions), np.shape(z_bank))
+        shape = np.broadcast_shapes(r.shape, np.shape(actions), np.shape(z_bank), np.shape(intruder_bank_deg))
         x0 = r * np.cos(theta)
         y0 = r * np.sin(theta)
         dx = (v_int * np.cos(psi) - v_own) * c.dt_s  # (3)
@@ -102,7 +149,8 @@ class EncounterModel:
         nxt = np.empty(shape + (STATE_DIM,), dtype=np.float64)
         nxt[..., RANGE] = np.hypot(x1, y1)  # (6)
         nxt[..., THETA] = wrap_angle(np.arctan2(y1, x1) + dpsi)  # (7)
-        nxt[..., PSI] = wrap_angle(psi + dpsi)  # (8)
+        dpsi_int = self.intruder_turn_rad(intruder_bank_deg, v_int) if np.any(intruder_bank_deg) else 0.0
+        nxt[..., PSI] = wrap_angle(psi + dpsi + dpsi_int)  # (8), and the intruder's own turn
         nxt[..., V_OWN] = self.clip_speed(v_own + c.speed_noise_mps * z_v_own)
         nxt[..., V_INT] = self.clip_speed(v_int + c.speed_noise_mps * z_v_int)
         r_sep = np.broadcast_to(r_sep, shape)
@@ -120,8 +168,9 @@ class EncounterModel:
         states = np.asarray(states, dtype=np.float64)
         n = states.shape[0]
         z = rng.standard_normal((3, n, n_successors))
+        intruder_bank = self.sample_intruder_bank(rng, (n, n_successors)) if self.config.intruder_turns else 0.0
         nxt, rewards, _, terminal = self.transition(
-            states[:, None, :], np.asarray(actions)[:, None], z[0], z[1], z[2])
+            states[:, None, :], np.asarray(actions)[:, None], z[0], z[1], z[2], intruder_bank)
         return nxt, rewards, terminal
 
     def random_states(self, n: int, rng: np.random.Generator) -> np.ndarray:

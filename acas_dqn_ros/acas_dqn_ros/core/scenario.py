@@ -44,6 +44,21 @@ class Scenario:
     seed: int = 0
     description: str = ""
     source: str = field(default="", compare=False)
+    equipped_intruders: bool = False
+    """Every intruder runs the policy too, as its own ownship: its own pilot model, mode and
+    view of the others (in the ROS graph: its own namespace, named after its id)."""
+
+    @property
+    def aircraft_ids(self) -> list[str]:
+        return [self.ownship.aircraft_id] + [i.aircraft_id for i in self.intruders]
+
+    def aircraft(self, aircraft_id: str) -> tuple[int, AircraftSpec]:
+        """(noise-stream index, spec) of an aircraft by id ('' is the ownship)."""
+        specs = (self.ownship,) + self.intruders
+        for index, spec in enumerate(specs):
+            if spec.aircraft_id == aircraft_id or (not aircraft_id and index == 0):
+                return index, spec
+        raise ValueError(f"scenario {self.name} has no aircraft {aircraft_id!r}; it has {', '.join(self.aircraft_ids)}")
 
 
 def config_dir() -> Path:
@@ -113,8 +128,13 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
     ids = [own.aircraft_id] + [i.aircraft_id for i in intruders]
     if len(set(ids)) != len(ids):
         raise ValueError(f"{path}: aircraft ids must be unique, got {ids}")
+    equipped = bool(data.get("equipped_intruders", False))
+    if equipped:
+        bad = [i for i in ids if not i.isidentifier()]
+        if bad:
+            raise ValueError(f"{path}: equipped aircraft name their namespaces: ids must be ROS names, got {bad}")
     return Scenario(name, own, intruders, duration, int(data.get("seed", 0)), str(data.get("description", "")),
-                    str(path))
+                    str(path), equipped)
 
 
 @dataclass
@@ -123,6 +143,8 @@ class ScenarioResult:
     advisories: list[int]
     modes: list[int] = field(default_factory=list)
     """The mode after each period's advisory (core.advisor.MODES)."""
+    intruder_advisories: dict[str, list[int]] = field(default_factory=dict)
+    """Equipped intruders: each one's advisories, by id."""
 
     @property
     def overall_min_separation_m(self) -> float:
@@ -138,6 +160,8 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     """
     c = model.config
     own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0))
+    if scenario.equipped_intruders:
+        return _fly_equipped(scenario, model, advisor, fusion, start_time_s, own)
     intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1))
                  for i, spec in enumerate(scenario.intruders)]
     n_periods = PeriodClock(c.dt_s).n_periods(scenario.duration_s)
@@ -160,3 +184,35 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
         for intr in intruders:
             intr.end_period()
     return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, modes)
+
+
+def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | None, fusion: str | None,
+                  start_time_s: float, own: OwnshipPilot) -> ScenarioResult:
+    """Every aircraft a pilot following its own advisories (advisor None: all COC): each
+    decides from its own view of all the others, with its own mode."""
+    c = model.config
+    pilots = [own] + [OwnshipPilot(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1))
+                      for i, spec in enumerate(scenario.intruders)]
+    ids = scenario.aircraft_ids
+    modes = [INITIAL_MODE] * len(pilots)
+    advisories: dict[str, list[int]] = {i: [] for i in ids}
+    own_modes = []
+    min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
+    for _ in range(PeriodClock(c.dt_s).n_periods(scenario.duration_s)):
+        codes = []
+        for k, pilot in enumerate(pilots):
+            code = COC
+            if advisor is not None:
+                others = np.stack([relative_to(pilot.state, p.state) for j, p in enumerate(pilots) if j != k])
+                code, modes[k], _ = advisor.decide_fused(others, modes[k], fusion)
+            codes.append(code)
+        own_modes.append(modes[0])
+        for pilot, code, aircraft_id in zip(pilots, codes, ids):
+            pilot.begin_period(code)
+            advisories[aircraft_id].append(code)
+        for spec, pilot in zip(scenario.intruders, pilots[1:]):
+            min_sep[spec.aircraft_id] = min(min_sep[spec.aircraft_id], period_min_separation(own.state, pilot.state, c.dt_s))
+        for pilot in pilots:
+            pilot.end_period()
+    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories[ids[0]], own_modes,
+                          {i: advisories[i] for i in ids[1:]})

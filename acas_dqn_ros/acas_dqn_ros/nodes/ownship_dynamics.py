@@ -39,6 +39,13 @@ class OwnshipDynamics(AircraftRunner):
                               "drone stack publishes it)", read_only=True, choices=("state", "odometry"))
         self.child_frame = declare(self, "child_frame_id", "base_link", "child frame of the odometry twist",
                                    read_only=True)
+        aircraft_id = declare(self, "aircraft_id", "", "which of the scenario's aircraft this node flies: empty for "
+                              "its ownship, or an equipped intruder's id (a scenario with equipped_intruders: each "
+                              "aircraft in its own namespace)", read_only=True)
+        self.noise_index, self.spec = self.scenario.aircraft(aircraft_id)
+        if self.noise_index > 0 and not self.scenario.equipped_intruders:
+            raise ValueError(f"aircraft_id {aircraft_id!r} is an intruder of scenario {self.scenario.name}, which does "
+                             "not equip its intruders (intruder_sim flies it)")
 
     def create_streams(self) -> None:
         if self.output == "odometry":
@@ -48,7 +55,7 @@ class OwnshipDynamics(AircraftRunner):
         self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
 
     def start_aircraft(self, t_s: float) -> None:
-        self.pilot = OwnshipPilot(self.model, self.scenario.ownship.kinematics(t_s), noise_stream(self.seed, 0))
+        self.pilot = OwnshipPilot(self.model, self.spec.kinematics(t_s), noise_stream(self.seed, self.noise_index))
         self.pilot.begin_period(self.code)
 
     def end_period(self) -> None:
@@ -60,7 +67,7 @@ class OwnshipDynamics(AircraftRunner):
         if self.output == "odometry":
             self.pub.publish(self._odometry(kin))
             return
-        self.pub.publish(fill_state_msg(AircraftState(), kin, self.scenario.ownship.aircraft_id, self.frame_id,
+        self.pub.publish(fill_state_msg(AircraftState(), kin, self.spec.aircraft_id, self.frame_id,
                                         self.pilot.true_bank_deg))
 
     def _odometry(self, kin) -> Odometry:

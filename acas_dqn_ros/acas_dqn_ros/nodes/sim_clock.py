@@ -3,6 +3,7 @@ takes seconds. Every other node of the graph runs with use_sim_time."""
 from __future__ import annotations
 
 import time
+from functools import partial
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -14,6 +15,7 @@ from ..common import (
     StartupError,
     declare,
     encounter_graph_ready,
+    pair_graph_ready,
     reject_runtime_changes,
     run_node,
     s_to_stamp,
@@ -54,42 +56,55 @@ class SimClock(Node):
             self.extra_subscribers = declare(self, "extra_subscribers", 0, "further subscribers of every stream "
                                              "to wait for (a bag recorder: 1)", read_only=True,
                                              min_value=0, max_value=100)
+            self.namespaces = [n.strip("/") for n in declare(
+                self, "aircraft_namespaces", [""], "namespaces of the aircraft when every aircraft is equipped, each "
+                "in its own (two_equipped: [uav1, uav2]); empty: one aircraft's graph, in this node's namespace",
+                read_only=True) if n.strip("/")]
         except ValueError as exc:
             raise StartupError(f"sim_clock: {exc}") from exc
         reject_runtime_changes(self)
         self.pub = self.create_publisher(Clock, topics.CLOCK, CLOCK_QOS)
         self.t0_real = None if self.wait_for_graph else time.monotonic() + self.hold_s
         self.start_s = self.t_s
-        self.first_cycle_done = False
-        self.monitor_heard_advisory = False
-        self.last_advisory_s: float | None = None
+        keys = self.namespaces or [""]
+        self.first_cycle_done = dict.fromkeys(keys, False)
+        self.monitor_heard_advisory = dict.fromkeys(keys, False)
+        self.last_advisory_s: dict[str, float | None] = dict.fromkeys(keys, None)
         self.listens = (self.wait_for_graph or self.lockstep) and self.equipped
         if self.listens:
-            # The advisory node computes the start's cycle while the clock holds, once it has
-            # every state stamped at the start: that advisory says the graph carries data.
-            self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
-            # The graph counts say a reader exists, not that the advisory node's writer has
-            # matched it: the monitor's own word that it heard the start's advisory closes that
-            # gap (a monitor matched late once missed the first advisories of an encounter).
-            self.create_subscription(EncounterStatus, topics.ENCOUNTER_STATUS, self._on_status, STATUS_QOS)
+            for key in keys:
+                prefix = f"/{key}/" if key else ""
+                # The advisory node computes the start's cycle while the clock holds, once it
+                # has every state stamped at the start: that advisory says the graph carries data.
+                self.create_subscription(Advisory, prefix + topics.ADVISORY, partial(self._on_advisory, key),
+                                         ADVISORY_SUB_QOS)
+                # The graph counts say a reader exists, not that the advisory node's writer has
+                # matched it: the monitor's own word that it heard the start's advisory closes
+                # that gap (a monitor matched late once missed the first advisories of an encounter).
+                self.create_subscription(EncounterStatus, prefix + topics.ENCOUNTER_STATUS,
+                                         partial(self._on_status, key), STATUS_QOS)
         self.create_timer(self.step_s / self.scale, self._tick)
 
-    def _on_advisory(self, msg: Advisory) -> None:
+    def _on_advisory(self, key: str, msg: Advisory) -> None:
         t = stamp_to_s(msg.header.stamp)
         if t >= self.start_s - 1e-6:
-            self.first_cycle_done = self.first_cycle_done or msg.valid
-            self.last_advisory_s = max(t, self.last_advisory_s or t)
+            self.first_cycle_done[key] = self.first_cycle_done[key] or msg.valid
+            self.last_advisory_s[key] = max(t, self.last_advisory_s[key] or t)
 
-    def _on_status(self, msg: EncounterStatus) -> None:
+    def _on_status(self, key: str, msg: EncounterStatus) -> None:
         if stamp_to_s(msg.header.stamp) >= self.start_s - 1e-6 and msg.advisories_received > 0:
-            self.monitor_heard_advisory = True
+            self.monitor_heard_advisory[key] = True
 
     def graph_ready(self) -> bool:
         """The encounter's streams are connected and, when equipped, the advisory of the
         start's cycle is out and the monitor has heard it (the graph carries data, not only
         endpoints)."""
-        connected = encounter_graph_ready(self, self.equipped, self.extra_subscribers, self.listens)
-        return connected and (not self.equipped or (self.first_cycle_done and self.monitor_heard_advisory))
+        if self.namespaces:
+            connected = pair_graph_ready(self, self.namespaces, self.equipped, self.extra_subscribers, self.listens)
+        else:
+            connected = encounter_graph_ready(self, self.equipped, self.extra_subscribers, self.listens)
+        return connected and (not self.equipped or (all(self.first_cycle_done.values())
+                                                    and all(self.monitor_heard_advisory.values())))
 
     def _tick(self) -> None:
         if self.t0_real is None:
@@ -106,11 +121,12 @@ class SimClock(Node):
         # time follows the wall clock times the scale, in whole steps, so a slow tick
         # does not stretch simulated time
         t = self.start_s + int(elapsed * self.scale / self.step_s + 1e-9) * self.step_s
-        if self.lockstep and self.last_advisory_s is not None:
+        latest = self.last_advisory_s.values()
+        if self.lockstep and None not in latest:
             # the advisory of each period must be out before the clock is half-way through
             # that period: a process that stalls (a loaded machine, a high time scale) holds
             # the simulation instead of its advisory arriving after its period was flown
-            cap = self.last_advisory_s + 1.5 * self.period_s
+            cap = min(latest) + 1.5 * self.period_s  # every aircraft's advisory
             if t > cap:
                 t = self.start_s + int((cap - self.start_s) / self.step_s + 1e-9) * self.step_s
                 self.t0_real = now_real - (t - self.start_s) / self.scale  # resume from here, no jump

@@ -44,16 +44,45 @@ def node_parameters(name: str, params_file: Path | None, overrides: dict) -> dic
     return merged
 
 
-def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str, work: Path) -> list[str]:
+def node_command(name: str, params_file: Path | None, overrides: dict, namespace: str, work: Path,
+                 remaps: dict[str, str] | None = None, key: str | None = None) -> list[str]:
     """The command of one node process. Its parameters (`node_parameters`) go in one YAML
     file (rcl applies a params file over -p arguments, so overrides cannot travel as -p)."""
     merged = node_parameters(name, params_file, overrides)
-    path = work / f"{name}.params.yaml"
+    path = work / f"{(key or name).replace('/', '.')}.params.yaml"
     path.write_text(yaml.safe_dump({"/**": {"ros__parameters": merged}}))  # one file per node process
     cmd = [sys.executable, "-m", f"acas_dqn_ros.nodes.{name}", "--ros-args", "--params-file", str(path)]
     if namespace:
         cmd += ["-r", f"__ns:={namespace}"]
+    for source, target in (remaps or {}).items():
+        cmd += ["-r", f"{source}:={target}"]
     return cmd
+
+
+def aircraft_namespace(namespace: str, aircraft_id: str) -> str:
+    """The namespace of one aircraft of an all-equipped scenario: its id, under namespace."""
+    return f"{namespace.rstrip('/')}/{aircraft_id}" if namespace else f"/{aircraft_id}"
+
+
+def pair_plan(spec, common: dict, model: dict, seed: int, equipped: bool, advisory: dict, monitor: dict,
+              namespace: str, work: Path) -> list[tuple[str, str, str, dict, dict]]:
+    """The processes of an all-equipped scenario: per aircraft, ownship_dynamics flying it,
+    its advisory_node and its encounter_monitor in its own namespace, each seeing the other
+    aircraft's ownship state as its intruder. (key, node, namespace, parameters, remaps)."""
+    ids = spec.aircraft_ids
+    if len(ids) != 2:
+        raise ValueError(f"scenario {spec.name}: an all-equipped graph flies two aircraft, the scenario has {len(ids)}")
+    plan = []
+    for own_id, other_id in (ids, ids[::-1]):
+        ns = aircraft_namespace(namespace, own_id)
+        intruder = {topics.INTRUDER_STATES: f"{aircraft_namespace(namespace, other_id)}/{topics.OWNSHIP_STATE}"}
+        plan.append((f"{own_id}/ownship_dynamics", "ownship_dynamics", ns,
+                     {**common, **model, "seed": seed, "follow_advisories": equipped, "aircraft_id": own_id}, {}))
+        if equipped:
+            plan.append((f"{own_id}/advisory_node", "advisory_node", ns, advisory, intruder))
+        plan.append((f"{own_id}/encounter_monitor", "encounter_monitor", ns,
+                     {**monitor, "summary_path": str(work / f"{own_id}.summary.json")}, intruder))
+    return plan
 
 
 def default_params_file() -> Path | None:
@@ -82,8 +111,11 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     from ..core.scenario import load_scenario
     from ..qos import ADVISORY_SUB_QOS
 
+    from ..common import pair_graph_ready
+
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     spec = load_scenario(scenario)
+    pair = spec.equipped_intruders
     dt_s = EncounterModelConfig(**{k: float(v) for k, v in (model_overrides or {}).items()}).dt_s
     duration_s = PeriodClock(dt_s).whole_periods(spec.duration_s)  # as the core flies them
     params_file = params_file or default_params_file()
@@ -112,8 +144,21 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
                                            ("latitude_deg", "longitude_deg", "altitude_m"), SIM_REFERENCE)}}
     elif inputs != "native":
         raise ValueError(f"inputs must be one of {INPUTS}, got {inputs!r}")
-    names = ([n for n in NODES if equipped or n != "advisory_node"] + (["traffic_adapter"] if drone_stack else [])
-             + (["bag_recorder"] if record is not None else []))
+    if pair:
+        if drone_stack or record is not None:
+            raise ValueError(f"scenario {spec.name} equips every aircraft: --inputs drone_stack and --record "
+                             "are for one aircraft's graph")
+        plan = pair_plan(spec, common, model, seed, equipped, per_node["advisory_node"], per_node["encounter_monitor"],
+                         namespace, work)
+        namespaces = [aircraft_namespace(namespace, a).strip("/") for a in spec.aircraft_ids]
+        summary_path = work / f"{spec.aircraft_ids[0]}.summary.json"
+        summary_paths = {a: work / f"{a}.summary.json" for a in spec.aircraft_ids}
+    else:
+        names = ([n for n in NODES if equipped or n != "advisory_node"] + (["traffic_adapter"] if drone_stack else [])
+                 + (["bag_recorder"] if record is not None else []))
+        plan = [(n, n, namespace, per_node[n], {}) for n in names]
+        namespaces = []
+        summary_paths = {"": summary_path}
     procs: dict[str, subprocess.Popen] = {}
     logs = {}
     rclpy.init()
@@ -122,58 +167,68 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
     issued = []
     policies_seen: set[str] = set()
 
-    def on_advisory(msg: Advisory) -> None:
+    def on_advisory(label: str, msg: Advisory) -> None:
         if msg.policy:
             policies_seen.add(msg.policy)
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_s
-        if issued and issued[-1][0] == t:
+        if (label, t) in issued:
             return
         name = advisory_label(msg.code, msg.valid)
-        issued.append((t, name))
+        issued.append((label, t))
         bank = "" if math.isnan(msg.commanded_bank_deg) else f" bank {msg.commanded_bank_deg:+.0f} deg"
         extra = f"  mode {msg.mode_name}" if msg.valid else f" ({msg.reason})"
-        echo(f"t = {t:6.1f} s  {name:<8}{bank:<14} vs {', '.join(msg.intruder_ids)}{extra}")
+        echo(f"t = {t:6.1f} s  {label + ': ' if label else ''}{name:<8}{bank:<14} vs {', '.join(msg.intruder_ids)}{extra}")
 
-    node.create_subscription(Advisory, topics.ADVISORY, on_advisory, ADVISORY_SUB_QOS)
+    for label, topic in ([(a, f"/{ns}/{topics.ADVISORY}") for a, ns in zip(spec.aircraft_ids, namespaces)]
+                         if pair else [("", topics.ADVISORY)]):
+        node.create_subscription(Advisory, topic, lambda msg, label=label: on_advisory(label, msg), ADVISORY_SUB_QOS)
     wall_start = time.monotonic()
     try:
-        for name in names:
-            logs[name] = open(log_dir / f"{name}.log", "w")
-            procs[name] = subprocess.Popen(node_command(name, params_file, per_node[name], namespace, work),
-                                           stdout=logs[name], stderr=subprocess.STDOUT, env=os.environ.copy())
+        for key, name, ns, params, remaps in plan:
+            logs[key] = open(log_dir / f"{key.replace('/', '.')}.log", "w")
+            procs[key] = subprocess.Popen(node_command(name, params_file, params, ns, work, remaps, key),
+                                          stdout=logs[key], stderr=subprocess.STDOUT, env=os.environ.copy())
         # Start the clock only once the graph is connected, so no node misses the first period.
-        expected = set(names)
+        expected = {name for _, name, _, _, _ in plan}
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline:
             rclpy.spin_once(node, timeout_sec=0.1)
             for name, p in procs.items():
                 if p.poll() is not None:
                     raise RuntimeError(f"{name} exited with {p.returncode} during start-up:\n"
-                                       + (log_dir / f"{name}.log").read_text()[-2000:])
-            if expected <= set(node.get_node_names()) and encounter_graph_ready(
-                    node, equipped, int(record is not None), listens_to_advisories=True, drone_stack=drone_stack):
+                                       + (log_dir / f"{name.replace('/', '.')}.log").read_text()[-2000:])
+            if pair:
+                ready = pair_graph_ready(node, namespaces, equipped, listens_to_advisories=True)
+            else:
+                ready = encounter_graph_ready(node, equipped, int(record is not None), listens_to_advisories=True,
+                                              drone_stack=drone_stack)
+            if expected <= set(node.get_node_names()) and ready:
                 break
         else:
             raise RuntimeError(f"graph not ready within 60 s; nodes seen: {sorted(node.get_node_names())}")
         clock_overrides = {"time_scale": time_scale, "start_s": start_s, "use_sim_time": False,
                            "end_s": start_s + duration_s + 5.0, "hold_real_s": 3.0, "wait_for_graph": True,
-                           "equipped": equipped, "lockstep": equipped, "advisory_period_s": dt_s}
+                           "equipped": equipped, "lockstep": equipped, "advisory_period_s": dt_s,
+                           "aircraft_namespaces": namespaces or [""]}
         # hold: endpoints seen from here need not yet be matched with each other
         logs["sim_clock"] = open(log_dir / "sim_clock.log", "w")
-        procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides, namespace, work),
+        procs["sim_clock"] = subprocess.Popen(node_command("sim_clock", params_file, clock_overrides,
+                                                           "" if pair else namespace, work),
                                               stdout=logs["sim_clock"], stderr=subprocess.STDOUT)
         sim_start = time.monotonic()
         limit = timeout_s or (duration_s / time_scale * 4 + 60.0)
-        while not summary_path.exists():
+        while not all(p.exists() for p in summary_paths.values()):
             rclpy.spin_once(node, timeout_sec=0.05)
             if time.monotonic() - sim_start > limit:
                 raise RuntimeError(f"encounter did not finish within {limit:.0f} s")
             for name, p in procs.items():
                 if p.poll() is not None:
                     raise RuntimeError(f"{name} exited with {p.returncode}:\n"
-                                       + (log_dir / f"{name}.log").read_text()[-2000:])
+                                       + (log_dir / f"{name.replace('/', '.')}.log").read_text()[-2000:])
         encounter_wall_s = time.monotonic() - sim_start
         summary = json.loads(summary_path.read_text())
+        if pair:  # the first aircraft's figures at the top, every aircraft's under "aircraft"
+            summary["aircraft"] = {a: json.loads(p.read_text()) for a, p in summary_paths.items()}
     finally:
         for p in procs.values():  # all asked at once, then each waited for
             if p.poll() is None:
@@ -235,12 +290,13 @@ def main(argv: list[str] | None = None) -> int:
     except (RuntimeError, FileNotFoundError, ValueError) as exc:
         print(f"acas-sim: error: {exc}", file=sys.stderr)
         return 1
-    seps = ", ".join(f"{k} {v:.0f} m" for k, v in summary["min_separation_m"].items())
-    print(f"\nsummary: scenario {summary['scenario']}: minimum separation {seps}; "
-          f"NMAC {'YES' if summary['nmac'] else 'no'}, loss of separation {'yes' if summary['loss_of_separation'] else 'no'}; "
-          f"{summary['alert_onsets']} alert(s) over {summary['alert_periods']} period(s), {summary['reversals']} reversal(s), "
-          f"{summary['invalid_advisories']} invalid; policy {summary['policy']}; "
-          f"{summary['encounter_wall_s']} s wall at {summary['time_scale']}x")
+    for aircraft_id, s in (summary.get("aircraft") or {"": summary}).items():
+        seps = ", ".join(f"{k} {v:.0f} m" for k, v in s["min_separation_m"].items())
+        print(f"\nsummary: scenario {s['scenario']}{': ' + aircraft_id if aircraft_id else ''}: minimum separation "
+              f"{seps}; NMAC {'YES' if s['nmac'] else 'no'}, loss of separation "
+              f"{'yes' if s['loss_of_separation'] else 'no'}; {s['alert_onsets']} alert(s) over {s['alert_periods']} "
+              f"period(s), {s['reversals']} reversal(s), {s['invalid_advisories']} invalid")
+    print(f"policy {summary['policy']}; {summary['encounter_wall_s']} s wall at {summary['time_scale']}x")
     if args.json:
         args.json.write_text(json.dumps(summary, indent=2))
     if not summary["clean_exit"]:

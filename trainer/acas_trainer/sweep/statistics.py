@@ -24,4 +24,18 @@ def metrics_of(eval_report: dict) -> dict:
             "nmac_risk_ratio_ci_high": hi, "los_risk_ratio": conflict["los_risk_ratio"],
             "alert_rate": conflict["alert_rate"], "alerts_per_conflict": conflict["alerts_per_encounter"],
             "reversal_rate": conflict["reversal_rate"], "false_alert_rate": benign["false_alert_rate"],
-            "mean_alert_duration_s": conflict["mean_alert_duration_s"], "nmac_count": a, "coc_nmac_count": b}
+            "mean_alert_duration_s": conflict["mean_alert_duration_s"], "nmac_count": a, "coc_nmac_count": b,
+            **intruder_metrics(eval_report, names[0])}
+
+
+def intruder_metrics(eval_report: dict, name: str) -> dict:
+    """The policy's figures against every intruder model but the first (the straight
+    intruder, whose figures are the unprefixed ones), as `<model>.<figure>`."""
+    out = {}
+    for model_name, per_model in list(eval_report.get("intruder_models", {}).items())[1:]:
+        conflict, benign = per_model["policies"][name]["conflict"], per_model["policies"][name]["benign"]
+        out.update({f"{model_name}.nmac_risk_ratio": conflict["nmac_risk_ratio"],
+                    f"{model_name}.reversal_rate": conflict["reversal_rate"],
+                    f"{model_name}.alerts_per_conflict": conflict["alerts_per_encounter"],
+                    f"{model_name}.false_alert_rate": benign["false_alert_rate"]})
+    return out

@@ -29,6 +29,8 @@ class Study:
     overrides: dict = field(default_factory=dict)
     eval_encounters: int = 20000
     eval_seed: int = 12345
+    eval_intruders: list[str] = field(default_factory=lambda: ["straight"])
+    """Intruder models every trial's policy is flown against (acas-eval --intruders)."""
     num_cpus: float = 1.0
     memory_mb: int = 2000
     retries: int = 1
@@ -65,13 +67,16 @@ class Study:
             for seed in self.seeds:
                 params = {**self.overrides, **point}
                 label = ",".join(f"{k.split('.')[-1]}={v}" for k, v in point.items()) + f",seed={seed}"
-                digest = hashlib.sha1(json.dumps([self.kind, self.base_config.read_text(), params, seed, self.eval_encounters,
-                                                  self.eval_seed], sort_keys=True).encode()).hexdigest()[:8]
+                key = [self.kind, self.base_config.read_text(), params, seed, self.eval_encounters, self.eval_seed]
+                if self.eval_intruders != ["straight"]:  # the ids of earlier studies stay as they were
+                    key.append(self.eval_intruders)
+                digest = hashlib.sha1(json.dumps(key, sort_keys=True).encode()).hexdigest()[:8]
                 safe = "".join(c if c.isalnum() or c in "=.,-_" else "_" for c in label)
                 out.append({"id": f"{safe}__{digest}", "label": label, "point": point, "params": params, "seed": seed,
                             "kind": self.kind, "base_config": str(self.base_config),
                             "base_config_text": self.base_config.read_text(),  # the worker needs no copy of the repo
-                            "eval": {"encounters": self.eval_encounters, "seed": self.eval_seed},
+                            "eval": {"encounters": self.eval_encounters, "seed": self.eval_seed,
+                                     "intruders": list(self.eval_intruders)},
                             "timeout_s": self.timeout_s})
         return out
 
@@ -116,6 +121,7 @@ def load_study(path: Path) -> Study:
                   vary=dict(data["vary"]), seeds=[int(s) for s in seeds], search=search,
                   random_points=random_points, random_seed=random_seed, overrides=dict(data.get("overrides") or {}),
                   eval_encounters=int(ev.get("encounters", 20000)), eval_seed=int(ev.get("seed", 12345)),
+                  eval_intruders=[str(m) for m in ev.get("intruders", ["straight"])],
                   num_cpus=float(resources.get("num_cpus", 1)), memory_mb=int(resources.get("memory_mb", 2000)),
                   retries=int(data.get("retries", 1)), timeout_s=float(data.get("timeout_s", 3600)),
                   description=str(data.get("description", "")).strip())

@@ -36,6 +36,7 @@ def trial_commands(trial: dict, run_dir: Path, resume: bool) -> list[list[str]]:
     ev = trial["eval"]
     evaluate = [sys.executable, "-m", "acas_trainer.evaluate_cli", str(run_dir / policy_file), "--encounters",
                 str(ev["encounters"]), "--seed", str(ev["seed"]), "--json", str(run_dir.parent / "eval.json")]
+    evaluate += ["--intruders", *ev.get("intruders", ["straight"])]
     return [cmd, evaluate]
 
 
