@@ -94,6 +94,24 @@ def test_a_namespace_does_not_change_the_outcome(tmp_path):
     assert abs(a["overall_min_separation_m"] - ref.overall_min_separation_m) < 1.0
 
 
+def test_two_equipped_launch_flies_each_aircraft_in_its_namespace(tmp_path):
+    """scenario:=two_equipped: /uav1 and /uav2, each aircraft's monitor writes its summary
+    (summary_path with the aircraft's id), and both match the core's equipped pair."""
+    summary = tmp_path / "pair.json"
+    proc = ros2("launch", "acas_dqn_ros", "encounter.launch.py", "scenario:=two_equipped", f"summary_path:={summary}",
+                timeout=240)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    ref = core_reference("two_equipped")
+    out = proc.stdout + proc.stderr
+    for aircraft_id, codes in (("uav1", ref.advisories), ("uav2", ref.intruder_advisories["uav2"])):
+        got = json.loads((tmp_path / f"pair.{aircraft_id}.json").read_text())
+        assert got["complete"] and got["invalid_advisories"] == 0, got
+        assert [a["code"] for a in got["advisories"]][:len(codes)] == codes
+        assert abs(got["overall_min_separation_m"] - ref.overall_min_separation_m) < 1.0
+        assert f"/{aircraft_id}/advisory_node" in out or f"{aircraft_id}.advisory_node" in out
+    assert "encounter ended" in out
+
+
 @pytest.mark.parametrize("bad", ["weights_path:=/nonexistent/weights.pt", "policy_type:=neural"])
 def test_a_node_that_dies_ends_the_launch_with_a_failure(tmp_path, bad):
     start = time.monotonic()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 from nav_msgs.msg import Odometry
+from std_msgs.msg import Header
 
 from acas_msgs_py.msg import Advisory, AircraftState
 
@@ -20,7 +21,7 @@ from .. import topics
 from ..common import declare, fill_state_msg, run_node, s_to_stamp, stamp_to_s
 from ..core.actions import COC, NUM_ACTIONS
 from ..core.world import OwnshipPilot, noise_stream
-from ..qos import ADVISORY_SUB_QOS, STATE_QOS
+from ..qos import ADVISORY_SUB_QOS, APPLIED_QOS, STATE_QOS
 from .aircraft_runner import AircraftRunner
 
 
@@ -53,6 +54,7 @@ class OwnshipDynamics(AircraftRunner):
         else:
             self.pub = self.create_publisher(AircraftState, topics.OWNSHIP_STATE, STATE_QOS)
         self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
+        self.pub_applied = self.create_publisher(Header, topics.ADVISORY_APPLIED, APPLIED_QOS)
 
     def start_aircraft(self, t_s: float) -> None:
         self.pilot = OwnshipPilot(self.model, self.spec.kinematics(t_s), noise_stream(self.seed, self.noise_index))
@@ -93,6 +95,7 @@ class OwnshipDynamics(AircraftRunner):
             if self.periods.index_at(t) == self.periods.index_at(self.period_start_s):
                 # late inside its own period: the bank acts only at the period's end
                 self.pilot.set_advisory(code)
+            self.pub_applied.publish(Header(stamp=msg.header.stamp, frame_id=str(code)))
         except Exception as exc:  # never die on a message
             self.get_logger().warn(f"ignored advisory: {exc!r}")
 

@@ -7,6 +7,7 @@ from functools import partial
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header
 
 from acas_msgs_py.msg import Advisory, EncounterStatus
 
@@ -23,7 +24,7 @@ from ..common import (
 )
 from ..core.config import EncounterModelConfig
 from ..core.timing import DEFAULT_ENCOUNTER_START_S
-from ..qos import ADVISORY_SUB_QOS, CLOCK_QOS, STATUS_QOS
+from ..qos import ADVISORY_SUB_QOS, APPLIED_QOS, CLOCK_QOS, STATUS_QOS
 
 
 class SimClock(Node):
@@ -70,6 +71,7 @@ class SimClock(Node):
         self.first_cycle_done = dict.fromkeys(keys, False)
         self.monitor_heard_advisory = dict.fromkeys(keys, False)
         self.last_advisory_s: dict[str, float | None] = dict.fromkeys(keys, None)
+        self.last_applied_s: dict[str, float | None] = dict.fromkeys(keys, None)
         self.listens = (self.wait_for_graph or self.lockstep) and self.equipped
         if self.listens:
             for key in keys:
@@ -83,6 +85,11 @@ class SimClock(Node):
                 # that gap (a monitor matched late once missed the first advisories of an encounter).
                 self.create_subscription(EncounterStatus, prefix + topics.ENCOUNTER_STATUS,
                                          partial(self._on_status, key), STATUS_QOS)
+                # The ownship's word that it flies the advisory: the clock that has an advisory
+                # need not be the aircraft that has it (a loaded machine once delivered it to
+                # the ownship after its period had ended, and the graph left the core's path).
+                self.create_subscription(Header, prefix + topics.ADVISORY_APPLIED, partial(self._on_applied, key),
+                                         APPLIED_QOS)
         self.create_timer(self.step_s / self.scale, self._tick)
 
     def _on_advisory(self, key: str, msg: Advisory) -> None:
@@ -90,6 +97,11 @@ class SimClock(Node):
         if t >= self.start_s - 1e-6:
             self.first_cycle_done[key] = self.first_cycle_done[key] or msg.valid
             self.last_advisory_s[key] = max(t, self.last_advisory_s[key] or t)
+
+    def _on_applied(self, key: str, msg: Header) -> None:
+        t = stamp_to_s(msg.stamp)
+        if t >= self.start_s - 1e-6:
+            self.last_applied_s[key] = max(t, self.last_applied_s[key] or t)
 
     def _on_status(self, key: str, msg: EncounterStatus) -> None:
         if stamp_to_s(msg.header.stamp) >= self.start_s - 1e-6 and msg.advisories_received > 0:
@@ -121,12 +133,14 @@ class SimClock(Node):
         # time follows the wall clock times the scale, in whole steps, so a slow tick
         # does not stretch simulated time
         t = self.start_s + int(elapsed * self.scale / self.step_s + 1e-9) * self.step_s
-        latest = self.last_advisory_s.values()
-        if self.lockstep and None not in latest:
-            # the advisory of each period must be out before the clock is half-way through
-            # that period: a process that stalls (a loaded machine, a high time scale) holds
-            # the simulation instead of its advisory arriving after its period was flown
-            cap = min(latest) + 1.5 * self.period_s  # every aircraft's advisory
+        if self.lockstep and self.listens:
+            # a period ends only once its advisory is out and its aircraft flies it: a process
+            # that stalls (a loaded machine, a high time scale) holds the simulation instead
+            # of its advisory arriving after its period was flown. Nothing heard yet holds
+            # the clock at the start.
+            heard = [t for t in (*self.last_advisory_s.values(), *self.last_applied_s.values())]
+            oldest = self.start_s - 1.5 * self.period_s if None in heard else min(heard)
+            cap = oldest + 1.5 * self.period_s
             if t > cap:
                 t = self.start_s + int((cap - self.start_s) / self.step_s + 1e-9) * self.step_s
                 self.t0_real = now_real - (t - self.start_s) / self.scale  # resume from here, no jump
