@@ -94,3 +94,32 @@ def test_vectorized_relative_states_match_the_single_ones():
     got = relative_states_at(own, intruders, 10.4)
     for row, intruder in zip(got, intruders):
         np.testing.assert_allclose(row, relative_to(own.at(10.4), intruder.at(10.4)), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["random_turn", "manoeuvre"])
+def test_a_turning_world_intruder_moves_as_the_relative_model_says(kind):
+    """The world-frame intruder of a scenario (intruder_sim's) banks by the evaluator's rule
+    and turns at the period's end: each period equals model.transition with its bank."""
+    from acas_dqn_ros.core.evaluate import IntruderModel
+    model = EncounterModel()
+    turns = IntruderModel(kind, kind, bank_noise_deg=6.0, turn_start_prob=0.4, turn_bank_deg=15.0)
+    rng = np.random.default_rng(4)
+    own = Kinematics(0.0, 0.0, 0.0, 0.0, 15.0)
+    flyer = StraightFlyer(model, Kinematics(0.0, 1500.0, 300.0, 2.5, 14.0), noise_stream(3, 1), turns)
+    banks = []
+    for _ in range(12):
+        z_bank, z_own = rng.standard_normal(2)
+        pilot = OwnshipPilot(model, own, FixedNoise([z_bank, z_own]))
+        pilot.begin_period(COC)
+        s0 = relative_to(own, flyer.state)
+        bank = flyer.true_bank_deg
+        banks.append(bank)
+        intr1 = flyer.end_period()
+        own = pilot.end_period()
+        s1 = relative_to(own, intr1)
+        # speed aside (its own stream), the relative state is the model's with the intruder's bank
+        want, _, _, _ = model.transition(s0, COC, z_bank, z_own, 0.0, bank)
+        np.testing.assert_allclose(s1[[0, 1, 2, 3]], want[[0, 1, 2, 3]], rtol=1e-9, atol=1e-8)
+    assert np.abs(banks).max() > 5.0
+    if kind == "manoeuvre":
+        assert np.sum(np.abs(banks) > 10.0) >= 2  # deliberate turns, not noise alone

@@ -80,30 +80,43 @@ class IntruderModel:
         if self.bank_noise_deg < 0 or not 0 <= self.turn_start_prob <= 1 or self.turn_periods < 1:
             raise ValueError(f"invalid intruder model {self}")
 
+    @property
+    def turns(self) -> bool:
+        """The intruder banks on its own (random turns or manoeuvres)."""
+        return self.kind in ("random_turn", "manoeuvre")
+
+    def step_bank(self, remaining: np.ndarray, sense: np.ndarray, uniforms: np.ndarray, normals: np.ndarray):
+        """One period of the intruder's own banking, vectorized over aircraft: its noise
+        (uniforms (3, N): turn start, sense, length; normals (N,)) and its turn in progress
+        (periods remaining, sense) -> (bank deg, remaining, sense) for this period. The one
+        rule the evaluator's schedules and the world-frame intruders (scenarios, the ROS
+        graph) follow."""
+        bank = self.bank_noise_deg * np.asarray(normals, dtype=np.float64)
+        if self.kind != "manoeuvre":
+            return bank, remaining, sense
+        start = (remaining == 0) & (uniforms[0] < self.turn_start_prob)
+        sense = np.where(start, np.where(uniforms[1] < 0.5, -1.0, 1.0), sense)
+        p_continue = 1.0 - 1.0 / self.turn_periods
+        if p_continue > 0:
+            length = 1 + np.floor(np.log(np.maximum(uniforms[2], 1e-300)) / np.log(p_continue))
+        else:
+            length = np.ones(np.shape(remaining))
+        remaining = np.where(start, np.minimum(length, 10_000).astype(np.int64), remaining)
+        bank = bank + np.where(remaining > 0, sense * self.turn_bank_deg, 0.0)
+        return bank, np.maximum(remaining - 1, 0), sense
+
     def bank_schedule(self, uniforms: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """The intruder's true bank (deg) in every period, (N, T), from its noise: uniforms
         (3, N, T) for turn start, sense and length, normals (N, T); zeros when straight or
         equipped (an equipped intruder's bank comes from its advisories)."""
         n, n_steps = normals.shape
-        if self.kind in ("straight", "equipped"):
+        if not self.turns:
             return np.zeros((n, n_steps))
-        bank = self.bank_noise_deg * normals
-        if self.kind == "random_turn":
-            return bank
+        bank = np.empty((n, n_steps))
         remaining = np.zeros(n, dtype=np.int64)
         sense = np.zeros(n)
-        p_continue = 1.0 - 1.0 / self.turn_periods
         for t in range(n_steps):
-            start = (remaining == 0) & (uniforms[0, :, t] < self.turn_start_prob)
-            sense = np.where(start, np.where(uniforms[1, :, t] < 0.5, -1.0, 1.0), sense)
-            if p_continue > 0:
-                length = 1 + np.floor(np.log(np.maximum(uniforms[2, :, t], 1e-300)) / np.log(p_continue))
-            else:
-                length = np.ones(n)
-            remaining = np.where(start, np.minimum(length, 10_000).astype(np.int64), remaining)
-            turning = remaining > 0
-            bank[:, t] += np.where(turning, sense * self.turn_bank_deg, 0.0)
-            remaining = np.maximum(remaining - 1, 0)
+            bank[:, t], remaining, sense = self.step_bank(remaining, sense, uniforms[:, :, t], normals[:, t])
         return bank
 
 
@@ -353,6 +366,27 @@ def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
     }
 
 
+GEOMETRY_CLASSES = {"head_on": (135.0, 180.0), "crossing": (45.0, 135.0), "overtaking": (0.0, 45.0)}
+"""Conflict geometry by the initial relative heading |psi| (deg)."""
+
+
+def geometry_classes(initial_states: np.ndarray) -> dict[str, np.ndarray]:
+    """Masks of the encounters in each geometry class (GEOMETRY_CLASSES)."""
+    psi = np.degrees(np.abs(wrap_angle(np.asarray(initial_states)[:, 2])))
+    return {name: (psi >= lo) & ((psi < hi) | (hi == 180.0)) for name, (lo, hi) in GEOMETRY_CLASSES.items()}
+
+
+def by_geometry(rollout: "Rollout", initial_states: np.ndarray, nmac_m: float) -> dict[str, dict]:
+    stats = alert_statistics(rollout.actions)
+    out = {}
+    for name, mask in geometry_classes(initial_states).items():
+        n = int(mask.sum())
+        out[name] = {"encounters": n,
+                     "p_nmac": float(np.mean(rollout.min_separation_m[mask] < nmac_m)) if n else None,
+                     "reversal_rate": float(np.mean(stats["reversal"][mask])) if n else None}
+    return out
+
+
 def paired_nmac_test(sep_a: np.ndarray, sep_b: np.ndarray, nmac_m: float) -> dict:
     """McNemar's test of two policies flown on the same encounters and noise: NMACs only
     one of them had (discordant pairs) decide whether their NMAC rates differ."""
@@ -406,6 +440,8 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                 summary = summarize(rollout, model)
                 summary["coherent"] = policy.space.kind == "coherent"
                 summary["coc_margin"] = policy.coc_margin
+                if set_cfg.name == "conflict":
+                    summary["by_geometry"] = by_geometry(rollout, encounters.initial_states, model.config.nmac_m)
                 if isinstance(rollout, PairRollout) and intruder.kind == "equipped":
                     both = np.concatenate([rollout.actions, rollout.intruder_actions], axis=1)
                     stats = alert_statistics(both)
@@ -425,6 +461,10 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                                                                 reference["conflict"]["p_nmac"])
                 per_set["conflict"]["los_risk_ratio"] = _ratio(per_set["conflict"]["p_los"],
                                                                reference["conflict"]["p_los"])
+                for name, figures in per_set["conflict"].get("by_geometry", {}).items():
+                    ref = reference["conflict"]["by_geometry"][name]["p_nmac"]
+                    figures["nmac_risk_ratio"] = (None if figures["p_nmac"] is None or not ref
+                                                  else figures["p_nmac"] / ref)
             if "benign" in per_set:
                 per_set["benign"]["false_alert_rate"] = per_set["benign"]["alert_rate"]
         report["intruder_models"][intruder.name] = per_model

@@ -16,7 +16,7 @@ import yaml
 
 from .actions import COC
 from .advisor import INITIAL_MODE, Advisor
-from .evaluate import EncounterSetConfig, make_encounter_set
+from .evaluate import INTRUDER_KINDS, EncounterSetConfig, IntruderModel, make_encounter_set
 from .model import EncounterModel
 from .timing import PeriodClock
 from .world import Kinematics, OwnshipPilot, StraightFlyer, noise_stream, period_min_separation, relative_to
@@ -47,6 +47,10 @@ class Scenario:
     equipped_intruders: bool = False
     """Every intruder runs the policy too, as its own ownship: its own pilot model, mode and
     view of the others (in the ROS graph: its own namespace, named after its id)."""
+    intruder_model: IntruderModel = field(default_factory=IntruderModel)
+    """How the unequipped intruders fly (YAML `intruder_model:` with the evaluator's
+    IntruderModel fields: kind random_turn or manoeuvre, bank_noise_deg, ...): straight by
+    default."""
 
     @property
     def aircraft_ids(self) -> list[str]:
@@ -133,8 +137,17 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
         bad = [i for i in ids if not i.isidentifier()]
         if bad:
             raise ValueError(f"{path}: equipped aircraft name their namespaces: ids must be ROS names, got {bad}")
+    raw_model = dict(data.get("intruder_model") or {})
+    try:
+        kind = str(raw_model.pop("kind", "straight"))
+        if kind == "equipped":
+            raise ValueError("an equipped intruder is equipped_intruders: true")
+        intruder_model = IntruderModel(kind, kind, **{k: float(v) for k, v in raw_model.items()})
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: intruder_model: {exc} (kind one of {', '.join(INTRUDER_KINDS[:3])}; fields "
+                         "bank_noise_deg, turn_start_prob, turn_bank_deg, turn_periods)") from None
     return Scenario(name, own, intruders, duration, int(data.get("seed", 0)), str(data.get("description", "")),
-                    str(path), equipped)
+                    str(path), equipped, intruder_model)
 
 
 @dataclass
@@ -162,8 +175,8 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0))
     if scenario.equipped_intruders:
         return _fly_equipped(scenario, model, advisor, fusion, start_time_s, own)
-    intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1))
-                 for i, spec in enumerate(scenario.intruders)]
+    intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1),
+                               scenario.intruder_model) for i, spec in enumerate(scenario.intruders)]
     n_periods = PeriodClock(c.dt_s).n_periods(scenario.duration_s)
     min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
     advisories = []

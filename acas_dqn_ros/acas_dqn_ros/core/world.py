@@ -83,18 +83,40 @@ class OwnshipPilot:
 
 
 class StraightFlyer:
-    """An intruder: straight flight, one speed random-walk step per period."""
+    """An unequipped intruder: one speed random-walk step per period, and straight flight,
+    or with `turns` (an evaluator IntruderModel that turns) its own bank each period, turning
+    at the period's end as the relative model does. Each period draws the speed's standard
+    normal first (the straight intruder draws nothing else), then the next period's bank
+    noise: one standard normal and three uniforms."""
 
-    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator):
+    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator, turns=None):
         self.model = model
         self.state = start
         self.rng = rng
+        self.turns = turns if turns is not None and turns.turns else None
+        self.true_bank_deg = 0.0
+        self._remaining = np.zeros(1, dtype=np.int64)
+        self._sense = np.zeros(1)
+        if self.turns is not None:
+            self._draw_bank()
+
+    def _draw_bank(self) -> None:
+        z = self.rng.standard_normal(1)
+        u = self.rng.random((3, 1))
+        bank, self._remaining, self._sense = self.turns.step_bank(self._remaining, self._sense, u, z)
+        self.true_bank_deg = float(bank[0])
 
     def end_period(self) -> Kinematics:
         c = self.model.config
         s = self.state.at(self.state.t_s + c.dt_s)
         z = float(self.rng.standard_normal())
-        self.state = replace(s, speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)))
+        heading = s.heading_rad
+        if self.turns is not None:
+            heading = float(wrap_angle(heading + self.model.intruder_turn_rad(self.true_bank_deg, s.speed_mps)))
+        self.state = replace(s, heading_rad=heading,
+                             speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)))
+        if self.turns is not None:
+            self._draw_bank()
         return self.state
 
 

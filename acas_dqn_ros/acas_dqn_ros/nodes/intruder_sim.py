@@ -1,4 +1,5 @@
-"""intruder_sim: the scenario's intruders in straight flight with the paper's speed noise,
+"""intruder_sim: the scenario's intruders with the paper's speed noise, in straight flight or
+banking as the scenario's intruder_model says (random turns, manoeuvres),
 published together, one AircraftStateArray on intruders/state_array per tick (all intruders
 of a moment in one message, so no consumer ever sees a partial set), at publish_rate_hz,
 period by period as every aircraft node does (aircraft_runner). With output
@@ -45,7 +46,7 @@ class IntruderSim(AircraftRunner):
 
     def start_aircraft(self, t_s: float) -> None:
         self.intruders = [(spec.aircraft_id, StraightFlyer(self.model, spec.kinematics(t_s),
-                                                           noise_stream(self.seed, i + 1)))
+                                                           noise_stream(self.seed, i + 1), self.scenario.intruder_model))
                           for i, spec in enumerate(self.scenario.intruders)]
 
     def end_period(self) -> None:
@@ -59,8 +60,8 @@ class IntruderSim(AircraftRunner):
         arr = AircraftStateArray()
         s_to_stamp(t_s, arr.header.stamp)
         arr.header.frame_id = self.frame_id
-        arr.states = [fill_state_msg(AircraftState(), flyer.state.at(t_s), aircraft_id, self.frame_id)
-                      for aircraft_id, flyer in self.intruders]
+        arr.states = [fill_state_msg(AircraftState(), flyer.state.at(t_s), aircraft_id, self.frame_id,
+                                     flyer.true_bank_deg) for aircraft_id, flyer in self.intruders]
         self.pub.publish(arr)
 
 
