@@ -1,13 +1,18 @@
 # coherent: the shipped default score table. The advisory in force and the encounter's last
 # turn sense are part of the state (core/advisor.py: ten modes), and issuing an advisory
-# costs what it changes (reward units per 5 s period). Same grid, model and quadrature as
-# default.yaml (the paper's memoryless table).
+# costs what it changes (reward units per 5 s period). Same grid as paper.yaml (the paper's
+# memoryless table). The model is the paper's with two changes, chosen by the study
+# config/studies/intruder_turns_table.yaml (docs/results.md, "Intruders that turn"): the
+# intruder is believed to bank at random, sd 10 deg each period (3 more Gauss-Hermite points:
+# 9 (ownship bank, intruder bank) pairs per state and advisory), and a second, pointed
+# separation penalty of 10 centred on the NMAC distance (152.4 m, smoothing 30 m).
 seed: 0
 policy_kind: coherent
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3
 speed_points: 3
+intruder_bank_points: 3
 tolerance: 1.0e-5
 max_sweeps: 2000
 quantize: true
@@ -23,4 +28,6 @@ costs:
   strengthen: 0.01     # to a stronger alert of the same sense
   weaken: 0.005        # to a weaker alert of the same sense
   coc_reward: 0.03     # issuing COC
-model: {}
+model:
+  intruder_bank_noise_deg: 10.0
+  nmac_penalty: 10.0

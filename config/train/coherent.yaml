@@ -1,7 +1,9 @@
 # coherent: the paper preset (config/train/paper.yaml) on the coherent model. The advisory in
 # force and the encounter's last turn sense are part of the state (core/advisor.py: ten
 # modes); the network outputs one value per next mode and issuing an advisory costs what it
-# changes. Costs as config/table/coherent.yaml.
+# changes. Costs and model as config/table/coherent.yaml: an intruder believed to bank at
+# random (sd 10 deg; each of the 16 successors draws its own intruder bank) and the pointed
+# NMAC penalty.
 seed: 0
 policy_kind: coherent
 total_updates: 40000
@@ -25,4 +27,6 @@ costs:
   strengthen: 0.01
   weaken: 0.005
   coc_reward: 0.03
-model: {}
+model:
+  intruder_bank_noise_deg: 10.0
+  nmac_penalty: 10.0

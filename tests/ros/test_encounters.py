@@ -85,7 +85,7 @@ def test_two_intruders_both_fusion_modes(tmp_path, fusion):
         assert abs(summary["min_separation_m"][k] - v) <= TOLERANCE_M
 
 
-@pytest.mark.parametrize("scenario", ["overtaking", "random_conflict"])
+@pytest.mark.parametrize("scenario", ["overtaking", "random_conflict", "turning_intruder"])
 def test_other_scenarios_run_and_match_the_core_model(tmp_path, scenario):
     summary, _ = acas_sim(tmp_path, scenario)
     ref = reference(scenario)

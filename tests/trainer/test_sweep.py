@@ -144,3 +144,29 @@ def test_the_installed_command_shows_its_help():
     proc = subprocess.run([str(Path(sys.executable).parent / "acas-sweep"), "--help"], capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0 and "--address" in proc.stdout and "--sequential" in proc.stdout
+
+
+def test_a_study_flies_each_trial_against_the_intruder_models_it_names(tmp_path):
+    """eval: intruders: every trial's policy against each named intruder model; the figures
+    are the evaluator's for that model (a turning intruder is harder than a straight one for a
+    table solved for the straight one)."""
+    study = tmp_path / "turns.yaml"
+    study.write_text(TINY.read_text().replace("model.r_min_m: [300, 500]", "model.intruder_bank_noise_deg: [0]")
+                     .replace("eval: {encounters: 2000, seed: 12345}",
+                              "eval: {encounters: 4000, seed: 12345, intruders: [straight, random_turn_10deg]}")
+                     .replace("base_config: config/table/coherent.yaml",
+                              f"base_config: {REPO / 'config' / 'table' / 'coherent.yaml'}")
+                     .replace("overrides: {", "overrides: {model.nmac_penalty: 0, "))
+    assert load_study(study).eval_intruders == ["straight", "random_turn_10deg"]
+    out = tmp_path / "turns"
+    proc = sweep("--study", study, "--out", out, "--sequential")
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    (row,) = rows(out)
+    trial = out / "trials" / row["trial"]
+    report = json.loads((trial / "eval.json").read_text())
+    assert list(report["intruder_models"]) == ["straight", "random_turn_10deg"]
+    turning = report["intruder_models"]["random_turn_10deg"]["policies"]
+    name = next(n for n in turning if n != "COC")
+    assert float(row["random_turn_10deg.nmac_risk_ratio"]) == turning[name]["conflict"]["nmac_risk_ratio"]
+    assert float(row["random_turn_10deg.nmac_risk_ratio"]) > float(row["nmac_risk_ratio"])
+    assert "random_turn_10deg: NMAC RR / reversals / false alerts" in (out / "results.md").read_text()

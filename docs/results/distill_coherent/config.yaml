@@ -14,4 +14,4 @@ lr_final: 1.0e-05
 torch_threads: 0
 checkpoint_every_s: 60.0
 log_every_steps: 500
-eval_encounters: 0
+eval_encounters: 20000

@@ -3,6 +3,7 @@ gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3
 speed_points: 3
+intruder_bank_points: 3
 tolerance: 1.0e-05
 max_sweeps: 2000
 quantize: true
@@ -28,9 +29,15 @@ model:
   r_min_m: 500.0
   smoothing_c_m: 100.0
   separation_weight: 1.0
+  nmac_penalty: 10.0
+  nmac_smoothing_m: 30.0
   bank_penalty_per_deg2: 0.0002
   alert_penalty: 0.03
   nmac_m: 152.4
+  intruder_bank_noise_deg: 10.0
+  intruder_turn_start_prob: 0.0
+  intruder_turn_bank_deg: 15.0
+  intruder_turn_periods: 3.0
 costs:
   reversal: 1.0
   alert_onset: 1.0
