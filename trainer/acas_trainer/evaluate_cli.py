@@ -36,6 +36,10 @@ def _policy_name(path: Path) -> str:
     return path.parent.name if path.stem in ("weights", "table") else path.stem
 
 
+REWARD_FIELDS = {"r_min_m", "smoothing_c_m", "separation_weight", "nmac_penalty", "nmac_smoothing_m",
+                 "bank_penalty_per_deg2", "alert_penalty"}
+
+
 def intruder_models(names: list[str] | None, intruder_policy: Path | None = None) -> list[IntruderModel]:
     """Intruder models by name: the evaluator's defaults (default_intruder_models), or
     random_turn_<SD>deg for any bank noise; with intruder_policy, one more: equipped_other,
@@ -105,10 +109,19 @@ def main(argv: list[str] | None = None) -> int:
     except (WeightsFileError, ValueError, OSError) as exc:
         print(f"acas-eval: error: {exc}", file=sys.stderr)
         return 2
-    configs = {tuple(sorted(p.model_config.to_dict().items())) for p in policies}
-    if len(configs) > 1:
-        print("acas-eval: warning: the policies were made for different encounter models; "
-              "evaluating in the first one's", file=sys.stderr)
+    first = policies[0].model_config.to_dict()
+    differ = sorted({k for p in policies for k, v in p.model_config.to_dict().items() if first.get(k) != v})
+    if differ:
+        # what a policy believes about the intruder only shaped it: the intruder flown is the
+        # --intruders model's, and the reward fields only enter mean_total_reward
+        belief = {k for k in differ if k.startswith("intruder_") or k in REWARD_FIELDS}
+        if set(differ) - belief:
+            print(f"acas-eval: warning: the policies were made for different encounter models ({', '.join(differ)}); "
+                  "flying the first one's", file=sys.stderr)
+        else:
+            print(f"acas-eval: note: the policies were made for different intruder beliefs or rewards "
+                  f"({', '.join(differ)}); every one flies the same dynamics and intruder models, and "
+                  "mean_total_reward is the first one's reward", file=sys.stderr)
     model = EncounterModel(policies[0].model_config)
     t_lo, t_hi = args.t_cpa
     sets = [
