@@ -112,7 +112,7 @@ def test_every_counterexample_reproduces_on_the_shipped_network():
     props = load_properties([REPO / "config" / "properties" / "acas_xu.yaml"])
     checked = 0
     for p in props:
-        if p.name not in ("phi3", "phi5", "phi9"):
+        if p.name not in ("phi5", "phi9", "phi10"):
             continue
         r = verify_property(policy, p, VerifyOptions(time_limit_s=30.0), low, high)
         assert r["verdict"] == "counterexample", r
