@@ -66,6 +66,14 @@ class _EncounterEnd:
                            f"see its log above")
 
 
+def _aircraft_summary_path(path: str, aircraft_id: str) -> str:
+    """out.json -> out.uav1.json (out -> out.uav1): one summary per aircraft."""
+    if not path:
+        return ""
+    stem, dot, suffix = path.rpartition(".")
+    return f"{stem}.{aircraft_id}.{suffix}" if dot and "/" not in suffix else f"{path}.{aircraft_id}"
+
+
 def _pair_graph(context, params, common, flight, end):
     """Every aircraft equipped, each in its own namespace named after its id."""
     scenario = load_scenario(LaunchConfiguration("scenario").perform(context))
@@ -93,7 +101,7 @@ def _pair_graph(context, params, common, flight, end):
         summary = LaunchConfiguration("summary_path").perform(context)
         actions.append(node("encounter_monitor", {
             "duration_s": _typed("duration_s", float), "scenario": LaunchConfiguration("scenario"), "exit_when_done": True,
-            "summary_path": summary.replace(".json", f".{own_id}.json") if summary else ""}, intruder))
+            "summary_path": _aircraft_summary_path(summary, own_id)}, intruder))
     actions.append(Node(package="acas_dqn_ros", executable="sim_clock", name="sim_clock", namespace=root or None,
                         parameters=[params, common, {
                             "use_sim_time": False, "time_scale": _typed("time_scale", float),
