@@ -100,6 +100,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--intruder-policy", type=Path, default=None, metavar="FILE",
                         help="also fly against an intruder equipped with this policy file (model equipped_other)")
     parser.add_argument("--json", type=Path, default=None, help="write the report here")
+    parser.add_argument("--plot", type=Path, default=None, metavar="PNG",
+                        help="plot every policy's NMAC risk ratio and reversal rate against each intruder model")
     args = parser.parse_args(argv)
     try:
         policies = [load_advisor(p, m) for p in args.weights for m in (args.coc_margin or [None])]
@@ -146,6 +148,9 @@ def main(argv: list[str] | None = None) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=2))
         print(f"report: {args.json}")
+    if args.plot:
+        from .plot import plot_intruder_models
+        print(f"plot: {plot_intruder_models(report, args.plot)}")
     return 0
 
 

@@ -162,6 +162,34 @@ def plot_sample_encounters(policy, model: EncounterModel, path: Path, n: int = 4
     return path
 
 
+def plot_intruder_models(report: dict, path: Path) -> Path:
+    """An acas-eval report's policies against each intruder model: NMAC risk ratio (log) and
+    reversal rate on the conflict set, one line per policy, the models on the x axis."""
+    models = list(report["intruder_models"])
+    policies = [n for n in report["intruder_models"][models[0]]["policies"] if n != "COC"]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    x = np.arange(len(models))
+    for name in policies:
+        rr = [report["intruder_models"][m]["policies"][name]["conflict"]["nmac_risk_ratio"] for m in models]
+        rev = [report["intruder_models"][m]["policies"][name]["conflict"]["reversal_rate"] for m in models]
+        axes[0].plot(x, [max(v, 1e-5) if v is not None else np.nan for v in rr], marker="o", label=name)
+        axes[1].plot(x, rev, marker="o", label=name)
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("NMAC risk ratio (against COC, same intruder; 0 drawn at 1e-5)")
+    axes[1].set_ylabel("reversal rate")
+    for ax in axes:
+        ax.set_xticks(x, [m.replace("_", " ") for m in models], rotation=30, ha="right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=7)
+    n = report["intruder_models"][models[0]]["policies"][policies[0]]["conflict"]["encounters"]
+    fig.suptitle(f"Policies against each intruder model ({n:,} conflicts each, the same encounters and noise)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def make_all(weights: Path, out_dir: Path, train_log: Path | None = None, target_update_every: int | None = None,
              extra_policies: list | None = None) -> list[Path]:
     from .evaluate_cli import load_advisor
