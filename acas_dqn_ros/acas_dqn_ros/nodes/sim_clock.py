@@ -138,7 +138,7 @@ class SimClock(Node):
             # that stalls (a loaded machine, a high time scale) holds the simulation instead
             # of its advisory arriving after its period was flown. Nothing heard yet holds
             # the clock at the start.
-            heard = [t for t in (*self.last_advisory_s.values(), *self.last_applied_s.values())]
+            heard = [*self.last_advisory_s.values(), *self.last_applied_s.values()]
             oldest = self.start_s - 1.5 * self.period_s if None in heard else min(heard)
             cap = oldest + 1.5 * self.period_s
             if t > cap:
