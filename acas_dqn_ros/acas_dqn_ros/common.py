@@ -5,9 +5,11 @@ from __future__ import annotations
 import faulthandler
 import gc
 import math
+import os
 import signal
 import sys
 import threading
+import traceback
 from typing import Any, Callable
 
 import rclpy
@@ -143,9 +145,29 @@ def make_executor(kind: str):
     raise ValueError(f"unknown executor {kind!r}; expected one of {EXECUTOR_KINDS}")
 
 
+def _participant_guard() -> Node:
+    """A hidden node with no endpoints of its own that keeps the process's DDS participant alive
+    while the real node is destroyed (see run_node)."""
+    from rclpy.parameter import Parameter
+
+    return rclpy.create_node(f"_acas_participant_guard_{os.getpid()}", enable_rosout=False,
+                             start_parameter_services=False, use_global_arguments=False,
+                             parameter_overrides=[Parameter("start_type_description_service", value=False)])
+
+
 def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[Node], None] | None = None) -> int:
-    """Init, spin, and tear down a node; SIGINT and SIGTERM end it through `finally:`, where
-    `on_shutdown` can still publish (the context is shut down only after it)."""
+    """Init, spin, and tear down a node in a console-script process; SIGINT and SIGTERM end it
+    through `finally:`, where `on_shutdown` can still publish. Does not return: the process
+    ends with os._exit(status) once the node has left the graph.
+
+    Why the participant is not destroyed: with the Fast DDS 2.14 of the PyPI wheels, destroying
+    the last node of a context deletes the DDS participant, whose set_listener(nullptr) can spin
+    on its mutex while a discovery callback (another process of the graph leaving at the same
+    time) waits for that mutex: seen with gdb, 1 teardown in 9 of an encounter graph
+    (eProsima/Fast-DDS#6513). A hidden guard node (no topics, services or rosout) keeps the
+    participant, so destroying the real node only removes its endpoints and its name from the
+    graph, which never waited; the process then exits without deleting the participant, which
+    its peers drop when its lease runs out."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
     spinning = threading.Event()
@@ -169,6 +191,7 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     executor = None
     code = 0
     try:
+        guard = _participant_guard()  # noqa: F841 (held, never destroyed)
         node = make_node()
         # Start-up objects (rclpy, numpy, torch) leave the garbage collector's view, so
         # collections while spinning only scan what the callbacks create.
@@ -186,26 +209,31 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     except StartupError as exc:
         print(f"[FATAL] {exc}", file=sys.stderr, flush=True)
         code = 1
+    except BaseException:  # the process exits below: say why here
+        traceback.print_exc()
+        code = 1
     finally:
-        if node is not None:
-            if on_shutdown is not None:
-                try:
-                    on_shutdown(node)
-                except Exception as exc:  # teardown must not mask the exit
-                    print(f"[WARN] shutdown hook failed: {exc}", file=sys.stderr)
-            if executor is not None:
-                # The executor keeps the iterator of its last wait between spin_once calls, and
-                # with it the node's entities in use: destroy_node would wait for them forever
-                # (seen: ownship_dynamics hung there after SIGINT, 1 encounter in 6).
-                try:
-                    executor.shutdown(timeout_sec=2.0)
-                except Exception as exc:
-                    print(f"[WARN] executor shutdown failed: {exc}", file=sys.stderr)
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-        faulthandler.cancel_dump_traceback_later()
-    return code
+        try:
+            if node is not None:
+                if on_shutdown is not None:
+                    try:
+                        on_shutdown(node)
+                    except Exception as exc:  # teardown must not mask the exit
+                        print(f"[WARN] shutdown hook failed: {exc}", file=sys.stderr)
+                if executor is not None:
+                    # The executor keeps the iterator of its last wait between spin_once calls, and
+                    # with it the node's entities in use: destroy_node would wait for them forever
+                    # (seen: ownship_dynamics hung there after SIGINT, 1 encounter in 6).
+                    try:
+                        executor.shutdown(timeout_sec=2.0)
+                    except Exception as exc:
+                        print(f"[WARN] executor shutdown failed: {exc}", file=sys.stderr)
+                node.destroy_node()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
 
 
 def stop_process(proc, timeout_s: float = 10.0) -> int:
