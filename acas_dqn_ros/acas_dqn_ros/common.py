@@ -117,9 +117,11 @@ def fill_state_msg(msg, kin: Kinematics, aircraft_id: str, frame_id: str, bank_d
     msg.aircraft_id = aircraft_id
     msg.position.x = float(kin.x_m)
     msg.position.y = float(kin.y_m)
-    msg.position.z = 0.0
+    msg.position.z = float(kin.z_m) if kin.altitude_known else float("nan")
     msg.heading_rad = float(kin.heading_rad)
     msg.ground_speed_mps = float(kin.speed_mps)
+    msg.vertical_speed_mps = float(kin.vz_mps) if kin.altitude_known else float("nan")
+    msg.altitude_unknown = not kin.altitude_known
     msg.bank_deg = float(bank_deg)
     return msg
 

@@ -14,6 +14,10 @@ uint8 code                        # one of the constants above
 float64 commanded_bank_deg        # advised bank in degrees; NaN under COC or when invalid
 float32[6] q_values               # fused Q-value of every advisory, by code; highest is best
 string[] intruder_ids             # the intruder(s) this advisory answers
+float32[] tau_s                   # per intruder_ids: time until vertically close (s), 0 when close now,
+                                  # inf when never; NaN for a policy without altitude (2-D)
+string[] co_altitude_assumed      # intruders treated as co-altitude because an altitude is unknown
+                                  # (a non-cooperative track, or the ownship's own altitude unknown)
 bool valid
 string reason                     # why the advisory is not valid; empty when valid
 string policy                     # the weights or table that produced it

@@ -6,6 +6,11 @@
 # intruder is believed to bank at random, sd 10 deg each period (3 more Gauss-Hermite points:
 # 9 (ownship bank, intruder bank) pairs per state and advisory), and a second, pointed
 # separation penalty of 10 centred on the NMAC distance (152.4 m, smoothing 30 m).
+# Altitude-aware (issue 16, docs/design.md "Altitude"): tau, the time until the aircraft come
+# within 30.48 m vertically, is a table axis as in ACAS Xu's horizontal logic. Layer tau = 0 is
+# the co-altitude table above; the layer at tau = k * 5 s is one backup of the layer before
+# with the separation penalty off; every second layer is stored (0, 10, ..., 40 s), and an
+# intruder more than 40 s from vertical closeness is no threat.
 seed: 0
 policy_kind: coherent
 gamma: 0.97
@@ -22,6 +27,7 @@ grid:
   n_psi: 37
   n_v_own: 3
   n_v_int: 3
+  tau_step_s: 10.0
 costs:
   reversal: 1.0        # a turn against the encounter's last turn sense
   alert_onset: 1.0     # any alert while COC is in force
@@ -29,5 +35,6 @@ costs:
   weaken: 0.005        # to a weaker alert of the same sense
   coc_reward: 0.03     # issuing COC
 model:
+  tau_max_s: 40.0
   intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0

@@ -128,3 +128,26 @@ def test_two_equipped_aircraft_each_in_its_namespace_match_the_core_model(tmp_pa
         assert abs(unequipped["aircraft"][aircraft_id]["min_separation_m"][other]
                    - ref_coc.min_separation_m["uav2"]) <= TOLERANCE_M
     assert summary["overall_min_separation_m"] > 500.0 > 300.0 > unequipped["overall_min_separation_m"]
+
+
+@pytest.mark.parametrize("scenario", ["overflight", "climb_through"])
+def test_altitude_scenarios_match_the_core_model(tmp_path, scenario):
+    """3-D: the aircraft nodes fly altitude and vertical rate, the advisory node reads tau from
+    the states' position.z and vertical_speed_mps, the monitor measures the NMAC cylinder.
+    overflight (150 m above, level): no alert, where the flat policy alerts; climb_through (an
+    intruder climbing through the ownship's altitude at the closest approach): resolved. Both
+    period by period as the core flies them."""
+    summary, _ = acas_sim(tmp_path, scenario)
+    ref = reference(scenario)
+    assert summary["clean_exit"] and summary["invalid_advisories"] == 0
+    assert [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)] == [ACTION_NAMES[c] for c in ref.advisories]
+    assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
+    assert summary["nmac"] is False
+    if scenario == "overflight":
+        assert summary["alert_onsets"] == 0
+        assert summary["min_nmac_range_m"]["intruder_1"] is None  # never within 30.48 m vertically
+        assert abs(summary["min_vertical_separation_m"]["intruder_1"] - 150.0) < 1.0
+    else:
+        assert summary["alert_onsets"] == 1
+        assert abs(summary["min_nmac_range_m"]["intruder_1"] - ref.cylinder_separation_m["intruder_1"]) <= 5.0
+        assert summary["min_vertical_separation_m"]["intruder_1"] < 5.0

@@ -62,13 +62,16 @@ class DistillConfig(DictConfig):
     """Steps between logged scalars."""
     eval_encounters: int = 20_000
     """Encounters per set of the closed-loop evaluation at the end (0: skip)."""
+    tau_zero_fraction: float = 0.3
+    """Altitude-aware tables: share of each batch at tau 0 (co-altitude, where the separation is
+    decided); the rest draws tau uniformly over [0, tau_max_s]."""
 
     def __post_init__(self) -> None:
         self.hidden_sizes = [int(h) for h in self.hidden_sizes]
         problems = [f"{n} must be >= 1" for n in ("total_steps", "batch_size", "log_every_steps")
                     if getattr(self, n) < 1]
-        if not 0.0 <= self.near_fraction <= 1.0:
-            problems.append("near_fraction must be in [0, 1]")
+        if not 0.0 <= self.near_fraction <= 1.0 or not 0.0 <= self.tau_zero_fraction <= 1.0:
+            problems.append("near_fraction and tau_zero_fraction must be in [0, 1]")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
             problems.append("learning rates must be positive")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
@@ -85,6 +88,13 @@ def sample_states(model: EncounterModel, n: int, near_fraction: float, near_rang
     return states
 
 
+def sample_tau(model: EncounterModel, n: int, zero_fraction: float, rng: np.random.Generator) -> np.ndarray:
+    """tau (s) of a batch for an altitude-aware table: zero_fraction at 0, the rest uniform."""
+    tau = rng.uniform(0.0, model.config.tau_max_s, n)
+    tau[rng.random(n) < zero_fraction] = 0.0
+    return tau
+
+
 def _lr_at(step: int, config: DistillConfig) -> float:
     frac = min(step / max(config.total_steps, 1), 1.0)
     return float(config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac)))
@@ -98,7 +108,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     space = table.output_space
     model = EncounterModel(table.model_config)
     rng = seed_everything(config.seed)
-    network = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, space.n_outputs)
+    network = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, space.n_outputs, model.input_dim)
     optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
     step, wall_before = 0, 0.0
     if resume:
@@ -125,7 +135,12 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     try:
         while step < config.total_steps:
             states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng)
-            target = torch.from_numpy(table.lookup(states).astype(np.float32))
+            if model.config.vertical:
+                tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
+                target = torch.from_numpy(table.lookup(states, tau).astype(np.float32))
+                states = np.concatenate([states, tau[:, None]], axis=1)
+            else:
+                target = torch.from_numpy(table.lookup(states).astype(np.float32))
             lr = _lr_at(step, config)
             for group in optimizer.param_groups:
                 group["lr"] = lr

@@ -100,6 +100,11 @@ class SolveConfig(DictConfig):
                 problems.append(f"{name} must be >= 1")
         if not self.tolerance > 0:
             problems.append("tolerance must be > 0")
+        if self.model.vertical:
+            ratio = self.grid.tau_step_s / self.model.dt_s
+            if abs(ratio - round(ratio)) > 1e-9 or abs(self.model.tau_max_s / self.grid.tau_step_s
+                                                      - round(self.model.tau_max_s / self.grid.tau_step_s)) > 1e-9:
+                problems.append("grid.tau_step_s must be a whole number of periods and divide model.tau_max_s")
         if problems:
             raise ValueError("invalid solve config: " + "; ".join(problems))
 
@@ -204,6 +209,10 @@ class TableSolver:
             self.transitions = [torch.sparse_csr_tensor(crow, torch.from_numpy(cols[a]), torch.from_numpy(vals[a]),
                                                         size=(n, self.grid.size)) for a in range(NUM_ACTIONS)]
         self.rewards = torch.from_numpy(rewards[:, self.action_of_output])
+        # the reward without the separation penalty: what a period costs while the aircraft are
+        # not yet vertically close (the tau layers above 0)
+        self.action_rewards = torch.from_numpy(np.broadcast_to(
+            self.model.action_reward(self.action_of_output).astype(np.float32), (n, self.n_outputs)).copy())
         self._active_mask = torch.from_numpy(self.active.astype(np.float32))
         self._t_own = torch.from_numpy(self.t_own.astype(np.float32))
         self._t_int = torch.from_numpy(self.t_int.astype(np.float32))
@@ -245,6 +254,23 @@ class TableSolver:
     def backup(self, q: torch.Tensor) -> torch.Tensor:
         """One Bellman backup of the active states' values."""
         return self.rewards + self.config.gamma * self.expected_utility(q)
+
+    def tau_layers(self, q0: torch.Tensor, progress: bool = True) -> torch.Tensor:
+        """The altitude-aware table: layer 0 is the co-altitude solution q0; the layer at tau =
+        k dt is one backup of layer k - 1 with the separation penalty off (the aircraft are not
+        vertically close for this period, and tau falls by dt): ACAS Xu's tau-indexed logic.
+        (n_tau, size, n_outputs)."""
+        keep = set(round(t, 6) for t in self.config.grid.tau_layers_s(self.config.model))
+        every = self.config.model.tau_layers_s
+        layers, last = [q0], q0
+        active = torch.from_numpy(self.active_index)
+        for tau in tqdm(every[1:], desc="tau layers", unit="layer", disable=not progress, dynamic_ncols=True):
+            nxt = torch.zeros_like(q0)
+            nxt[active] = self.action_rewards + self.config.gamma * self.expected_utility(last)
+            last = nxt
+            if round(tau, 6) in keep:
+                layers.append(nxt)
+        return torch.stack(layers)
 
 
 RUN_ONLY_FIELDS = ("max_sweeps", "tolerance", "checkpoint_every_s", "threads", "build_chunk_states", "quantize")
@@ -320,26 +346,35 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = False, progress: bo
         log.close()
     solve_s = solve_s_before + time.perf_counter() - t_start
     checkpoint()
+    t_layers = time.perf_counter()
+    q_out = qt.numpy().reshape(solver.grid.shape + (solver.n_outputs,))
+    if config.model.vertical:
+        q_out = solver.tau_layers(qt, progress).numpy().reshape(
+            (len(config.grid.tau_layers_s(config.model)),) + solver.grid.shape + (solver.n_outputs,))
+    layers_s = time.perf_counter() - t_layers
+    solve_s += layers_s
     summary = {
         "code_version": code_version(),
         "grid_shape": list(solver.grid.shape),
         "n_states": solver.grid.size,
         "n_active_states": int(len(solver.active_index)),
         "policy_kind": solver.space.kind,
-        "n_values": solver.grid.size * solver.n_outputs,
+        "n_values": int(q_out.size),
         "transition_nonzeros": int(solver.nnz),
         "transition_matrix_mb": round(solver.matrix_bytes / 2 ** 20, 1),
         "build_s": round(build_s, 2),
         "solve_s": round(solve_s, 2),
         "total_s": round(build_s + solve_s, 2),
         "sweeps": sweep,
+        "tau_layers_s": config.grid.tau_layers_s(config.model),
+        "tau_layers_solve_s": round(layers_s, 2),
         "final_residual": residuals[-1] if residuals else None,
         "tolerance": config.tolerance,
         "converged": converged,
         "peak_rss_mb": round(_peak_rss_mb(), 1),
         "threads": torch.get_num_threads(),
     }
-    table_path = save_table(out_dir / "table.npz", qt.numpy().reshape(solver.grid.shape + (solver.n_outputs,)),
+    table_path = save_table(out_dir / "table.npz", q_out,
                             config.grid, config.model, quantize=config.quantize, outputs=solver.space.metadata(),
                             solve_config=config.to_dict(), solve_summary=summary,
                             residuals=[float(f"{r:.4g}") for r in residuals])

@@ -208,16 +208,18 @@ def export_all(weights: Path) -> tuple[Path, list[Path]]:
     onnx_path = export_onnx(network, weights.with_suffix(".onnx"), {
         "dt_s": meta["dt_s"], "seed": meta.get("seed"), "code_version": meta.get("code_version", ""),
         "model_config": meta["model_config"]}, space=space, coc_margin=DEFAULT_COC_MARGIN[space.kind],
-        range_max_m=model.config.range_max_m)
+        range_max_m=model.config.range_max_m,
+        vertical=(model.config.vertical_threshold_m, model.config.tau_max_s) if model.config.vertical else None)
+    low = np.append(model.state_low, 0.0) if model.config.vertical else model.state_low
+    high = np.append(model.state_high, model.config.tau_max_s) if model.config.vertical else model.state_high
     comment = f"dt_s={meta['dt_s']} seed={meta.get('seed')} {meta.get('code_version', '')}"
     if space.kind == "memoryless":
-        return onnx_path, [export_nnet(network, weights.with_suffix(".nnet"), model.state_low, model.state_high,
-                                       comment=comment)]
+        return onnx_path, [export_nnet(network, weights.with_suffix(".nnet"), low, high, comment=comment)]
     paths = []
     for mode, name in enumerate(MODE_NAMES):
         safe = name.replace("/", "_")
-        paths.append(export_nnet(network, weights.with_name(f"{weights.stem}.mode_{safe}.nnet"), model.state_low,
-                                 model.state_high, comment=f"{comment}\nQ(s, mode {name}, a): coherence costs "
+        paths.append(export_nnet(network, weights.with_name(f"{weights.stem}.mode_{safe}.nnet"), low,
+                                 high, comment=f"{comment}\nQ(s, mode {name}, a): coherence costs "
                                  "included", space=space, mode=mode))
     return onnx_path, paths
 

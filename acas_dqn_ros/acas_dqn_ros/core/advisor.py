@@ -258,38 +258,65 @@ class Advisor:
         """The online COC margin as the (6,) vector added to Q."""
         return self._margin.copy()
 
-    def q_values(self, states: np.ndarray, modes) -> np.ndarray:
+    @property
+    def vertical(self) -> bool:
+        """The policy is altitude-aware: it reads tau, and an intruder beyond its vertical
+        horizon (tau > tau_max_s) is no threat."""
+        return bool(getattr(self.policy, "vertical", False))
+
+    def tau_s(self, h_m, vz_own_mps, vz_int_mps):
+        """tau of intruders at relative altitude h_m (intruder minus ownship, m) and vertical
+        rates (m/s, up) by this policy's vertical threshold; None for a 2-D policy (it has no
+        vertical input: every intruder is co-altitude to it)."""
+        if not self.vertical:
+            return None
+        from .vertical import vertical_tau_s
+
+        return vertical_tau_s(h_m, vz_own_mps, vz_int_mps, self.model_config.vertical_threshold_m)
+
+    def threat(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+        """Which intruders the policy answers: inside the modelled range, and for a 3-D policy
+        within its vertical horizon (tau None: co-altitude, every intruder)."""
+        inside = np.asarray(states)[:, RANGE] <= self.range_max_m
+        if self.vertical and tau_s is not None:
+            inside = inside & (np.broadcast_to(np.nan_to_num(np.asarray(tau_s, dtype=np.float64), nan=0.0),
+                                               inside.shape) <= self.model_config.tau_max_s)
+        return inside
+
+    def q_values(self, states: np.ndarray, modes, tau_s=None) -> np.ndarray:
         """Q(s, p, .) (N, 6) with the coherence rewards and the COC margin, one intruder per row."""
-        return self.space.q_from_values(self.policy.values(states), modes) + self._margin
+        return self.space.q_from_values(self.policy.values(states, tau_s), modes) + self._margin
 
     def _choose(self, q: np.ndarray, modes: np.ndarray, in_range: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         codes = np.where(in_range, np.argmax(q, axis=-1), COC)
         next_modes = np.where(in_range, NEXT_MODE[modes, codes], INITIAL_MODE)
         return codes, next_modes
 
-    def decide(self, states: np.ndarray, modes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def decide(self, states: np.ndarray, modes, tau_s=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advisories of N single-intruder encounters: (codes (N,), next modes (N,), Q (N, 6)).
 
-        An intruder beyond the modelled range (or a non-finite state) gets COC and resets the
-        mode: the encounter is over."""
+        An intruder beyond the modelled range (or a non-finite state), or for a 3-D policy
+        beyond its vertical horizon, gets COC and resets the mode: no conflict now."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
         modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), states.shape[:1])
-        q = self.q_values(states, modes)
-        codes, next_modes = self._choose(q, modes, states[:, RANGE] <= self.range_max_m)
+        q = self.q_values(states, modes, tau_s)
+        codes, next_modes = self._choose(q, modes, self.threat(states, tau_s))
         return codes, next_modes, q
 
-    def decide_fused(self, states: np.ndarray, mode: int, fusion: str | None = None):
-        """One advisory against several intruders (K, 5) in mode `mode`.
+    def decide_fused(self, states: np.ndarray, mode: int, fusion: str | None = None, tau_s=None):
+        """One advisory against several intruders (K, 5) in mode `mode`, with their tau (K,)
+        for a 3-D policy (None: all co-altitude).
 
-        The policy values of the intruders inside the modelled range are fused (per output,
-        then arranged per advisory), the coherence rewards and the margin added once.
-        Returns (code, next_mode, fused Q (6,) or None when no intruder is in range)."""
+        The policy values of the intruders it answers (`threat`) are fused (per output, then
+        arranged per advisory), the coherence rewards and the margin added once.
+        Returns (code, next_mode, fused Q (6,) or None when no intruder is a threat)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
-        inside = states[:, RANGE] <= self.range_max_m
+        inside = self.threat(states, tau_s)
         mode = int(mode)
         if not inside.any():
             return COC, INITIAL_MODE, None
-        values = self.policy.values(states[inside])
+        tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
+        values = self.policy.values(states[inside], tau)
         per_intruder = np.take_along_axis(np.asarray(values, dtype=np.float64).reshape(-1, self.space.n_outputs),
                                           np.broadcast_to(self.space.column[mode], (int(inside.sum()), NUM_ACTIONS)),
                                           axis=1)

@@ -57,18 +57,39 @@ class EncounterModelConfig:
     """Bank of a deliberate intruder turn (deg)."""
     intruder_turn_periods: float = 3.0
     """Mean length of a deliberate intruder turn, in periods (geometric, at least one)."""
+    vertical_threshold_m: float = 30.48
+    """Vertical closeness under which the separation penalty applies (m): the advisories are
+    horizontal and pay only for a conflict that is vertically close or will be. Default: the
+    NMAC's vertical limit (100 ft, ACAS X and VerticalCAS), so traffic that stays 60 m or more
+    above or below is never a threat, whatever its horizontal geometry."""
+    tau_max_s: float = 0.0
+    """Vertical horizon of the altitude-aware (3-D) policy: tau, the time until the vertical
+    separation falls under vertical_threshold_m at the present vertical rates, is an input
+    (ACAS Xu's horizontal logic), and an intruder whose tau exceeds this is no threat (s).
+    0 is the paper's flat model: every intruder is co-altitude."""
+    nmac_vertical_m: float = 30.48
+    """Vertical limit of the NMAC cylinder: an NMAC is horizontal separation under nmac_m and
+    vertical under this at the same time (100 ft, ACAS X / DO-385 and VerticalCAS) (m)."""
+    los_vertical_m: float = 76.2
+    """Vertical limit of a loss of separation (horizontal under r_min_m and vertical under this
+    at the same time): 250 ft, the vertical size of the small-UAS well-clear volume of ASTM
+    F3442/F3442M (its horizontal 2000 ft is close to r_min_m) (m)."""
+    vertical_rate_max_mps: float = 5.0
+    """Largest vertical rate modelled for either aircraft: small multirotors and small fixed-wing
+    UAS climb and descend a few m/s (m/s)."""
 
     def __post_init__(self) -> None:
         problems = []
         for name in ("dt_s", "gravity_mps2", "range_max_m", "speed_min_mps", "smoothing_c_m", "nmac_m",
-                     "nmac_smoothing_m"):
+                     "nmac_smoothing_m", "vertical_threshold_m", "nmac_vertical_m", "los_vertical_m",
+                     "vertical_rate_max_mps"):
             if not getattr(self, name) > 0:
                 problems.append(f"{name} must be > 0 (got {getattr(self, name)})")
         if not self.speed_max_mps > self.speed_min_mps:
             problems.append("speed_max_mps must be greater than speed_min_mps")
         for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "r_min_m",
                      "bank_penalty_per_deg2", "alert_penalty", "separation_weight", "nmac_penalty",
-                     "intruder_bank_noise_deg", "intruder_turn_bank_deg"):
+                     "intruder_bank_noise_deg", "intruder_turn_bank_deg", "tau_max_s"):
             if getattr(self, name) < 0:
                 problems.append(f"{name} must be >= 0 (got {getattr(self, name)})")
         if not 0.0 <= self.intruder_turn_start_prob <= 1.0:
@@ -77,6 +98,8 @@ class EncounterModelConfig:
             problems.append(f"intruder_turn_periods must be >= 1 (got {self.intruder_turn_periods})")
         if not abs(self.intruder_turn_bank_deg) < 80.0 or not self.intruder_bank_noise_deg < 80.0:
             problems.append("intruder banks must stay under 80 deg")
+        if self.vertical and abs(self.tau_max_s / self.dt_s - round(self.tau_max_s / self.dt_s)) > 1e-9:
+            problems.append(f"tau_max_s must be a whole number of periods dt_s (got {self.tau_max_s})")
         if problems:
             raise ValueError("invalid encounter model config: " + "; ".join(problems))
 
@@ -88,6 +111,17 @@ class EncounterModelConfig:
         p D / (p D + 1 - p)."""
         p, d = self.intruder_turn_start_prob, self.intruder_turn_periods
         return p * d / (p * d + 1.0 - p) if p > 0.0 else 0.0
+
+    @property
+    def vertical(self) -> bool:
+        """The altitude-aware model: policies take tau as an input."""
+        return self.tau_max_s > 0.0
+
+    @property
+    def tau_layers_s(self) -> "list[float]":
+        """The tau values the table solves exactly: 0, dt, 2 dt, ... up to tau_max_s."""
+        n = int(round(self.tau_max_s / self.dt_s))
+        return [k * self.dt_s for k in range(n + 1)] if self.vertical else [0.0]
 
     @property
     def intruder_turns(self) -> bool:

@@ -22,7 +22,7 @@ import numpy as np
 from .actions import COC, INVALID_CODE, NUM_ACTIONS
 from .advisor import INITIAL_MODE, Advisor
 from .timing import PeriodClock
-from .world import Kinematics, relative_states_at
+from .world import Kinematics, relative_states_at, vertical_at
 
 MAX_REASON_CHARS = 1000
 """Bound of an invalid advisory's reason: every problem is listed up to here, then a count."""
@@ -56,6 +56,9 @@ class StateReport:
     y_m: float
     heading_rad: float
     speed_mps: float
+    z_m: float = 0.0
+    vz_mps: float = 0.0
+    altitude_unknown: bool = False
 
 
 @dataclass
@@ -82,6 +85,10 @@ class CycleResult:
     q_values: np.ndarray
     intruder_ids: tuple[str, ...]
     reason: str = ""
+    tau_s: tuple[float, ...] = ()
+    """Per intruder_ids: tau (s) as the policy read it; NaN for a 2-D policy."""
+    co_altitude_assumed: tuple[str, ...] = ()
+    """Intruders treated as co-altitude because an altitude (theirs or the ownship's) is unknown."""
 
 
 def check_report(report: StateReport, limits: CycleLimits, speed_range: tuple[float, float]) -> list[str]:
@@ -91,6 +98,8 @@ def check_report(report: StateReport, limits: CycleLimits, speed_range: tuple[fl
         problems.append(f"unknown frame {report.frame_id[:64]!r} (expected {limits.frame_id!r})")
     values = {"position.x": report.x_m, "position.y": report.y_m, "heading_rad": report.heading_rad,
               "ground_speed_mps": report.speed_mps}
+    if not report.altitude_unknown:
+        values.update({"position.z": report.z_m, "vertical_speed_mps": report.vz_mps})
     for name, value in values.items():
         if not math.isfinite(value):
             problems.append(f"non-finite {name} ({value})")
@@ -155,7 +164,9 @@ class AdvisoryCycle:
             return None
         self.last_stamp[who] = report.t_s
         speed = float(np.clip(report.speed_mps, *self.model_speed))
-        return Kinematics(report.t_s, report.x_m, report.y_m, report.heading_rad, speed)
+        known = not report.altitude_unknown
+        return Kinematics(report.t_s, report.x_m, report.y_m, report.heading_rad, speed,
+                          float(report.z_m) if known else 0.0, float(report.vz_mps) if known else 0.0, known)
 
     def offer_ownship(self, report: StateReport, now_s: float) -> bool:
         """Take an ownship state; False (and a reason for the next cycle) when refused."""
@@ -245,17 +256,23 @@ class AdvisoryCycle:
                 reasons.append(f"{who}: state {age:.2f} s old (max {lim.max_state_age_s} s)")
         if reasons:
             return self.invalid(t_c, bounded_reason(reasons), ids)
+        taus, assumed = (), ()
         if ids:
-            states = relative_states_at(self.ownship, [self.intruders[i] for i in ids], t_c)
-            code, mode, fused = self.advisor.decide_fused(states, self.mode)
+            intruders = [self.intruders[i] for i in ids]
+            states = relative_states_at(self.ownship, intruders, t_c)
+            h, vz_own, vz_int = vertical_at(self.ownship, intruders, t_c)
+            tau = self.advisor.tau_s(h, vz_own, vz_int)  # an unknown altitude (NaN h) gives 0: co-altitude
+            code, mode, fused = self.advisor.decide_fused(states, self.mode, tau_s=tau)
             q = np.full(NUM_ACTIONS, np.nan) if fused is None else np.asarray(fused, dtype=np.float64)
+            taus = tuple(float(v) for v in (np.full(len(ids), np.nan) if tau is None else tau))
+            assumed = tuple(i for i, v in zip(ids, h) if not np.isfinite(v))
         else:  # every intruder has left
             code, mode, q = COC, INITIAL_MODE, np.full(NUM_ACTIONS, np.nan)
         self.mode = int(mode)
         c = self.counters
         c.valid_cycles += 1
         c.last_valid, c.last_code = True, int(code)
-        return CycleResult(t_c, True, int(code), self.mode, q, tuple(ids))
+        return CycleResult(t_c, True, int(code), self.mode, q, tuple(ids), tau_s=taus, co_altitude_assumed=assumed)
 
     def invalid(self, t_s: float, reason: str, ids: list[str] | None = None) -> CycleResult:
         """An advisory that must not be followed; the mode in force stays as it was."""

@@ -15,6 +15,11 @@ import numpy as np
 from .actions import COC, IS_ALERT, NUM_ACTIONS, RANGE, STATE_DIM, TURN_SENSE
 from .advisor import INITIAL_MODE, Advisor
 from .model import EncounterModel, relative_state, segment_min_distance, wrap_angle
+from .vertical import VerticalManoeuvres, window_min_distance
+
+
+SET_ROLES = ("conflict", "nuisance")
+SET_VERTICAL_KINDS = ("co_altitude", "converging", "separated")
 
 
 @dataclass(frozen=True)
@@ -38,15 +43,43 @@ class EncounterSetConfig:
     """Keep only encounters whose initial range is within the model's range_max_m."""
     min_closing_mps: float = 5.0
     """Smallest relative speed; slower pairs barely meet and are redrawn."""
+    role: str = "conflict"
+    """conflict (NMAC and LoS risk ratios against COC) or nuisance (any alert is a false alert)."""
+    vertical: str = "co_altitude"
+    """co_altitude (both level at one altitude: the paper's flat encounter), converging (the
+    intruder climbs or descends so that it is within h_cpa_max_m vertically at the straight-line
+    horizontal closest approach) or separated (60-300 m apart vertically throughout)."""
+    vertical_rate_noise_mps: float = 0.25
+    """sd of each aircraft's vertical rate around its planned rate, each period (m/s)."""
+    h_cpa_max_m: float = 30.0
+    """converging: largest vertical separation at the horizontal closest approach (m)."""
+    vz_min_mps: float = 1.0
+    """converging: smallest vertical closing rate (m/s)."""
+    vz_max_mps: float = 4.0
+    """converging: largest vertical closing rate (m/s)."""
+    h_min_m: float = 60.0
+    """separated: smallest vertical separation (m)."""
+    h_max_m: float = 300.0
+    """separated: largest vertical separation (m)."""
+
+    def __post_init__(self) -> None:
+        if self.role not in SET_ROLES or self.vertical not in SET_VERTICAL_KINDS:
+            raise ValueError(f"encounter set {self.name}: role must be one of {SET_ROLES} and vertical one of "
+                             f"{SET_VERTICAL_KINDS} (got {self.role!r}, {self.vertical!r})")
 
 
 def default_sets(n_encounters: int = 100_000, seed: int = 12345) -> list[EncounterSetConfig]:
-    """The evaluator's default sets: conflicts (miss under 150 m, closest approach 40-80 s
-    ahead) and benign encounters (miss 1500-3000 m)."""
+    """The evaluator's default sets: co-altitude conflicts (miss under 150 m, closest approach
+    40-80 s ahead), vertically converging conflicts (the same horizontal draw, the intruder
+    climbing or descending through the ownship's altitude at closest approach), vertically
+    separated traffic (the same horizontal conflicts 60-300 m above or below: any alert is a
+    false alert) and benign encounters (miss 1500-3000 m, co-altitude)."""
     return [
         EncounterSetConfig("conflict", n_encounters, seed),
+        EncounterSetConfig("vertical_conflict", n_encounters, seed + 2, vertical="converging"),
+        EncounterSetConfig("vertically_separated", n_encounters, seed + 3, role="nuisance", vertical="separated"),
         EncounterSetConfig("benign", n_encounters, seed + 1, miss_min_m=1500.0, miss_max_m=3000.0,
-                           start_inside_range=False),
+                           start_inside_range=False, role="nuisance"),
     ]
 
 
@@ -73,6 +106,17 @@ class IntruderModel:
     """manoeuvre: mean length of a turn (periods, geometric, at least 1)."""
     policy: str = "same"
     """equipped: `same` (each aircraft runs the policy evaluated) or a policy file."""
+    vertical_change_prob: float = 0.0
+    """Vertical manoeuvres: probability per period that a level intruder starts a climb or
+    descent, or a climbing or descending one levels off (core.vertical.VerticalManoeuvres)."""
+    vertical_rate_mps: float = 2.0
+    """Rate of a started climb or descent (m/s)."""
+    vertical_periods: float = 3.0
+    """Mean length of a started climb or descent (periods)."""
+
+    def vertical_manoeuvres(self, rate_noise_mps: float) -> VerticalManoeuvres:
+        return VerticalManoeuvres(rate_noise_mps, self.vertical_change_prob, self.vertical_rate_mps,
+                                  self.vertical_periods)
 
     def __post_init__(self) -> None:
         if self.kind not in INTRUDER_KINDS:
@@ -122,14 +166,15 @@ class IntruderModel:
 
 def default_intruder_models() -> list[IntruderModel]:
     """The evaluator's intruder models: straight (the paper), random turns at sd 5 and 10 deg,
-    deliberate 15-deg turns (one start in 10 periods on average, 3 periods long), and both
+    deliberate 15-deg turns (one start in 10 periods on average, 3 periods long) with vertical
+    manoeuvres (one change in 10 periods: climbs and descents at 2 m/s, level-offs), and both
     aircraft equipped with the same policy."""
     return [
         IntruderModel("straight"),
         IntruderModel("random_turn_5deg", "random_turn", bank_noise_deg=5.0),
         IntruderModel("random_turn_10deg", "random_turn", bank_noise_deg=10.0),
         IntruderModel("manoeuvre", "manoeuvre", bank_noise_deg=2.0, turn_start_prob=0.1, turn_bank_deg=15.0,
-                      turn_periods=3.0),
+                      turn_periods=3.0, vertical_change_prob=0.1, vertical_rate_mps=2.0, vertical_periods=3.0),
         IntruderModel("equipped", "equipped"),
     ]
 
@@ -143,10 +188,30 @@ class EncounterSet:
     miss_m: np.ndarray
     intruder_normals: np.ndarray | None = None  # (N, T): the intruder's bank noise or pilot noise
     intruder_uniforms: np.ndarray | None = None  # (3, N, T): manoeuvre start, sense, length
+    h0_m: np.ndarray | None = None  # (N,) intruder minus ownship altitude at the start
+    vz_plan_mps: np.ndarray | None = None  # (2, N) planned vertical rates: ownship, intruder
+    vertical_normals: np.ndarray | None = None  # (2, N, T) vertical-rate noise: ownship, intruder
+    vertical_uniforms: np.ndarray | None = None  # (3, N, T) the intruder's vertical manoeuvres
 
     @property
     def n_steps(self) -> int:
         return self.noise.shape[2]
+
+    def vertical_profile(self, intruder: "IntruderModel", model: EncounterModel):
+        """(h (N, T + 1), vz_own (N, T), vz_int (N, T)): the relative altitude at every period
+        boundary and each aircraft's vertical rate in every period, the intruder manoeuvring as
+        its model says (not in a vertically separated set, which must stay separated). The
+        advisories are horizontal, so the vertical motion does not depend on the policy."""
+        noise = self.config.vertical_rate_noise_mps
+        cap = model.config.vertical_rate_max_mps
+        own = VerticalManoeuvres(noise).rate_schedule(self.vz_plan_mps[0], self.vertical_uniforms, self.vertical_normals[0])
+        manoeuvres = intruder.vertical_manoeuvres(noise) if self.config.vertical != "separated" else VerticalManoeuvres(noise)
+        intr = manoeuvres.rate_schedule(self.vz_plan_mps[1], self.vertical_uniforms, self.vertical_normals[1])
+        own, intr = np.clip(own, -cap, cap), np.clip(intr, -cap, cap)
+        h = np.empty((len(self.h0_m), self.n_steps + 1))
+        h[:, 0] = self.h0_m
+        h[:, 1:] = self.h0_m[:, None] + np.cumsum((intr - own) * model.config.dt_s, axis=1)
+        return h, own, intr
 
     def intruder_banks(self, intruder: IntruderModel) -> np.ndarray:
         return intruder.bank_schedule(self.intruder_uniforms, self.intruder_normals)
@@ -185,7 +250,35 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
     # drawn after the paper's noise, so a set's straight-intruder rollouts stay as they were
     intruder_normals = rng.standard_normal((n, n_steps))
     intruder_uniforms = rng.random((3, n, n_steps))
-    return EncounterSet(cfg, states, noise, t_cpa, miss, intruder_normals, intruder_uniforms)
+    h0, vz_plan = vertical_draw(cfg, mc, t_cpa, n_steps * mc.dt_s, np.random.default_rng([cfg.seed, 3]))
+    vrng = np.random.default_rng([cfg.seed, 4])
+    return EncounterSet(cfg, states, noise, t_cpa, miss, intruder_normals, intruder_uniforms, h0, vz_plan,
+                        vrng.standard_normal((2, n, n_steps)), vrng.random((3, n, n_steps)))
+
+
+def vertical_draw(cfg: EncounterSetConfig, mc, t_cpa_s: np.ndarray, duration_s: float, rng: np.random.Generator):
+    """Initial relative altitude (N,) and planned vertical rates (2, N) of a set (its own
+    generator, so the horizontal draws are those of the flat evaluator)."""
+    n = len(t_cpa_s)
+    h0, plan = np.zeros(n), np.zeros((2, n))
+    if cfg.vertical == "converging":
+        own = np.where(rng.random(n) < 0.5, 0.0, rng.uniform(-2.0, 2.0, n))
+        rel = rng.choice([-1.0, 1.0], n) * rng.uniform(cfg.vz_min_mps, cfg.vz_max_mps, n)
+        intr = np.clip(own + rel, -mc.vertical_rate_max_mps, mc.vertical_rate_max_mps)
+        h_cpa = rng.uniform(-cfg.h_cpa_max_m, cfg.h_cpa_max_m, n)
+        h0 = h_cpa - (intr - own) * t_cpa_s
+        plan = np.stack([own, intr])
+    elif cfg.vertical == "separated":
+        side = rng.choice([-1.0, 1.0], n)
+        away = np.where(rng.random(n) < 0.3, rng.uniform(0.5, 2.0, n), 0.0)  # 30 %: the intruder climbs or descends away
+        # 3 sd of the altitude's random walk (both rates noisy) kept from both bounds
+        margin = 3.0 * math.sqrt(2.0) * cfg.vertical_rate_noise_mps * mc.dt_s * math.sqrt(duration_s / mc.dt_s)
+        bottom = cfg.h_min_m + margin
+        away = np.minimum(away, max(cfg.h_max_m - margin - bottom - 1.0, 0.0) / duration_s)
+        top = np.maximum(bottom + 1.0, cfg.h_max_m - margin - away * duration_s)
+        h0 = side * rng.uniform(bottom, top)
+        plan = np.stack([np.zeros(n), side * away])
+    return h0, plan
 
 
 @dataclass
@@ -195,16 +288,33 @@ class Rollout:
     total_reward: np.ndarray  # (N,) the paper's reward (coherence costs not included)
     states: np.ndarray | None = None  # (T + 1, N, 5) when recorded
     modes: np.ndarray | None = None  # (T + 1, N) advisory modes when recorded
+    min_separation_los_m: np.ndarray | None = None  # (N,) closest horizontal approach within los_vertical_m
+    min_horizontal_m: np.ndarray | None = None  # (N,) closest horizontal approach at any altitude
+
+
+def _separations(model: EncounterModel, states: np.ndarray, h0, h1):
+    """The closest horizontal approach of one period (straight relative segment) inside the
+    NMAC and the loss-of-separation cylinders: (nmac sep, los sep), inf when never inside."""
+    c = model.config
+    x0, y0, dx, dy = model.relative_segment(states)
+    dh = h1 - h0
+    return (window_min_distance(x0, y0, dx, dy, h0, dh, c.nmac_vertical_m),
+            window_min_distance(x0, y0, dx, dy, h0, dh, c.los_vertical_m))
 
 
 def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
-             record: bool = False, chunk_size: int = 50_000, intruder_bank_deg: np.ndarray | None = None) -> Rollout:
+             record: bool = False, chunk_size: int = 50_000, intruder_bank_deg: np.ndarray | None = None,
+             vertical: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Rollout:
     """Fly every encounter closed loop from COC: advise (the advisor's rule, its mode
     carried from period to period), step the model with the given noise and the intruder's
-    true bank in each period ((N, T), deg; None: straight)."""
+    true bank in each period ((N, T), deg; None: straight). vertical: (h (N, T + 1), vz_own
+    (N, T), vz_int (N, T)) from EncounterSet.vertical_profile (None: co-altitude, level); an
+    altitude-aware advisor reads tau from them, and the separations are the cylinders'."""
     n = len(initial_states)
     n_steps = noise.shape[2]
     min_sep = np.empty(n)
+    min_los = np.empty(n)
+    min_horizontal = np.empty(n)
     actions = np.empty((n_steps, n), dtype=np.int8)
     total_reward = np.zeros(n)
     history = np.empty((n_steps + 1, n, STATE_DIM)) if record else None
@@ -213,23 +323,37 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
         hi = min(lo + chunk_size, n)
         states = np.asarray(initial_states[lo:hi], dtype=np.float64)
         modes = np.full(hi - lo, INITIAL_MODE, dtype=np.int64)
-        sep = states[:, RANGE].copy()
+        sep = np.full(hi - lo, np.inf) if vertical is not None else states[:, RANGE].copy()
+        los = sep.copy()
+        horizontal = states[:, RANGE].copy()
         if record:
             history[0, lo:hi] = states
             mode_history[0, lo:hi] = modes
         for t in range(n_steps):
-            a, modes, _ = advisor.decide(states, modes)
+            tau = None
+            if vertical is not None:
+                h, vz_own, vz_int = vertical
+                tau = advisor.tau_s(h[lo:hi, t], vz_own[lo:hi, t], vz_int[lo:hi, t])
+                sep_t, los_t = _separations(model, states, h[lo:hi, t], h[lo:hi, t + 1])
+            a, modes, _ = advisor.decide(states, modes, tau)
             intruder_bank = 0.0 if intruder_bank_deg is None else intruder_bank_deg[lo:hi, t]
             states, reward, r_sep, _ = model.transition(states, a, noise[0, lo:hi, t], noise[1, lo:hi, t],
                                                         noise[2, lo:hi, t], intruder_bank)
-            np.minimum(sep, r_sep, out=sep)
+            if vertical is not None:
+                np.minimum(sep, sep_t, out=sep)
+                np.minimum(los, los_t, out=los)
+            else:
+                np.minimum(sep, r_sep, out=sep)
+            np.minimum(horizontal, r_sep, out=horizontal)
             total_reward[lo:hi] += reward
             actions[t, lo:hi] = a
             if record:
                 history[t + 1, lo:hi] = states
                 mode_history[t + 1, lo:hi] = modes
         min_sep[lo:hi] = sep
-    return Rollout(min_sep, actions, total_reward, history, mode_history)
+        min_los[lo:hi] = los if vertical is not None else sep
+        min_horizontal[lo:hi] = horizontal
+    return Rollout(min_sep, actions, total_reward, history, mode_history, min_los, min_horizontal)
 
 
 def intruder_view(states: np.ndarray) -> np.ndarray:
@@ -254,14 +378,16 @@ class PairRollout(Rollout):
 
 def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
                    intruder_normals: np.ndarray, intruder_advisor: Advisor | None = None,
-                   intruder_bank_deg: np.ndarray | None = None, record: bool = False) -> PairRollout:
+                   intruder_bank_deg: np.ndarray | None = None, record: bool = False,
+                   vertical: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> PairRollout:
     """Both aircraft in the world frame (ENU; the ownship starts at the origin heading east):
     every period each aircraft that is equipped decides from its own relative state and its
     own mode, flies straight for dt and turns at the period's end by its true bank (the
     pilot model around its advisory, its noise: the ownship's noise[0], the intruder's
     intruder_normals), and both speeds take their step. Unequipped, the intruder banks
     intruder_bank_deg (None: straight). Agrees with `simulate` when the intruder is
-    unequipped (tests/core/test_evaluate.py checks it)."""
+    unequipped (tests/core/test_evaluate.py checks it). vertical as in `simulate`; the
+    intruder's own view of it is h negated, the rates swapped."""
     c = model.config
     s0 = np.asarray(initial_states, dtype=np.float64)
     n, n_steps = len(s0), noise.shape[2]
@@ -273,7 +399,9 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
     int_speed = s0[:, 4].copy()
     modes = np.full(n, INITIAL_MODE, dtype=np.int64)
     int_modes = np.full(n, INITIAL_MODE, dtype=np.int64)
-    sep = s0[:, RANGE].copy()
+    sep = s0[:, RANGE].copy() if vertical is None else np.full(n, np.inf)
+    los = sep.copy()
+    horizontal = s0[:, RANGE].copy()
     actions = np.empty((n_steps, n), dtype=np.int8)
     int_actions = np.full((n_steps, n), COC, dtype=np.int8)
     total_reward = np.zeros(n)
@@ -287,9 +415,18 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
             history[t], mode_history[t], own_xy[t], int_xy[t] = states, modes, own, intr
         if t == n_steps:
             break
-        a, modes, _ = advisor.decide(states, modes)
+        tau = tau_int = None
+        if vertical is not None:
+            h, vz_own, vz_int = vertical
+            tau = advisor.tau_s(h[:, t], vz_own[:, t], vz_int[:, t])
+            if intruder_advisor is not None:
+                tau_int = intruder_advisor.tau_s(-h[:, t], vz_int[:, t], vz_own[:, t])
+            sep_t, los_t = _separations(model, states, h[:, t], h[:, t + 1])
+            np.minimum(sep, sep_t, out=sep)
+            np.minimum(los, los_t, out=los)
+        a, modes, _ = advisor.decide(states, modes, tau)
         if intruder_advisor is not None:
-            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes)
+            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes, tau_int)
             int_actions[t] = a_int
             int_bank = model.true_bank_deg(a_int, intruder_normals[:, t])
         else:
@@ -299,7 +436,9 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
         d0 = intr - own
         dd = (int_v - own_v) * c.dt_s
         r_sep = segment_min_distance(d0[:, 0], d0[:, 1], dd[:, 0], dd[:, 1])
-        np.minimum(sep, r_sep, out=sep)
+        if vertical is None:
+            np.minimum(sep, r_sep, out=sep)
+        np.minimum(horizontal, r_sep, out=horizontal)
         total_reward += model.reward(r_sep, a)
         actions[t] = a
         own = own + own_v * c.dt_s
@@ -308,20 +447,23 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
         int_heading = wrap_angle(int_heading + model.intruder_turn_rad(int_bank, int_speed))
         own_speed = model.clip_speed(own_speed + c.speed_noise_mps * noise[1, :, t])
         int_speed = model.clip_speed(int_speed + c.speed_noise_mps * noise[2, :, t])
-    return PairRollout(sep, actions, total_reward, history, mode_history, int_actions, own_xy, int_xy)
+    return PairRollout(sep, actions, total_reward, history, mode_history, los if vertical is not None else sep,
+                       horizontal, int_actions, own_xy, int_xy)
 
 
 def fly(advisor: Advisor, model: EncounterModel, encounters: "EncounterSet", intruder: IntruderModel,
         intruder_advisor: Advisor | None = None) -> Rollout:
     """One policy against one intruder model on a set: the relative simulation for an
     unequipped intruder, the world-frame one for an equipped intruder (its advisor given)."""
+    vertical = encounters.vertical_profile(intruder, model) if encounters.h0_m is not None else None
     if intruder.kind == "equipped":
         if intruder_advisor is None:
             raise ValueError("an equipped intruder needs its advisor")
         return simulate_world(advisor, model, encounters.initial_states, encounters.noise,
-                              encounters.intruder_normals, intruder_advisor)
+                              encounters.intruder_normals, intruder_advisor, vertical=vertical)
     banks = None if intruder.kind == "straight" else encounters.intruder_banks(intruder)
-    return simulate(advisor, model, encounters.initial_states, encounters.noise, intruder_bank_deg=banks)
+    return simulate(advisor, model, encounters.initial_states, encounters.noise, intruder_bank_deg=banks,
+                    vertical=vertical)
 
 
 def alert_statistics(actions: np.ndarray) -> dict[str, np.ndarray]:
@@ -349,17 +491,19 @@ def alert_statistics(actions: np.ndarray) -> dict[str, np.ndarray]:
 def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
     stats = alert_statistics(rollout.actions)
     sep = rollout.min_separation_m
+    horizontal = sep if rollout.min_horizontal_m is None else rollout.min_horizontal_m
     return {
         "encounters": int(len(sep)),
         "p_nmac": float(np.mean(sep < model.config.nmac_m)),
-        "p_los": float(np.mean(sep < model.config.r_min_m)),
+        "p_los": float(np.mean((sep if rollout.min_separation_los_m is None else rollout.min_separation_los_m)
+                               < model.config.r_min_m)),
         "alert_rate": float(np.mean(stats["alerted"])),
         "alerts_per_encounter": float(np.mean(stats["onsets"])),
         "reversal_rate": float(np.mean(stats["reversal"])),
         "mean_alert_duration_s": (float(stats["alert_periods"].sum() / stats["onsets"].sum() * model.config.dt_s)
                                   if stats["onsets"].sum() else 0.0),
-        "mean_min_separation_m": float(np.mean(sep)),
-        "median_min_separation_m": float(np.median(sep)),
+        "mean_min_separation_m": float(np.mean(horizontal)),
+        "median_min_separation_m": float(np.median(horizontal)),
         "mean_total_reward": float(np.mean(rollout.total_reward)),
         "advisory_share": [float(v) for v in np.bincount(rollout.actions.ravel(), minlength=NUM_ACTIONS)
                            / rollout.actions.size],
@@ -440,7 +584,7 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                 summary = summarize(rollout, model)
                 summary["coherent"] = policy.space.kind == "coherent"
                 summary["coc_margin"] = policy.coc_margin
-                if set_cfg.name == "conflict":
+                if set_cfg.role == "conflict":
                     summary["by_geometry"] = by_geometry(rollout, encounters.initial_states, model.config.nmac_m)
                 if isinstance(rollout, PairRollout) and intruder.kind == "equipped":
                     both = np.concatenate([rollout.actions, rollout.intruder_actions], axis=1)
@@ -455,18 +599,18 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                         per_model["paired_nmac"][f"{a} vs {b}"] = paired_nmac_test(
                             separations[a], separations[b], model.config.nmac_m)
         reference = per_model["policies"]["COC"]
+        roles = {c.name: c.role for c in sets}
         for name, per_set in per_model["policies"].items():
-            if "conflict" in per_set and "conflict" in reference:
-                per_set["conflict"]["nmac_risk_ratio"] = _ratio(per_set["conflict"]["p_nmac"],
-                                                                reference["conflict"]["p_nmac"])
-                per_set["conflict"]["los_risk_ratio"] = _ratio(per_set["conflict"]["p_los"],
-                                                               reference["conflict"]["p_los"])
-                for name, figures in per_set["conflict"].get("by_geometry", {}).items():
-                    ref = reference["conflict"]["by_geometry"][name]["p_nmac"]
-                    figures["nmac_risk_ratio"] = (None if figures["p_nmac"] is None or not ref
-                                                  else figures["p_nmac"] / ref)
-            if "benign" in per_set:
-                per_set["benign"]["false_alert_rate"] = per_set["benign"]["alert_rate"]
+            for set_name, figures in per_set.items():
+                if roles[set_name] == "nuisance":
+                    figures["false_alert_rate"] = figures["alert_rate"]
+                    continue
+                ref = reference[set_name]
+                figures["nmac_risk_ratio"] = _ratio(figures["p_nmac"], ref["p_nmac"])
+                figures["los_risk_ratio"] = _ratio(figures["p_los"], ref["p_los"])
+                for geometry, by in figures.get("by_geometry", {}).items():
+                    ref_g = ref["by_geometry"][geometry]["p_nmac"]
+                    by["nmac_risk_ratio"] = None if by["p_nmac"] is None or not ref_g else by["p_nmac"] / ref_g
         report["intruder_models"][intruder.name] = per_model
     first = report["intruder_models"][intruders[0].name]
     report["policies"] = first["policies"]

@@ -12,6 +12,7 @@ from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAM
 from .network import denormalize_states, normalize_states, relu_mlp_forward
 from .advisor import MODE_LOOKUP, OutputSpace, output_space
 from .network import QNetwork
+from .vertical import TAU_INPUT_NAME, VERTICAL_INPUT_NAMES
 
 
 def layer_arrays(network: QNetwork) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -20,14 +21,51 @@ def layer_arrays(network: QNetwork) -> list[tuple[np.ndarray, np.ndarray]]:
             for m in network.linear_layers()]
 
 
-def relu_mlp_nodes(layers, state_mean, state_range, output: str) -> tuple[list, list]:
-    """ONNX nodes and initializers of `state` -> (state - mean) / range -> Gemm/Relu layers ->
+def tau_nodes(threshold_m: float, tau_max_s: float) -> tuple[list, list]:
+    """ONNX nodes of core.vertical.vertical_tau_s on `state` [N, 8] (columns 5-7: h_m, vz_own_mps,
+    vz_int_mps): `net_input` [N, 6] (the five horizontal states and tau clipped to [0, tau_max_s])
+    and `vertical_threat` [N] bool (tau <= tau_max_s). A NaN altitude counts as co-altitude."""
+    from onnx import helper, numpy_helper
+
+    def const(name, value, dtype=np.float32):
+        return numpy_helper.from_array(np.asarray(value, dtype=dtype), name)
+
+    inits = [const("cols_h", [5], np.int64), const("cols_vo", [6], np.int64), const("cols_vi", [7], np.int64),
+             const("cols_horizontal", [0, 1, 2, 3, 4], np.int64), const("v_threshold", threshold_m),
+             const("tau_zero", 0.0), const("tau_max", tau_max_s), const("tau_never", 1.0e9),
+             const("minus_one", -1.0)]
+    nodes = [helper.make_node("Gather", ["state", "cols_h"], ["h"], axis=1),
+             helper.make_node("Gather", ["state", "cols_vo"], ["vz_own"], axis=1),
+             helper.make_node("Gather", ["state", "cols_vi"], ["vz_int"], axis=1),
+             helper.make_node("Gather", ["state", "cols_horizontal"], ["horizontal"], axis=1),
+             helper.make_node("Sub", ["vz_int", "vz_own"], ["h_rate"]),
+             helper.make_node("Sign", ["h"], ["h_sign"]),
+             helper.make_node("Mul", ["h_sign", "h_rate"], ["opening"]),
+             helper.make_node("Mul", ["opening", "minus_one"], ["closing"]),
+             helper.make_node("Abs", ["h"], ["h_abs"]),
+             helper.make_node("Sub", ["h_abs", "v_threshold"], ["gap"]),
+             helper.make_node("Greater", ["closing", "tau_zero"], ["converging"]),
+             helper.make_node("Div", ["gap", "closing"], ["tau_converging"]),
+             helper.make_node("Where", ["converging", "tau_converging", "tau_never"], ["tau_outside"]),
+             helper.make_node("LessOrEqual", ["gap", "tau_zero"], ["close_now"]),
+             helper.make_node("IsNaN", ["h"], ["h_unknown"]),
+             helper.make_node("Or", ["close_now", "h_unknown"], ["co_altitude"]),
+             helper.make_node("Where", ["co_altitude", "tau_zero", "tau_outside"], ["tau_raw"]),
+             helper.make_node("LessOrEqual", ["tau_raw", "tau_max"], ["threat_col"]),
+             helper.make_node("Squeeze", ["threat_col", "one_axis"], ["vertical_threat"]),
+             helper.make_node("Clip", ["tau_raw", "tau_zero", "tau_max"], ["tau"]),
+             helper.make_node("Concat", ["horizontal", "tau"], ["net_input"], axis=1)]
+    return nodes, inits
+
+
+def relu_mlp_nodes(layers, state_mean, state_range, output: str, input_name: str = "state") -> tuple[list, list]:
+    """ONNX nodes and initializers of `input_name` -> (x - mean) / range -> Gemm/Relu layers ->
     `output`: the network's arithmetic node by node (no tracing exporter)."""
     from onnx import helper, numpy_helper
 
     inits = [numpy_helper.from_array(np.asarray(state_mean, dtype=np.float32), "state_mean"),
              numpy_helper.from_array(np.asarray(state_range, dtype=np.float32), "state_range")]
-    nodes = [helper.make_node("Sub", ["state", "state_mean"], ["centered"]),
+    nodes = [helper.make_node("Sub", [input_name, "state_mean"], ["centered"]),
              helper.make_node("Div", ["centered", "state_range"], ["h0"])]
     current = "h0"
     for i, (w, b) in enumerate(layers):
@@ -62,7 +100,8 @@ def save_onnx(nodes, inits, inputs, outputs, graph_name: str, metadata: dict, pa
 
 
 def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | None = None,
-                space: OutputSpace | None = None, coc_margin: float = 0.0, range_max_m: float = 3000.0) -> Path:
+                space: OutputSpace | None = None, coc_margin: float = 0.0, range_max_m: float = 3000.0,
+                vertical: tuple[float, float] | None = None) -> Path:
     """Write an ONNX model of a policy and its decision rule (core.advisor.Advisor).
 
     Memoryless (the paper's contract): input `state` float32 [N, 5] raw SI units; outputs
@@ -73,18 +112,30 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     for those inputs with coc_margin: argmax, and COC beyond range_max_m or for a non-finite
     range. The graph is built node by node (no tracing exporter), exactly the arithmetic of
     the network and the advisor.
+
+    Altitude-aware (vertical = (vertical_threshold_m, tau_max_s)): `state` is [N, 8], the five
+    horizontal states then h_m (intruder minus ownship altitude, m, up), vz_own_mps and
+    vz_int_mps (m/s, up positive); the graph computes tau as core.vertical does, and
+    `advisory` is COC too for an intruder beyond the vertical horizon. A NaN h_m (altitude
+    unknown) is co-altitude.
     """
     from onnx import TensorProto, helper, numpy_helper
 
     space = space or output_space("memoryless")
     if space.n_outputs != network.n_outputs:
         raise ValueError(f"a {space.kind} export needs {space.n_outputs} network outputs, not {network.n_outputs}")
+    if (vertical is not None) != (network.input_dim > STATE_DIM):
+        raise ValueError(f"a network of {network.input_dim} inputs needs vertical={'(threshold, tau_max)' if network.input_dim > STATE_DIM else 'None'}")
+    pre_nodes, pre_inits = tau_nodes(*vertical) if vertical is not None else ([], [])
     nodes, inits = relu_mlp_nodes(layer_arrays(network), network.state_mean.cpu().numpy(),
                                   network.state_range.cpu().numpy(),
-                                  "q_values" if space.kind == "memoryless" else "g_values")
+                                  "q_values" if space.kind == "memoryless" else "g_values",
+                                  "net_input" if vertical is not None else "state")
+    nodes, inits = pre_nodes + nodes, pre_inits + inits
     margin = np.zeros(NUM_ACTIONS, dtype=np.float32)
     margin[COC] = coc_margin
-    inputs = [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["N", STATE_DIM])]
+    n_state = STATE_DIM + (len(VERTICAL_INPUT_NAMES) if vertical is not None else 0)
+    inputs = [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["N", n_state])]
     if space.kind == "memoryless":
         inits.append(numpy_helper.from_array(margin, "coc_margin"))
         nodes.append(helper.make_node("Add", ["q_values", "coc_margin"], ["decision_q"]))
@@ -111,13 +162,19 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     nodes += [helper.make_node("ArgMax", ["decision_q"], ["greedy"], axis=1, keepdims=0),
               helper.make_node("Gather", ["state", "range_index"], ["range_col"], axis=1),
               helper.make_node("Squeeze", ["range_col", "one_axis"], ["range_m"]),
-              helper.make_node("LessOrEqual", ["range_m", "range_max"], ["in_range"]),
-              helper.make_node("Where", ["in_range", "greedy", "coc_code"], ["advisory"])]
+              helper.make_node("LessOrEqual", ["range_m", "range_max"], ["horizontal_threat"])]
+    if vertical is not None:
+        nodes.append(helper.make_node("And", ["horizontal_threat", "vertical_threat"], ["in_range"]))
+    else:
+        nodes.append(helper.make_node("Identity", ["horizontal_threat"], ["in_range"]))
+    nodes.append(helper.make_node("Where", ["in_range", "greedy", "coc_code"], ["advisory"]))
     inits.append(numpy_helper.from_array(np.array([1], dtype=np.int64), "one_axis"))
+    state_names = list(STATE_NAMES) + (list(VERTICAL_INPUT_NAMES) if vertical is not None else [])
+    state_units = list(STATE_UNITS) + (["m", "m/s", "m/s"] if vertical is not None else [])
     meta = {
         "action_order": json.dumps(list(ACTION_NAMES)),
-        "state_order": json.dumps(list(STATE_NAMES)),
-        "state_units": json.dumps(list(STATE_UNITS)),
+        "state_order": json.dumps(state_names),
+        "state_units": json.dumps(state_units),
         "policy_kind": space.kind,
         "output": ("Q-value per action in action_order, highest is best; advisory: the decision with "
                    f"coc_margin {coc_margin} and COC beyond {range_max_m} m"),
@@ -125,9 +182,13 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
         "coc_margin": json.dumps(coc_margin),
         "outputs": json.dumps(space.metadata()),
     }
+    if vertical is not None:
+        meta["vertical"] = json.dumps({"vertical_threshold_m": vertical[0], "tau_max_s": vertical[1],
+                                       "tau": "time until |h_m| < vertical_threshold_m at the present rates; "
+                                              "beyond tau_max_s the intruder is no threat (advisory COC)"})
     if space.kind == "coherent":
-        meta["inputs"] = ("state [N,5] raw SI; prev_advisory [N] int64 advisory code in force (0-5); "
-                          "last_sense [N] int64 +1 left, -1 right, 0 none")
+        meta["inputs"] = (f"state [N,{n_state}] raw SI ({', '.join(state_names)}); prev_advisory [N] int64 "
+                          "advisory code in force (0-5); last_sense [N] int64 +1 left, -1 right, 0 none")
     meta.update(metadata or {})
     outputs = [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
                helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])]
@@ -150,18 +211,21 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
         w, b = layers[-1]
         select, offset = space.q_map(mode)
         layers[-1] = (select @ w, select @ b + offset)
-    sizes = [STATE_DIM] + [w.shape[0] for w, _ in layers]
+    n_in = network.input_dim
+    input_names = list(STATE_NAMES) + [TAU_INPUT_NAME] * (n_in - STATE_DIM)
+    input_units = list(STATE_UNITS) + ["s"] * (n_in - STATE_DIM)
+    sizes = [n_in] + [w.shape[0] for w, _ in layers]
     mean = [float(v) for v in network.state_mean] + [0.0]
     rng = [float(v) for v in network.state_range] + [1.0]
 
     def row(values) -> str:
         return ",".join(f"{float(v):.10g}" for v in values) + ",\n"
 
-    lines = [f"// acas-dqn Q-network. Inputs: {', '.join(f'{n} ({u})' for n, u in zip(STATE_NAMES, STATE_UNITS))}.\n",
+    lines = [f"// acas-dqn Q-network. Inputs: {', '.join(f'{n} ({u})' for n, u in zip(input_names, input_units))}.\n",
              f"// Outputs: Q-values in order {', '.join(ACTION_NAMES)}; highest is best.\n"]
     for text in comment.splitlines():
         lines.append(f"// {text}\n")
-    lines.append(row([len(layers), STATE_DIM, NUM_ACTIONS, max(sizes)]))
+    lines.append(row([len(layers), n_in, NUM_ACTIONS, max(sizes)]))
     lines.append(row(sizes))
     lines.append("0,\n")
     lines.append(row(input_min))
@@ -200,8 +264,10 @@ class NNetModel:
             b = np.array([r[0] for r in rows[cursor:cursor + sizes[i + 1]]])
             cursor += sizes[i + 1]
             self.layers.append((w, b))
-        if (n_in, n_out) != (STATE_DIM, NUM_ACTIONS):
-            raise ValueError(f"{path}: {n_in} inputs and {n_out} outputs, expected {STATE_DIM} and {NUM_ACTIONS}")
+        if n_in not in (STATE_DIM, STATE_DIM + 1) or n_out != NUM_ACTIONS:
+            raise ValueError(f"{path}: {n_in} inputs and {n_out} outputs, expected {STATE_DIM} (or {STATE_DIM + 1} "
+                             f"with tau_s) and {NUM_ACTIONS}")
+        self.n_inputs = n_in
 
     def evaluate(self, states: np.ndarray) -> np.ndarray:
         x = np.clip(np.asarray(states, dtype=np.float64), self.input_min, self.input_max)

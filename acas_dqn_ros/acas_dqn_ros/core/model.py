@@ -39,6 +39,13 @@ class EncounterModel:
         # Section III: inputs normalized to mean 0 and range 1.
         self.state_mean = (lo + hi) / 2.0
         self.state_range = hi - lo
+        # a 3-D policy's inputs: the five states, then tau over [0, tau_max_s]
+        self.input_mean = np.append(self.state_mean, c.tau_max_s / 2.0) if c.vertical else self.state_mean
+        self.input_range = np.append(self.state_range, c.tau_max_s) if c.vertical else self.state_range
+
+    @property
+    def input_dim(self) -> int:
+        return len(self.input_mean)
 
     # ----------------------------------------------------------------- reward
     def separation_reward(self, r_sep_m: np.ndarray) -> np.ndarray:
@@ -120,6 +127,15 @@ class EncounterModel:
 
     def clip_speed(self, speed_mps: np.ndarray) -> np.ndarray:
         return np.clip(speed_mps, self.config.speed_min_mps, self.config.speed_max_mps)
+
+    def relative_segment(self, states: np.ndarray):
+        """The intruder's straight relative path over one period: start (x0, y0) and step
+        (dx, dy), ownship frame (x ahead, y left, m), equations (3)-(4)."""
+        states = np.asarray(states, dtype=np.float64)
+        r, theta, psi = states[..., RANGE], states[..., THETA], states[..., PSI]
+        v_own, v_int = states[..., V_OWN], states[..., V_INT]
+        dt = self.config.dt_s
+        return r * np.cos(theta), r * np.sin(theta), (v_int * np.cos(psi) - v_own) * dt, v_int * np.sin(psi) * dt
 
     def transition(self, states: np.ndarray, actions: np.ndarray, z_bank: np.ndarray,
                    z_v_own: np.ndarray, z_v_int: np.ndarray, intruder_bank_deg=0.0):

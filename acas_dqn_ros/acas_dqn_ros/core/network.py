@@ -42,16 +42,18 @@ def relu_mlp_forward(weights: Sequence[np.ndarray], biases: Sequence[np.ndarray]
 
 class QNetwork(nn.Module):
     def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],
-                 state_range: Sequence[float], n_outputs: int = NUM_ACTIONS):
+                 state_range: Sequence[float], n_outputs: int = NUM_ACTIONS, input_dim: int = STATE_DIM):
         super().__init__()
         self.n_outputs = int(n_outputs)
+        # the five horizontal inputs, then tau_s for an altitude-aware (3-D) policy
+        self.input_dim = int(input_dim)
         self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             raise ValueError(f"hidden_sizes must be a non-empty list of positive ints, got {hidden_sizes}")
-        self.register_buffer("state_mean", torch.as_tensor(state_mean, dtype=torch.float32).reshape(STATE_DIM))
-        self.register_buffer("state_range", torch.as_tensor(state_range, dtype=torch.float32).reshape(STATE_DIM))
+        self.register_buffer("state_mean", torch.as_tensor(state_mean, dtype=torch.float32).reshape(self.input_dim))
+        self.register_buffer("state_range", torch.as_tensor(state_range, dtype=torch.float32).reshape(self.input_dim))
         layers: list[nn.Module] = []
-        width = STATE_DIM
+        width = self.input_dim
         for h in self.hidden_sizes:
             layers += [nn.Linear(width, h), nn.ReLU()]
             width = h

@@ -12,11 +12,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .actions import COC, NUM_ACTIONS
+from .actions import COC, NUM_ACTIONS, STATE_DIM
 from .advisor import OutputSpace, output_space, output_space_from_metadata
 from .weights_file import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
 from .network import QNetwork
+from .vertical import policy_tau_s
 
 
 class QNetworkPolicy:
@@ -45,10 +46,20 @@ class QNetworkPolicy:
             raise WeightsFileError(str(exc)) from exc
         return cls(network, model_config_of(meta), name or Path(path).stem, meta, space)
 
-    def values(self, states: np.ndarray) -> np.ndarray:
+    @property
+    def vertical(self) -> bool:
+        """An altitude-aware policy: tau_s is its sixth input."""
+        return self.model_config.vertical
+
+    def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+        """Outputs (N, n_outputs) of horizontal states (N, 5), and of tau (N,) or a scalar (s)
+        for a 3-D policy (None: co-altitude, tau 0); a 2-D policy ignores tau."""
+        x = np.asarray(states, dtype=np.float32).reshape(-1, STATE_DIM)
+        if self.network.input_dim > STATE_DIM:
+            tau = policy_tau_s(0.0 if tau_s is None else tau_s, self.model_config.tau_max_s)
+            x = np.concatenate([x, np.broadcast_to(tau, x.shape[:1]).astype(np.float32)[:, None]], axis=1)
         with torch.inference_mode():
-            x = torch.as_tensor(np.asarray(states, dtype=np.float32).reshape(-1, 5))
-            return self.network(x).numpy().astype(np.float64)
+            return self.network(torch.as_tensor(x)).numpy().astype(np.float64)
 
 
 class CocPolicy:
@@ -60,8 +71,10 @@ class CocPolicy:
         self.model_config = model_config or EncounterModelConfig()
         self.output_space = output_space("memoryless")
 
-    def values(self, states: np.ndarray) -> np.ndarray:
-        q = np.zeros((np.asarray(states).reshape(-1, 5).shape[0], NUM_ACTIONS))
+    vertical = False
+
+    def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+        q = np.zeros((np.asarray(states).reshape(-1, STATE_DIM).shape[0], NUM_ACTIONS))
         q[:, COC] = 1.0
         return q
 

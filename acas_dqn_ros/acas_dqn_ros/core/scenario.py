@@ -19,7 +19,8 @@ from .advisor import INITIAL_MODE, Advisor
 from .evaluate import INTRUDER_KINDS, EncounterSetConfig, IntruderModel, make_encounter_set
 from .model import EncounterModel
 from .timing import PeriodClock
-from .world import Kinematics, OwnshipPilot, StraightFlyer, noise_stream, period_min_separation, relative_to
+from .world import (Kinematics, OwnshipPilot, StraightFlyer, VerticalPlan, noise_stream, period_cylinder_separation,
+                    period_min_separation, relative_to, vertical_at)
 
 
 @dataclass(frozen=True)
@@ -29,10 +30,22 @@ class AircraftSpec:
     y_m: float
     heading_deg: float
     speed_mps: float
+    altitude_m: float = 0.0
+    """Altitude above the frame's origin at the start (m, up; YAML altitude_m)."""
+    vertical_rate_mps: float = 0.0
+    """Planned vertical rate (m/s, up; YAML vertical_rate_mps)."""
+    level_off_m: float | None = None
+    """Altitude at which the climb or descent ends (YAML level_off_m; none: held throughout)."""
+    altitude_unknown: bool = False
+    """The aircraft is a track without altitude (a non-cooperative intruder; YAML altitude_unknown)."""
 
     def kinematics(self, t_s: float) -> Kinematics:
         return Kinematics(t_s, float(self.x_m), float(self.y_m), float(np.deg2rad(self.heading_deg)),
-                          float(self.speed_mps))
+                          float(self.speed_mps), float(self.altitude_m), float(self.vertical_rate_mps),
+                          not self.altitude_unknown)
+
+    def vertical_plan(self) -> VerticalPlan:
+        return VerticalPlan(float(self.vertical_rate_mps), self.level_off_m)
 
 
 @dataclass(frozen=True)
@@ -86,12 +99,20 @@ def scenario_names() -> list[str]:
     return sorted(p.stem for p in (config_dir() / "scenarios").glob("*.yaml"))
 
 
-def _aircraft(spec: dict, where: str) -> AircraftSpec:
+def _aircraft(spec: dict, where: str, max_rate_mps: float = 5.0) -> AircraftSpec:
     try:
-        return AircraftSpec(str(spec["id"]), float(spec["x_m"]), float(spec["y_m"]), float(spec["heading_deg"]),
-                            float(spec["speed_mps"]))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: needs id, x_m, y_m, heading_deg, speed_mps ({exc})") from exc
+        level_off = spec.get("level_off_m")
+        out = AircraftSpec(str(spec["id"]), float(spec["x_m"]), float(spec["y_m"]), float(spec["heading_deg"]),
+                           float(spec["speed_mps"]), float(spec.get("altitude_m", 0.0)),
+                           float(spec.get("vertical_rate_mps", 0.0)), None if level_off is None else float(level_off),
+                           bool(spec.get("altitude_unknown", False)))
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ValueError(f"{where}: needs id, x_m, y_m, heading_deg, speed_mps (optional altitude_m, "
+                         f"vertical_rate_mps, level_off_m, altitude_unknown) ({exc})") from exc
+    if not all(np.isfinite([out.altitude_m, out.vertical_rate_mps])) or abs(out.vertical_rate_mps) > max_rate_mps:
+        raise ValueError(f"{where}: vertical_rate_mps must be finite and within +-{max_rate_mps} m/s "
+                         f"(small drones), altitude_m finite")
+    return out
 
 
 def random_conflict(seed: int, model: EncounterModel, t_cpa_s=(40.0, 80.0), miss_m=(0.0, 150.0)):
@@ -158,6 +179,9 @@ class ScenarioResult:
     """The mode after each period's advisory (core.advisor.MODES)."""
     intruder_advisories: dict[str, list[int]] = field(default_factory=dict)
     """Equipped intruders: each one's advisories, by id."""
+    cylinder_separation_m: dict[str, float] = field(default_factory=dict)
+    """Closest horizontal approach while within the NMAC's vertical limit (inf: never), by id:
+    an NMAC is this under nmac_m."""
 
     @property
     def overall_min_separation_m(self) -> float:
@@ -172,13 +196,15 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     as the ROS graph does; noise comes from the scenario seed's per-aircraft streams.
     """
     c = model.config
-    own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0))
+    own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0),
+                       scenario.ownship.vertical_plan())
     if scenario.equipped_intruders:
         return _fly_equipped(scenario, model, advisor, fusion, start_time_s, own)
     intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1),
-                               scenario.intruder_model) for i, spec in enumerate(scenario.intruders)]
+                               scenario.intruder_model, spec.vertical_plan()) for i, spec in enumerate(scenario.intruders)]
     n_periods = PeriodClock(c.dt_s).n_periods(scenario.duration_s)
     min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
+    cylinder = {spec.aircraft_id: np.inf for spec in scenario.intruders}
     advisories = []
     modes = []
     mode = int(initial_mode)
@@ -186,17 +212,21 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
         code = COC
         if advisor is not None:
             states = np.stack([relative_to(own.state, i.state) for i in intruders])
-            code, mode, _ = advisor.decide_fused(states, mode, fusion)
+            tau = advisor.tau_s(*vertical_at(own.state, [i.state for i in intruders], own.state.t_s))
+            code, mode, _ = advisor.decide_fused(states, mode, fusion, tau)
         modes.append(mode)
         own.begin_period(code)
         for spec, intr in zip(scenario.intruders, intruders):
             sep = period_min_separation(own.state, intr.state, c.dt_s)
             min_sep[spec.aircraft_id] = min(min_sep[spec.aircraft_id], sep)
+            cylinder[spec.aircraft_id] = min(cylinder[spec.aircraft_id], period_cylinder_separation(
+                own.state, intr.state, c.dt_s, c.nmac_vertical_m))
         advisories.append(code)
         own.end_period()
         for intr in intruders:
             intr.end_period()
-    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, modes)
+    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, modes,
+                          cylinder_separation_m={k: float(v) for k, v in cylinder.items()})
 
 
 def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | None, fusion: str | None,
@@ -204,8 +234,8 @@ def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | 
     """Every aircraft a pilot following its own advisories (advisor None: all COC): each
     decides from its own view of all the others, with its own mode."""
     c = model.config
-    pilots = [own] + [OwnshipPilot(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1))
-                      for i, spec in enumerate(scenario.intruders)]
+    pilots = [own] + [OwnshipPilot(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1),
+                                   spec.vertical_plan()) for i, spec in enumerate(scenario.intruders)]
     ids = scenario.aircraft_ids
     modes = [INITIAL_MODE] * len(pilots)
     advisories: dict[str, list[int]] = {i: [] for i in ids}
@@ -216,8 +246,10 @@ def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | 
         for k, pilot in enumerate(pilots):
             code = COC
             if advisor is not None:
-                others = np.stack([relative_to(pilot.state, p.state) for j, p in enumerate(pilots) if j != k])
-                code, modes[k], _ = advisor.decide_fused(others, modes[k], fusion)
+                rest = [p.state for j, p in enumerate(pilots) if j != k]
+                others = np.stack([relative_to(pilot.state, r) for r in rest])
+                tau = advisor.tau_s(*vertical_at(pilot.state, rest, pilot.state.t_s))
+                code, modes[k], _ = advisor.decide_fused(others, modes[k], fusion, tau)
             codes.append(code)
         own_modes.append(modes[0])
         for pilot, code, aircraft_id in zip(pilots, codes, ids):

@@ -24,6 +24,7 @@ from .actions import PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
 from .advisor import output_space_from_metadata
 from .weights_file import WeightsFileError, layout_metadata, validate_layout
 from .config import EncounterModelConfig
+from .vertical import policy_tau_s
 
 TABLE_FORMAT_NAME = "acas-dqn-score-table"
 TABLE_FORMAT_VERSION = 1
@@ -49,6 +50,16 @@ class TableGridConfig:
     """Ownship speeds over the model's [speed_min_mps, speed_max_mps]."""
     n_v_int: int = 3
     """Intruder speeds over the model's [speed_min_mps, speed_max_mps]."""
+    tau_step_s: float = 10.0
+    """Altitude-aware models: tau between stored layers, over [0, tau_max_s] (s, a whole number
+    of periods; the solver backs up every period and keeps these)."""
+
+    def tau_layers_s(self, model_config: EncounterModelConfig) -> list[float]:
+        """The tau of every stored layer: [0] for a 2-D model."""
+        if not model_config.vertical:
+            return [0.0]
+        n = int(round(model_config.tau_max_s / self.tau_step_s))
+        return [k * self.tau_step_s for k in range(n + 1)]
 
     def __post_init__(self) -> None:
         for name in ("n_xy", "n_psi", "n_v_own", "n_v_int"):
@@ -56,6 +67,8 @@ class TableGridConfig:
                 raise ValueError(f"grid {name} must be >= 2 (got {getattr(self, name)})")
         if not self.xy_extent_m > 0:
             raise ValueError(f"grid xy_extent_m must be > 0 (got {self.xy_extent_m})")
+        if not self.tau_step_s > 0:
+            raise ValueError(f"grid tau_step_s must be > 0 (got {self.tau_step_s})")
 
     def grid(self, model_config: EncounterModelConfig) -> "UniformGrid":
         c = model_config
@@ -154,8 +167,10 @@ def grid_points_to_states(points: np.ndarray) -> np.ndarray:
 
 @dataclass
 class ScoreTable:
-    """Policy values (grid shape + (n_outputs,)) on a grid, with what made them: a Q-value per
-    advisory (memoryless) or G(s, m) per next mode (coherent, see core.advisor)."""
+    """Policy values on a grid, with what made them: a Q-value per advisory (memoryless) or
+    G(s, m) per next mode (coherent, see core.advisor). Shape grid shape + (n_outputs,) for a
+    2-D model; (n_tau,) + grid shape + (n_outputs,) for an altitude-aware one, one layer per
+    tau in grid_config.tau_layers_s, read by linear interpolation in tau."""
 
     grid_config: TableGridConfig
     model_config: EncounterModelConfig
@@ -169,11 +184,14 @@ class ScoreTable:
         except ValueError as exc:
             raise TableFileError(str(exc)) from exc
         n_out = self.output_space.n_outputs
-        expected = self.grid.shape + (n_out,)
+        self.tau_layers_s = np.asarray(self.grid_config.tau_layers_s(self.model_config), dtype=np.float64)
+        layers = (len(self.tau_layers_s),) if self.model_config.vertical else ()
+        expected = layers + self.grid.shape + (n_out,)
         if tuple(self.q_values.shape) != expected:
-            raise TableFileError(f"score table has shape {tuple(self.q_values.shape)}, its grid and "
+            raise TableFileError(f"score table has shape {tuple(self.q_values.shape)}, its grid, tau layers and "
                                  f"{self.output_space.kind} outputs need {expected}")
-        self._flat = np.ascontiguousarray(self.q_values.reshape(self.grid.size, n_out), dtype=np.float32)
+        self._flat = np.ascontiguousarray(self.q_values.reshape(len(self.tau_layers_s), self.grid.size, n_out),
+                                          dtype=np.float32)
 
     @property
     def n_values(self) -> int:
@@ -184,15 +202,27 @@ class ScoreTable:
         """Memory of the Q-values as held for lookup (float32)."""
         return int(self._flat.nbytes)
 
-    def lookup(self, states: np.ndarray) -> np.ndarray:
-        """Interpolated values (N, n_outputs) of MDP states (N, 5)."""
-        return self.grid.interpolate(self._flat, states_to_grid_points(states)).astype(np.float64)
+    def lookup(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+        """Interpolated values (N, n_outputs) of MDP states (N, 5) and, for a 3-D table, tau
+        (N,) or a scalar (s; None: 0, co-altitude), linear between the two nearest layers."""
+        index, weight = self.grid.weights(states_to_grid_points(states))
+        if len(self.tau_layers_s) == 1:
+            return (self._flat[0][index] * weight[..., None]).sum(axis=1).astype(np.float64)
+        tau = policy_tau_s(0.0 if tau_s is None else tau_s, float(self.tau_layers_s[-1]))
+        tau = np.broadcast_to(tau, index.shape[:1])
+        step = self.tau_layers_s[1] - self.tau_layers_s[0]
+        lower = np.minimum((tau / step).astype(np.int64), len(self.tau_layers_s) - 2)
+        frac = (tau - self.tau_layers_s[lower]) / step
+        lo = (self._flat[lower[:, None], index] * weight[..., None]).sum(axis=1)
+        hi = (self._flat[lower[:, None] + 1, index] * weight[..., None]).sum(axis=1)
+        return (lo + frac[:, None] * (hi - lo)).astype(np.float64)
 
 
 def table_metadata(grid_config: TableGridConfig, model_config: EncounterModelConfig, **extra: Any) -> dict:
     meta = layout_metadata(TABLE_FORMAT_NAME, TABLE_FORMAT_VERSION, model_config)
     meta["grid_axes"] = list(GRID_AXIS_NAMES)
     meta["grid"] = {k: (int(v) if k.startswith("n_") else float(v)) for k, v in vars(grid_config).items()}
+    meta["tau_layers_s"] = grid_config.tau_layers_s(model_config)
     meta.update(extra)
     return meta
 
@@ -287,5 +317,9 @@ class ScoreTablePolicy:
     def from_file(cls, path: str | os.PathLike, name: str | None = None):
         return cls(load_table(path), name or Path(path).stem)
 
-    def values(self, states: np.ndarray) -> np.ndarray:
-        return self.table.lookup(states)
+    @property
+    def vertical(self) -> bool:
+        return self.model_config.vertical
+
+    def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+        return self.table.lookup(states, tau_s)

@@ -15,7 +15,7 @@ from typing import Any
 
 import torch
 
-from .actions import ACTION_BANK_DEG, ACTION_NAMES, NUM_ACTIONS, STATE_NAMES, STATE_UNITS, action_table
+from .actions import ACTION_BANK_DEG, ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES, STATE_UNITS, action_table
 from .config import EncounterModelConfig
 from .network import QNetwork
 
@@ -25,6 +25,14 @@ FORMAT_VERSION = 1
 
 class WeightsFileError(ValueError):
     """A weights file that is missing, unreadable, or does not match this code."""
+
+
+def policy_input_names(model_config: EncounterModelConfig) -> list[str]:
+    """The inputs of a policy on this model: the five horizontal states, then tau_s (s) when the
+    model is altitude-aware (core.vertical)."""
+    from .vertical import TAU_INPUT_NAME
+
+    return list(STATE_NAMES) + ([TAU_INPUT_NAME] if model_config.vertical else [])
 
 
 def layout_metadata(format_name: str, format_version: int, model_config: EncounterModelConfig) -> dict:
@@ -37,6 +45,8 @@ def layout_metadata(format_name: str, format_version: int, model_config: Encount
         "actions": action_table(),
         "dt_s": float(model_config.dt_s),
         "model_config": model_config.to_dict(),
+        "vertical": {"tau_max_s": float(model_config.tau_max_s),
+                     "vertical_threshold_m": float(model_config.vertical_threshold_m)} if model_config.vertical else None,
     }
 
 
@@ -44,7 +54,8 @@ def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **ex
     meta = layout_metadata(FORMAT_NAME, FORMAT_VERSION, model_config)
     meta.update({
         "architecture": {"type": "mlp_relu", "hidden_sizes": list(network.hidden_sizes),
-                         "n_outputs": int(network.n_outputs)},
+                         "n_outputs": int(network.n_outputs), "input_dim": int(network.input_dim),
+                         "input_names": policy_input_names(model_config)},
         "normalization": {
             "mean": [float(v) for v in network.state_mean],
             "range": [float(v) for v in network.state_range],
@@ -119,11 +130,16 @@ def load_weights(path: str | os.PathLike) -> tuple[QNetwork, dict]:
     meta = {k: v for k, v in payload.items() if k != "state_dict"}
     norm = payload["normalization"]
     try:
-        network = QNetwork(payload["architecture"]["hidden_sizes"], norm["mean"], norm["range"],
-                           int(payload["architecture"].get("n_outputs", NUM_ACTIONS)))
+        arch = payload["architecture"]
+        network = QNetwork(arch["hidden_sizes"], norm["mean"], norm["range"], int(arch.get("n_outputs", NUM_ACTIONS)),
+                           int(arch.get("input_dim", STATE_DIM)))
         network.load_state_dict(payload["state_dict"])
     except (KeyError, RuntimeError, ValueError, TypeError) as exc:
         raise WeightsFileError(f"{path}: tensors do not fit the declared architecture: {exc}") from exc
+    expected = len(policy_input_names(model_config_of(meta)))
+    if network.input_dim != expected:
+        raise WeightsFileError(f"{path}: the network takes {network.input_dim} inputs, its encounter model "
+                               f"({'3-D, tau_max_s > 0' if expected > STATE_DIM else '2-D'}) needs {expected}")
     network.eval()
     return network, meta
 

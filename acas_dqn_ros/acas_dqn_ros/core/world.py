@@ -19,23 +19,58 @@ import numpy as np
 from .actions import BANK_MEAN_DEG, COC, IS_ALERT, PSI, RANGE, THETA, V_OWN
 from .model import EncounterModel, relative_state, segment_min_distance, wrap_angle
 from .timing import PeriodClock
+from .vertical import window_min_distance
 
 
 @dataclass(frozen=True)
 class Kinematics:
-    """Position (ENU, m), heading (REP 103, rad), ground speed (m/s) at time t_s."""
+    """Position (ENU, m; z the altitude, up), heading (REP 103, rad), ground speed (m/s) and
+    vertical speed (m/s, up) at time t_s; altitude_known False for a track without altitude."""
 
     t_s: float
     x_m: float
     y_m: float
     heading_rad: float
     speed_mps: float
+    z_m: float = 0.0
+    vz_mps: float = 0.0
+    altitude_known: bool = True
 
     def at(self, t_s: float) -> "Kinematics":
         """Straight-line position at another time inside the same period."""
         dt = t_s - self.t_s
         return replace(self, t_s=t_s, x_m=self.x_m + self.speed_mps * np.cos(self.heading_rad) * dt,
-                       y_m=self.y_m + self.speed_mps * np.sin(self.heading_rad) * dt)
+                       y_m=self.y_m + self.speed_mps * np.sin(self.heading_rad) * dt,
+                       z_m=self.z_m + self.vz_mps * dt)
+
+
+@dataclass(frozen=True)
+class VerticalPlan:
+    """An aircraft's vertical profile in a scenario: a planned rate (m/s, up), held until the
+    altitude level_off_m is reached (None: held throughout). Rates change at period boundaries
+    only, like the banks: the period that would pass level_off_m flies the rate that ends on
+    it, and the aircraft is level after."""
+
+    rate_mps: float = 0.0
+    level_off_m: float | None = None
+
+    def rate_for_period(self, z_m: float, dt_s: float) -> float:
+        if self.level_off_m is None or self.rate_mps == 0.0:
+            return float(self.rate_mps)
+        gap = self.level_off_m - z_m
+        if gap * self.rate_mps <= 1e-9:  # at or past the level
+            return 0.0
+        return float(gap / dt_s) if abs(gap) < abs(self.rate_mps) * dt_s else float(self.rate_mps)
+
+
+def vertical_at(own: Kinematics, intruders: list[Kinematics], t_s: float):
+    """(h (N,), vz_own, vz_int (N,)) of intruders at t_s: intruder minus ownship altitude
+    (NaN when either altitude is unknown) and the vertical rates."""
+    o = own.at(t_s)
+    h = np.array([(i.at(t_s).z_m - o.z_m) if (i.altitude_known and o.altitude_known) else np.nan
+                  for i in intruders], dtype=np.float64)
+    vz_int = np.array([i.vz_mps if i.altitude_known else 0.0 for i in intruders], dtype=np.float64)
+    return h, np.full(len(intruders), o.vz_mps if o.altitude_known else 0.0), vz_int
 
 
 def noise_stream(seed: int, aircraft_index: int) -> np.random.Generator:
@@ -51,9 +86,11 @@ class OwnshipPilot:
     draws two standard normals in a fixed order (bank, then speed).
     """
 
-    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator):
+    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator,
+                 vertical: VerticalPlan | None = None):
         self.model = model
-        self.state = start
+        self.vertical = vertical or VerticalPlan()
+        self.state = replace(start, vz_mps=self.vertical.rate_for_period(start.z_m, model.config.dt_s))
         self.rng = rng
         self.true_bank_deg = 0.0
         self.advisory = COC
@@ -78,7 +115,8 @@ class OwnshipPilot:
         s = self.state.at(self.state.t_s + c.dt_s)
         turn = float(self.model.heading_change_rad(self.true_bank_deg, s.speed_mps))
         speed = float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * self._z_speed))
-        self.state = replace(s, heading_rad=float(wrap_angle(s.heading_rad + turn)), speed_mps=speed)
+        self.state = replace(s, heading_rad=float(wrap_angle(s.heading_rad + turn)), speed_mps=speed,
+                             vz_mps=self.vertical.rate_for_period(s.z_m, c.dt_s))
         return self.state
 
 
@@ -89,9 +127,11 @@ class StraightFlyer:
     normal first (the straight intruder draws nothing else), then the next period's bank
     noise: one standard normal and three uniforms."""
 
-    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator, turns=None):
+    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator, turns=None,
+                 vertical: VerticalPlan | None = None):
         self.model = model
-        self.state = start
+        self.vertical = vertical or VerticalPlan()
+        self.state = replace(start, vz_mps=self.vertical.rate_for_period(start.z_m, model.config.dt_s))
         self.rng = rng
         self.turns = turns if turns is not None and turns.turns else None
         self.true_bank_deg = 0.0
@@ -114,7 +154,8 @@ class StraightFlyer:
         if self.turns is not None:
             heading = float(wrap_angle(heading + self.model.intruder_turn_rad(self.true_bank_deg, s.speed_mps)))
         self.state = replace(s, heading_rad=heading,
-                             speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)))
+                             speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)),
+                             vz_mps=self.vertical.rate_for_period(s.z_m, c.dt_s))
         if self.turns is not None:
             self._draw_bank()
         return self.state
@@ -149,6 +190,17 @@ def period_min_separation(own: Kinematics, intruder: Kinematics, dt_s: float) ->
     """Smallest separation while both fly straight for dt_s from the same time."""
     p, v = relative_motion(own, intruder)
     return float(segment_min_distance(p[0], p[1], v[0] * dt_s, v[1] * dt_s))
+
+
+def period_cylinder_separation(own: Kinematics, intruder: Kinematics, dt_s: float, vertical_limit_m: float) -> float:
+    """Smallest horizontal separation while both fly straight for dt_s from the same time and
+    are within vertical_limit_m of each other (inf when they never are): the NMAC cylinder's
+    measure. An unknown altitude counts as co-altitude."""
+    p, v = relative_motion(own, intruder)
+    known = own.altitude_known and intruder.altitude_known
+    h0 = intruder.z_m - own.z_m if known else 0.0
+    dh = (intruder.vz_mps - own.vz_mps) * dt_s if known else 0.0
+    return float(window_min_distance(p[0], p[1], v[0] * dt_s, v[1] * dt_s, h0, dh, vertical_limit_m))
 
 
 def closest_approach(own: Kinematics, intruder: Kinematics) -> tuple[float, float]:

@@ -12,7 +12,8 @@ from ..core.world import alert_bank
 
 def report_of(msg: AircraftState) -> StateReport:
     return StateReport(msg.aircraft_id, stamp_to_s(msg.header.stamp), msg.header.frame_id, msg.position.x,
-                       msg.position.y, msg.heading_rad, msg.ground_speed_mps)
+                       msg.position.y, msg.heading_rad, msg.ground_speed_mps, msg.position.z, msg.vertical_speed_mps,
+                       bool(msg.altitude_unknown))
 
 
 def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -> Advisory:
@@ -23,6 +24,8 @@ def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -
     msg.commanded_bank_deg = alert_bank(result.code) if result.valid else float("nan")
     msg.q_values = result.q_values.astype("float32")
     msg.intruder_ids = list(result.intruder_ids)
+    msg.tau_s = [float(v) for v in result.tau_s]
+    msg.co_altitude_assumed = list(result.co_altitude_assumed)
     msg.policy, msg.fusion = policy, fusion
     msg.mode, msg.mode_name, msg.last_sense = int(result.mode), MODE_NAMES[result.mode], int(MODE_SENSE[result.mode])
     return msg

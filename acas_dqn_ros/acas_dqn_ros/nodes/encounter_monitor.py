@@ -35,6 +35,7 @@ from ..core.config import EncounterModelConfig
 from ..core.evaluate import alert_statistics
 from ..core.scenario import load_scenario
 from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
+from ..core.vertical import window_min_distance
 from ..core.world import Kinematics, closest_approach, separation_between
 from ..qos import ADVISORY_SUB_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
 
@@ -49,6 +50,12 @@ class EncounterMonitor(Node):
                                    read_only=True, min_value=0.0, max_value=1e5)
             self.nmac_m = declare(self, "nmac_threshold_m", defaults.nmac_m, "NMAC below this, m",
                                   read_only=True, min_value=0.0, max_value=1e5)
+            self.nmac_vertical_m = declare(self, "nmac_vertical_threshold_m", defaults.nmac_vertical_m,
+                                           "NMAC: and vertically within this, m (100 ft)",
+                                           read_only=True, min_value=0.0, max_value=1e5)
+            self.los_vertical_m = declare(self, "los_vertical_threshold_m", defaults.los_vertical_m,
+                                          "loss of separation: and vertically within this, m (250 ft, ASTM F3442)",
+                                          read_only=True, min_value=0.0, max_value=1e5)
             self.start_s = declare(self, "encounter_start_s", DEFAULT_ENCOUNTER_START_S, "ROS time at which the encounter starts, s",
                                    read_only=True, min_value=0.0, max_value=1e10)
             self.duration_s = declare(self, "duration_s", 0.0, "encounter length, s; 0: the scenario's, in whole "
@@ -82,7 +89,11 @@ class EncounterMonitor(Node):
         self.intruders: dict[str, Kinematics] = {}
         self.prev: dict[str, tuple[Kinematics, Kinematics]] = {}
         self.min_sep: dict[str, float] = {}
-        self.tracks: dict[str, list[tuple[float, float]]] = {"ownship": []}
+        self.tracks: dict[str, list[tuple[float, float, float]]] = {"ownship": []}
+        self.prev_cyl: dict[str, tuple[float, float, float, float]] = {}
+        self.min_cyl: dict[str, float] = {}
+        self.min_vertical: dict[str, float] = {}
+        self.los_seen = False
         self.advisories: list[dict] = []
         self.finished = False
         self.done = False  # run_node stops spinning once set
@@ -102,7 +113,9 @@ class EncounterMonitor(Node):
         vals = (msg.position.x, msg.position.y, msg.heading_rad, msg.ground_speed_mps)
         if not all(math.isfinite(v) for v in vals):
             return None
-        return Kinematics(stamp_to_s(msg.header.stamp), *vals)
+        known = not msg.altitude_unknown and math.isfinite(msg.position.z) and math.isfinite(msg.vertical_speed_mps)
+        return Kinematics(stamp_to_s(msg.header.stamp), *vals, msg.position.z if known else 0.0,
+                          msg.vertical_speed_mps if known else 0.0, known)
 
     def _on_intruder(self, msg: AircraftState) -> None:
         kin = self._kin(msg)
@@ -139,10 +152,22 @@ class EncounterMonitor(Node):
         s_to_stamp(own.t_s, status.header.stamp)
         status.header.frame_id = self.frame_id
         status.ownship_id = self.own_id
-        self.tracks["ownship"].append((own.x_m, own.y_m))
+        self.tracks["ownship"].append((own.x_m, own.y_m, own.z_m))
         for iid, intr in sorted(self.intruders.items()):
             at = intr.at(own.t_s)
             rng = math.hypot(at.x_m - own.x_m, at.y_m - own.y_m)
+            known = at.altitude_known and own.altitude_known
+            h = at.z_m - own.z_m if known else 0.0
+            prev = self.prev_cyl.get(iid)
+            if prev is not None and own.t_s >= prev[0]:
+                # the straight piece between two samples, inside the NMAC cylinder's height
+                d_cyl = float(window_min_distance(prev[1], prev[2], at.x_m - own.x_m - prev[1], at.y_m - own.y_m - prev[2],
+                                                  prev[3], h - prev[3], self.nmac_vertical_m))
+            else:
+                d_cyl = rng if abs(h) < self.nmac_vertical_m else math.inf
+            self.prev_cyl[iid] = (own.t_s, at.x_m - own.x_m, at.y_m - own.y_m, h)
+            self.min_cyl[iid] = min(self.min_cyl.get(iid, math.inf), d_cyl)
+            self.min_vertical[iid] = min(self.min_vertical.get(iid, math.inf), abs(h))
             # Extrapolation is exact only inside one period (speeds step at boundaries):
             # the minimum is advanced from state pairs in the same period.
             if self.periods.straight_between(intr.t_s, own.t_s):
@@ -153,16 +178,19 @@ class EncounterMonitor(Node):
                 self.min_sep[iid] = min(self.min_sep.get(iid, math.inf), sep)
             elif iid not in self.min_sep:
                 continue
-            self.tracks.setdefault(iid, []).append((at.x_m, at.y_m))
+            self.tracks.setdefault(iid, []).append((at.x_m, at.y_m, at.z_m))
             t_cpa, d_cpa = closest_approach(own, at)
             item = IntruderSeparation(intruder_id=iid, range_m=rng, min_range_m=self.min_sep[iid],
                                       time_to_cpa_s=t_cpa, cpa_distance_m=d_cpa,
-                                      loss_of_separation=rng < self.r_min_m, nmac=rng < self.nmac_m)
+                                      vertical_m=h if known else math.nan, min_nmac_range_m=self.min_cyl[iid],
+                                      loss_of_separation=rng < self.r_min_m and abs(h) < self.los_vertical_m,
+                                      nmac=rng < self.nmac_m and abs(h) < self.nmac_vertical_m)
             status.intruders.append(item)
         overall = min(self.min_sep.values(), default=math.inf)
         status.min_separation_m = overall
-        status.loss_of_separation = overall < self.r_min_m
-        status.nmac = overall < self.nmac_m
+        status.loss_of_separation = any(i.loss_of_separation for i in status.intruders) or self.los_seen
+        status.nmac = min(self.min_cyl.values(), default=math.inf) < self.nmac_m
+        self.los_seen = status.loss_of_separation
         status.advisories_received = len(self.advisories)
         self.pub_status.publish(status)
         self.last_status = status
@@ -191,16 +219,16 @@ class EncounterMonitor(Node):
         for i, (name, kin, rgb) in enumerate(aircraft):
             body = self._marker("aircraft", i, Marker.ARROW, rgb, 60.0, stamp)
             body.scale.x, body.scale.y, body.scale.z = 120.0, 40.0, 40.0
-            body.pose.position.x, body.pose.position.y = kin.x_m, kin.y_m
+            body.pose.position.x, body.pose.position.y, body.pose.position.z = kin.x_m, kin.y_m, kin.z_m
             body.pose.orientation.z = math.sin(kin.heading_rad / 2.0)
             body.pose.orientation.w = math.cos(kin.heading_rad / 2.0)
             arr.markers.append(body)
             track = self._marker("tracks", i, Marker.LINE_STRIP, rgb, 8.0, stamp)
-            track.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in self.tracks.get(
+            track.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in self.tracks.get(
                 "ownship" if i == 0 else name, [])[-600:]]
             arr.markers.append(track)
         text = self._marker("advisory", 0, Marker.TEXT_VIEW_FACING, advisory_rgb(code, valid), 80.0, stamp)
-        text.pose.position.x, text.pose.position.y, text.pose.position.z = own.x_m, own.y_m + 150.0, 50.0
+        text.pose.position.x, text.pose.position.y, text.pose.position.z = own.x_m, own.y_m + 150.0, own.z_m + 50.0
         text.text = advisory_label(code, valid) + \
             f"  sep {min(self.min_sep.values(), default=float('nan')):.0f} m"
         arr.markers.append(text)
@@ -216,12 +244,15 @@ class EncounterMonitor(Node):
                          dtype=np.int64)
         stats = alert_statistics(codes)  # the evaluator's definitions
         overall = min(self.min_sep.values(), default=math.inf)
+        cylinder = min(self.min_cyl.values(), default=math.inf)
         return {
             "scenario": self.scenario,
             "min_separation_m": {k: round(v, 2) for k, v in self.min_sep.items()},
             "overall_min_separation_m": round(overall, 2) if math.isfinite(overall) else None,
-            "loss_of_separation": overall < self.r_min_m,
-            "nmac": overall < self.nmac_m,
+            "min_nmac_range_m": {k: (round(v, 2) if math.isfinite(v) else None) for k, v in self.min_cyl.items()},
+            "min_vertical_separation_m": {k: round(v, 2) for k, v in self.min_vertical.items()},
+            "loss_of_separation": self.los_seen,
+            "nmac": cylinder < self.nmac_m,
             "advisories_issued": len(self.advisories),
             "invalid_advisories": sum(1 for a in self.advisories if not a["valid"]),
             "alert_onsets": int(stats["onsets"][0]),

@@ -46,7 +46,8 @@ class IntruderSim(AircraftRunner):
 
     def start_aircraft(self, t_s: float) -> None:
         self.intruders = [(spec.aircraft_id, StraightFlyer(self.model, spec.kinematics(t_s),
-                                                           noise_stream(self.seed, i + 1), self.scenario.intruder_model))
+                                                           noise_stream(self.seed, i + 1), self.scenario.intruder_model,
+                                                           spec.vertical_plan()))
                           for i, spec in enumerate(self.scenario.intruders)]
 
     def end_period(self) -> None:
@@ -73,10 +74,11 @@ class IntruderSim(AircraftRunner):
             r = TrafficReport()
             r.header.stamp = arr.header.stamp
             r.icao_address, r.callsign = ICAO_BASE + i + 1, aircraft_id[:8]
-            r.latitude_deg, r.longitude_deg, r.altitude_m = enu_to_geodetic(k.x_m, k.y_m, 0.0, self.reference)
+            r.latitude_deg, r.longitude_deg, r.altitude_m = enu_to_geodetic(k.x_m, k.y_m, k.z_m, self.reference)
             r.altitude_type = TrafficReport.ALTITUDE_GEOMETRIC
-            r.track_rad, r.horizontal_speed_mps, r.vertical_speed_mps = heading_to_track_rad(k.heading_rad), k.speed_mps, 0.0
-            r.position_valid = r.altitude_valid = r.track_valid = True
+            r.track_rad, r.horizontal_speed_mps, r.vertical_speed_mps = heading_to_track_rad(k.heading_rad), k.speed_mps, k.vz_mps
+            r.position_valid = r.track_valid = True
+            r.altitude_valid = bool(k.altitude_known)
             r.horizontal_velocity_valid = r.vertical_velocity_valid = True
             r.time_since_last_contact_s = 0.0
             arr.reports.append(r)

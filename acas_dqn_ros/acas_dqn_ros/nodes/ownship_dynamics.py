@@ -57,7 +57,8 @@ class OwnshipDynamics(AircraftRunner):
         self.pub_applied = self.create_publisher(Header, topics.ADVISORY_APPLIED, APPLIED_QOS)
 
     def start_aircraft(self, t_s: float) -> None:
-        self.pilot = OwnshipPilot(self.model, self.spec.kinematics(t_s), noise_stream(self.seed, self.noise_index))
+        self.pilot = OwnshipPilot(self.model, self.spec.kinematics(t_s), noise_stream(self.seed, self.noise_index),
+                                  self.spec.vertical_plan())
         self.pilot.begin_period(self.code)
 
     def end_period(self) -> None:
@@ -79,6 +80,8 @@ class OwnshipDynamics(AircraftRunner):
         s_to_stamp(kin.t_s, msg.header.stamp)
         msg.header.frame_id, msg.child_frame_id = self.frame_id, self.child_frame
         msg.pose.pose.position.x, msg.pose.pose.position.y = float(kin.x_m), float(kin.y_m)
+        msg.pose.pose.position.z = float(kin.z_m)
+        msg.twist.twist.linear.z = float(kin.vz_mps)  # no pitch in the model: body z is up
         msg.pose.pose.orientation.z = math.sin(kin.heading_rad / 2.0)
         msg.pose.pose.orientation.w = math.cos(kin.heading_rad / 2.0)
         msg.twist.twist.linear.x = float(kin.speed_mps)
