@@ -87,6 +87,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="window of the straight-line closest approach (conflict and benign sets)")
     parser.add_argument("--conflict-miss", type=float, nargs=2, default=(0.0, 150.0), metavar=("MIN_M", "MAX_M"),
                         help="straight-line miss distance of conflicts")
+    parser.add_argument("--flat", action="store_true",
+                        help="only the co-altitude sets (conflict, benign): no vertically converging conflicts and "
+                             "no vertically separated traffic")
     parser.add_argument("--benign-miss", type=float, nargs=2, default=(1500.0, 3000.0), metavar=("MIN_M", "MAX_M"),
                         help="straight-line miss distance of benign encounters")
     parser.add_argument("--coc-margin", type=float, nargs="+", default=None, metavar="Q",
@@ -116,7 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     if differ:
         # what a policy believes about the intruder only shaped it: the intruder flown is the
         # --intruders model's, and the reward fields only enter mean_total_reward
-        belief = {k for k in differ if k.startswith("intruder_") or k in REWARD_FIELDS}
+        belief = {k for k in differ if k.startswith("intruder_") or k in REWARD_FIELDS
+                  or k in ("tau_max_s", "vertical_threshold_m")}
         if set(differ) - belief:
             print(f"acas-eval: warning: the policies were made for different encounter models ({', '.join(differ)}); "
                   "flying the first one's", file=sys.stderr)
@@ -131,6 +135,11 @@ def main(argv: list[str] | None = None) -> int:
         EncounterSetConfig("benign", args.encounters, args.seed + 1, t_lo, t_hi, *args.benign_miss,
                            start_inside_range=False),
     ]
+    if not args.flat:  # the 3-D sets: the conflicts' horizontal draw, climbing through or far above/below
+        sets[1:1] = [EncounterSetConfig("vertical_conflict", args.encounters, args.seed + 2, t_lo, t_hi,
+                                        *args.conflict_miss, vertical="converging"),
+                     EncounterSetConfig("vertically_separated", args.encounters, args.seed + 3, t_lo, t_hi,
+                                        *args.conflict_miss, vertical="separated")]
     names = [p.name for p in policies]
     if len(set(names)) != len(names):
         print(f"acas-eval: error: two policies share a name ({names}); put them in differently named files",

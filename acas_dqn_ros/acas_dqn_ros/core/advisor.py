@@ -285,7 +285,11 @@ class Advisor:
 
     def q_values(self, states: np.ndarray, modes, tau_s=None) -> np.ndarray:
         """Q(s, p, .) (N, 6) with the coherence rewards and the COC margin, one intruder per row."""
-        return self.space.q_from_values(self.policy.values(states, tau_s), modes) + self._margin
+        return self.space.q_from_values(self._values(states, tau_s), modes) + self._margin
+
+    def _values(self, states: np.ndarray, tau_s) -> np.ndarray:
+        # a 2-D policy (any object with values(states)) is asked about the horizontal state only
+        return self.policy.values(states, tau_s) if self.vertical else self.policy.values(states)
 
     def _choose(self, q: np.ndarray, modes: np.ndarray, in_range: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         codes = np.where(in_range, np.argmax(q, axis=-1), COC)
@@ -316,7 +320,7 @@ class Advisor:
         if not inside.any():
             return COC, INITIAL_MODE, None
         tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
-        values = self.policy.values(states[inside], tau)
+        values = self._values(states[inside], tau)
         per_intruder = np.take_along_axis(np.asarray(values, dtype=np.float64).reshape(-1, self.space.n_outputs),
                                           np.broadcast_to(self.space.column[mode], (int(inside.sum()), NUM_ACTIONS)),
                                           axis=1)

@@ -261,7 +261,8 @@ class AdvisoryCycle:
             intruders = [self.intruders[i] for i in ids]
             states = relative_states_at(self.ownship, intruders, t_c)
             h, vz_own, vz_int = vertical_at(self.ownship, intruders, t_c)
-            tau = self.advisor.tau_s(h, vz_own, vz_int)  # an unknown altitude (NaN h) gives 0: co-altitude
+            # an unknown altitude (NaN h) gives tau 0: co-altitude; a 2-D policy reads no tau
+            tau = self.advisor.tau_s(h, vz_own, vz_int) if getattr(self.advisor, "vertical", False) else None
             code, mode, fused = self.advisor.decide_fused(states, self.mode, tau_s=tau)
             q = np.full(NUM_ACTIONS, np.nan) if fused is None else np.asarray(fused, dtype=np.float64)
             taus = tuple(float(v) for v in (np.full(len(ids), np.nan) if tau is None else tau))

@@ -20,6 +20,7 @@ from .vertical import VerticalManoeuvres, window_min_distance
 
 SET_ROLES = ("conflict", "nuisance")
 SET_VERTICAL_KINDS = ("co_altitude", "converging", "separated")
+NUISANCE_SET_NAMES = ("benign", "vertically_separated")
 
 
 @dataclass(frozen=True)
@@ -43,8 +44,9 @@ class EncounterSetConfig:
     """Keep only encounters whose initial range is within the model's range_max_m."""
     min_closing_mps: float = 5.0
     """Smallest relative speed; slower pairs barely meet and are redrawn."""
-    role: str = "conflict"
-    """conflict (NMAC and LoS risk ratios against COC) or nuisance (any alert is a false alert)."""
+    role: str = ""
+    """conflict (NMAC and LoS risk ratios against COC) or nuisance (any alert is a false alert);
+    empty: nuisance for the sets named benign or vertically_separated, conflict otherwise."""
     vertical: str = "co_altitude"
     """co_altitude (both level at one altitude: the paper's flat encounter), converging (the
     intruder climbs or descends so that it is within h_cpa_max_m vertically at the straight-line
@@ -63,6 +65,8 @@ class EncounterSetConfig:
     """separated: largest vertical separation (m)."""
 
     def __post_init__(self) -> None:
+        if not self.role:
+            object.__setattr__(self, "role", "nuisance" if self.name in NUISANCE_SET_NAMES else "conflict")
         if self.role not in SET_ROLES or self.vertical not in SET_VERTICAL_KINDS:
             raise ValueError(f"encounter set {self.name}: role must be one of {SET_ROLES} and vertical one of "
                              f"{SET_VERTICAL_KINDS} (got {self.role!r}, {self.vertical!r})")
@@ -630,7 +634,12 @@ def format_report(report: dict) -> str:
             ("reversal rate", "conflict", "reversal_rate", "{:.3f}"),
             ("mean min sep (m)", "conflict", "mean_min_separation_m", "{:.0f}"),
             ("false-alert rate", "benign", "false_alert_rate", "{:.3f}"),
-            ("benign P(NMAC)", "benign", "p_nmac", "{:.4f}")]
+            ("benign P(NMAC)", "benign", "p_nmac", "{:.4f}"),
+            ("vertical conflict NMAC RR", "vertical_conflict", "nmac_risk_ratio", "{:.4f}"),
+            ("vertical conflict revers.", "vertical_conflict", "reversal_rate", "{:.3f}"),
+            ("vert. separated alerts", "vertically_separated", "false_alert_rate", "{:.3f}")]
+    present = {k for per in report["policies"].values() for k in per}
+    rows = [r for r in rows if r[1] in present]
     width = max(12, *(len(n) for n in names))
     lines = ["metric".ljust(22) + " | " + " | ".join(n.rjust(width) for n in names)]
     lines.append("-" * len(lines[0]))

@@ -1,0 +1,52 @@
+seed: 0
+gamma: 0.97
+noise_quadrature: sigma
+bank_points: 3
+speed_points: 3
+intruder_bank_points: 3
+tolerance: 1.0e-05
+max_sweeps: 2000
+quantize: true
+checkpoint_every_s: 60.0
+threads: 0
+build_chunk_states: 65536
+policy_kind: coherent
+grid:
+  n_xy: 41
+  xy_extent_m: 3000.0
+  n_psi: 37
+  n_v_own: 3
+  n_v_int: 3
+  tau_step_s: 10.0
+model:
+  dt_s: 5.0
+  gravity_mps2: 9.81
+  range_max_m: 3000.0
+  speed_min_mps: 10.0
+  speed_max_mps: 20.0
+  bank_noise_deg: 4.0
+  coc_bank_noise_deg: 10.0
+  speed_noise_mps: 2.0
+  r_min_m: 500.0
+  smoothing_c_m: 100.0
+  separation_weight: 1.0
+  nmac_penalty: 10.0
+  nmac_smoothing_m: 30.0
+  bank_penalty_per_deg2: 0.0002
+  alert_penalty: 0.03
+  nmac_m: 152.4
+  intruder_bank_noise_deg: 10.0
+  intruder_turn_start_prob: 0.0
+  intruder_turn_bank_deg: 15.0
+  intruder_turn_periods: 3.0
+  vertical_threshold_m: 30.48
+  tau_max_s: 40.0
+  nmac_vertical_m: 30.48
+  los_vertical_m: 76.2
+  vertical_rate_max_mps: 5.0
+costs:
+  reversal: 1.0
+  alert_onset: 1.0
+  strengthen: 0.01
+  weaken: 0.005
+  coc_reward: 0.03
