@@ -1,6 +1,6 @@
-# State of one aircraft in a local ENU frame. The horizontal logic of the shipped policies is
-# the paper's (one altitude); altitude and vertical speed are carried for altitude-aware
-# consumers and for the monitor.
+# State of one aircraft in a local ENU frame. The shipped default policy is altitude-aware: it
+# reads position.z and vertical_speed_mps (tau, the time until the aircraft are vertically
+# close), and treats an intruder with altitude_unknown as co-altitude (Advisory.co_altitude_assumed).
 std_msgs/Header header            # stamp, and frame_id of the local ENU frame (e.g. "map")
 string aircraft_id                # unique per aircraft in the graph
 geometry_msgs/Point position      # ENU position, metres; z is the altitude above the frame's origin, up

@@ -3,7 +3,9 @@
 # modes); the network outputs one value per next mode and issuing an advisory costs what it
 # changes. Costs and model as config/table/coherent.yaml: an intruder believed to bank at
 # random (sd 10 deg; each of the 16 successors draws its own intruder bank) and the pointed
-# NMAC penalty.
+# NMAC penalty. Altitude-aware as config/table/coherent.yaml: tau (s) is the sixth input, 30 % of
+# the drawn states at tau 0, and a state's separation penalty weighs the share of the period spent
+# vertically close (core/model.py sample_input_successors).
 seed: 0
 policy_kind: coherent
 total_updates: 40000
@@ -28,5 +30,6 @@ costs:
   weaken: 0.005
   coc_reward: 0.03
 model:
+  tau_max_s: 40.0
   intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0

@@ -14,7 +14,7 @@ from acas_dqn_ros.core.evaluate import (EncounterSetConfig, IntruderModel, make_
                                         summarize)
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
-from acas_dqn_ros.core.table import ScoreTable, ScoreTablePolicy, TableGridConfig
+from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig
 from acas_dqn_ros.core.timing import PeriodClock
 from acas_dqn_ros.core.vertical import VerticalManoeuvres, vertical_tau_s, window_min_distance
 from acas_dqn_ros.core.world import VerticalPlan
@@ -170,3 +170,41 @@ def test_altitude_scenarios_with_the_shipped_default():
     assert alerts["no_altitude_intruder"] > 0 and alerts["climb_through"] > 0 and alerts["descending_head_on"] > 0
     unequipped = fly_scenario(load_scenario("climb_through"), model, None, start_time_s=10.0)
     assert min(unequipped.cylinder_separation_m.values()) < model.config.nmac_m  # a real vertical conflict
+
+
+def test_q_learning_successors_count_down_tau_and_penalize_only_when_vertically_close():
+    model = EncounterModel(EncounterModelConfig(tau_max_s=40.0))
+    flat = EncounterModel(EncounterModelConfig())
+    rng = np.random.default_rng(0)
+    states = flat.random_states(200, rng)
+    actions = rng.integers(0, 6, 200)
+    for tau, share in ((0.0, 1.0), (2.5, 0.5), (5.0, 0.0), (30.0, 0.0)):
+        inputs = np.column_stack([states, np.full(200, tau)])
+        nxt, rewards, terminal = model.sample_input_successors(inputs, actions, 4, np.random.default_rng(1))
+        ref_nxt, ref_rewards, ref_terminal = flat.sample_successors(states, actions, 4, np.random.default_rng(1))
+        np.testing.assert_allclose(nxt[..., :5], ref_nxt)
+        np.testing.assert_array_equal(terminal, ref_terminal)
+        assert np.all(nxt[..., 5] == max(tau - 5.0, 0.0))
+        action_only = flat.action_reward(np.broadcast_to(actions[:, None], rewards.shape))
+        np.testing.assert_allclose(rewards, action_only + share * (ref_rewards - action_only), atol=1e-12)
+    inputs = model.random_inputs(5000, rng)
+    assert inputs.shape == (5000, 6) and 0.25 < np.mean(inputs[:, 5] == 0.0) < 0.35 and inputs[:, 5].max() <= 40.0
+
+
+def test_world_intruders_follow_the_vertical_manoeuvre_rule():
+    """A world-frame intruder (scenarios, intruder_sim) with vertical manoeuvres: with a change
+    every period its planned 3 m/s climb levels off at once, then each period starts a new
+    one-period 2 m/s climb or descent; its altitude integrates the rates it flew."""
+    from acas_dqn_ros.core.world import Kinematics, StraightFlyer
+
+    model = EncounterModel()
+    intruder = IntruderModel("v", "straight", vertical_change_prob=1.0, vertical_rate_mps=2.0, vertical_periods=1.0)
+    flyer = StraightFlyer(model, Kinematics(0.0, 0.0, 0.0, 0.0, 15.0, 100.0), np.random.default_rng(4), intruder,
+                          VerticalPlan(3.0))
+    rates, z = [], 100.0
+    for _ in range(6):
+        rates.append(flyer.state.vz_mps)
+        z += flyer.state.vz_mps * model.config.dt_s
+        flyer.end_period()
+        assert flyer.state.z_m == pytest.approx(z)
+    assert [abs(r) for r in rates] == [0.0] + [2.0] * 5 and len(set(rates[1:])) == 2  # both senses

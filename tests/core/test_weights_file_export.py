@@ -184,12 +184,22 @@ def test_shipped_onnx_advisory_is_what_the_node_issues(variant):
     states[:100, 0] = 3500.0
     sess = ort.InferenceSession(str(path.with_suffix(".onnx")), providers=["CPUExecutionProvider"])
     feed = {"state": states.astype(np.float32)}
-    modes = INITIAL_MODE
+    modes, tau = INITIAL_MODE, None
+    if policy.vertical:  # state [N, 8]: the horizontal five, h_m, vz_own_mps, vz_int_mps; tau inside
+        h = rng.uniform(-200.0, 200.0, len(states))
+        h[rng.random(len(states)) < 0.3] = 0.0
+        h[100:200] = np.nan  # altitude unknown: co-altitude
+        vz = rng.uniform(-4.0, 4.0, (2, len(states)))
+        feed["state"] = np.column_stack([states, h, vz[0], vz[1]]).astype(np.float32)
+        tau = advisor.tau_s(h, vz[0], vz[1])
+        assert np.isinf(tau).mean() > 0.2 and (tau[100:200] == 0).all()
     if variant == "coherent":
         prev, sense = rng.integers(0, 6, len(states)), rng.integers(-1, 2, len(states))
         feed.update(prev_advisory=prev, last_sense=sense)
         modes = mode_of(prev, sense)
     _, advisory = sess.run(["q_values", "advisory"], feed)
-    codes = advisor.decide(states, modes)[0]
+    codes = advisor.decide(states, modes, tau)[0]
     assert (advisory == codes).mean() > 0.999
     assert (advisory[:100] == COC).all()
+    if tau is not None:
+        assert (advisory[np.isinf(tau)] == COC).all()  # no vertical conflict within the horizon

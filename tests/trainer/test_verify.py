@@ -18,7 +18,7 @@ from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
 from acas_dqn_ros.core.policy import QNetworkPolicy, default_weights_path
-from acas_trainer.properties import Property, VerifiablePolicy, load_properties
+from acas_trainer.properties import Property, VerifiablePolicy, load_properties, policy_bounds
 from acas_trainer.verify import Case, ReluNetwork, VerifyOptions, hidden_bounds, solve_case_milp
 from acas_trainer.verify_cli import verify_property
 
@@ -108,7 +108,8 @@ def test_the_milp_agrees_with_brute_force_on_a_random_network():
 
 def test_every_counterexample_reproduces_on_the_shipped_network():
     advisor = Advisor(QNetworkPolicy.from_file(default_weights_path("coherent")))
-    policy, (low, high) = VerifiablePolicy(advisor), model_bounds()
+    policy = VerifiablePolicy(advisor)
+    low, high = policy_bounds(policy)
     props = load_properties([REPO / "config" / "properties" / "acas_xu.yaml"])
     checked = 0
     for p in props:
@@ -150,8 +151,11 @@ def test_vnnlib_export_reads_back_and_means_the_same_on_the_onnx(tmp_path):
     from acas_trainer.vnnlib import case_holds, export_properties, parse_vnnlib
 
     advisor = Advisor(QNetworkPolicy.from_file(default_weights_path("coherent")))
-    policy, (low, high) = VerifiablePolicy(advisor), model_bounds()
-    props = load_properties([QUICK, REPO / "config" / "properties" / "acas_xu.yaml"])
+    policy = VerifiablePolicy(advisor)
+    low, high = policy_bounds(policy)
+    props = load_properties([QUICK, REPO / "config" / "properties" / "acas_xu.yaml",
+                             REPO / "config" / "properties" / "vertical.yaml"])
+    props = [p for p in props if "tau_s" in p.box or not p.has_vertical_box]  # a tau box, or co-altitude
     written = export_properties(props, policy, tmp_path, low, high)
     onnx_path = written[0]
     session = ort.InferenceSession(str(onnx_path))
@@ -166,7 +170,7 @@ def test_vnnlib_export_reads_back_and_means_the_same_on_the_onnx(tmp_path):
                 x_lo, x_hi, cases = parse_vnnlib((tmp_path / f"{p.name}{suffix}.vnnlib").read_text())
                 np.testing.assert_allclose(x_lo, lo, rtol=1e-12)
                 np.testing.assert_allclose(x_hi, hi, rtol=1e-12)
-                states = rng.uniform(lo, hi, size=(400, 5))
+                states = rng.uniform(lo, hi, size=(400, len(lo)))
                 y = np.vstack([session.run(None, {"state": s[None, :].astype(np.float32)})[0] for s in states])
                 vnn_violation = np.zeros(len(states), dtype=bool)
                 for case in cases:
@@ -233,3 +237,28 @@ def test_the_installed_command_shows_its_help():
     proc = subprocess.run([str(Path(sys.executable).parent / "acas-verify"), "--help"], capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0 and "--vnnlib" in proc.stdout and "--samples" in proc.stdout
+
+
+def test_vertical_boxes_give_the_tau_the_network_sees():
+    """tau over a box of relative altitude and vertical rates (core.vertical's definition), and
+    the shipped 3-D policy's vertical properties: beyond its horizon by the decision rule, the
+    others on the network."""
+    diverging = prop({"h_m": [100, 300], "vz_own_mps": [-3, 0], "vz_int_mps": [0, 3]}, {"advisory_in": ["COC"]})
+    assert diverging.tau_interval(30.48) == (np.inf, np.inf)
+    closing = prop({"h_m": [100, 130], "vz_own_mps": [0, 0], "vz_int_mps": [-4, -2]}, {"advisory_in": ["COC"]})
+    lo, hi = closing.tau_interval(30.0)
+    assert lo == pytest.approx(70 / 4) and hi == pytest.approx(100 / 2)
+    assert prop({"range_m": [500, 600]}, {"advisory_in": ["COC"]}).tau_interval(30.0) == (0.0, 0.0)
+    assert prop({"h_m": [-20, 200]}, {"advisory_in": ["COC"]}).tau_interval(30.0) == (0.0, np.inf)
+    advisor = Advisor(QNetworkPolicy.from_file(default_weights_path("coherent")))
+    policy = VerifiablePolicy(advisor)
+    assert policy.input_dim == 6
+    low, high = policy_bounds(policy)
+    props = {p.name: p for p in load_properties([REPO / "config" / "properties" / "vertical.yaml"])}
+    r = verify_property(policy, props["vertically_separated_diverging"], VerifyOptions(time_limit_s=30.0), low, high)
+    assert r["verdict"] == "proven" and "decision rule" in r["notes"][0]
+    # the same box claimed to alert is refuted by the rule, not proven
+    alerting = prop(props["vertically_separated_diverging"].box, {"advisory_not_in": ["COC"]})
+    assert verify_property(policy, alerting, VerifyOptions(time_limit_s=30.0), low, high)["verdict"] == "counterexample"
+    r = verify_property(policy, props["head_on_close_vertical_conflict_now"], VerifyOptions(time_limit_s=120.0), low, high)
+    assert r["verdict"] == "proven", r

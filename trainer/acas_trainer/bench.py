@@ -31,7 +31,7 @@ def bench_trainer(config: TrainConfig, n_updates: int) -> float:
     rng = np.random.default_rng(0)
     model = EncounterModel(config.model)
     learner = QLearner(config, model, torch.device("cpu"))
-    replay = ReplayMemory(max(20_000, config.batch_size), config.n_successors)
+    replay = ReplayMemory(max(20_000, config.batch_size), config.n_successors, model.input_dim)
     gen = SampleGenerator(model, config.samples_per_update, config.n_successors, rng)
     while len(replay) < 10_000:
         replay.store(*gen.generate(learner, rng, random_actions=True))

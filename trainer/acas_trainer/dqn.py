@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 import torch.nn.functional as F
-from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE, STATE_DIM
+from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE
 from acas_dqn_ros.core.advisor import INITIAL_MODE, NEXT_MODE, NUM_MODES, output_space
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
@@ -32,8 +32,9 @@ class QLearner:
         self.device = device
         self.space = output_space(config.policy_kind, config.costs)
         n_out = self.space.n_outputs
-        self.online = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, n_out).to(device)
-        self.target = QNetwork(config.hidden_sizes, model.state_mean, model.state_range, n_out).to(device)
+        self.online = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, n_out, model.input_dim).to(device)
+        self.target = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, n_out, model.input_dim).to(device)
+        self.input_dim = model.input_dim
         self._column = torch.as_tensor(self.space.column, device=device)
         self._coherence = torch.as_tensor(self.space.rewards, dtype=torch.float32, device=device)
         self.target.load_state_dict(self.online.state_dict())
@@ -74,7 +75,7 @@ class QLearner:
         done = torch.as_tensor(terminal, device=dev)
         with torch.no_grad():
             batch, k = r.shape
-            g_next = self.target(s_next.reshape(batch * k, STATE_DIM)).reshape(batch, k, -1)
+            g_next = self.target(s_next.reshape(batch * k, self.input_dim)).reshape(batch, k, -1)
             columns = self._column[a].unsqueeze(1).expand(batch, k, NUM_ACTIONS)  # output j is the next mode
             q_next = torch.gather(g_next, 2, columns) + self._coherence[a].unsqueeze(1)
             bootstrap = q_next.max(dim=2).values.masked_fill(done, 0.0)
@@ -120,7 +121,7 @@ class SampleGenerator:
         self.model = model
         self.n_successors = n_successors
         self.coherent = coherent
-        self.states = model.random_states(n_trajectories, rng)
+        self.states = model.random_inputs(n_trajectories, rng)
         self.modes = self._random_modes(n_trajectories, rng)
 
     def _random_modes(self, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -137,12 +138,12 @@ class SampleGenerator:
         else:
             actions = learner.act(states, modes, rng)
         outputs = learner.space.column[modes, actions]
-        nxt, rewards, terminal = self.model.sample_successors(states, actions, self.n_successors, rng)
+        nxt, rewards, terminal = self.model.sample_input_successors(states, actions, self.n_successors, rng)
         follow = nxt[:, 0, :].copy()
         next_modes = NEXT_MODE[modes, actions] if self.coherent else modes.copy()
         restart = follow[:, RANGE] > self.model.config.range_max_m
         if restart.any():
-            follow[restart] = self.model.random_states(int(restart.sum()), rng)
+            follow[restart] = self.model.random_inputs(int(restart.sum()), rng)
             next_modes[restart] = self._random_modes(int(restart.sum()), rng)
         self.states, self.modes = follow, next_modes
         return (states.astype(np.float32), outputs, rewards.astype(np.float32),

@@ -30,6 +30,10 @@ from .verify import Case, ReluNetwork
 
 BOX_KEYS = ("range_m", "theta_deg", "psi_deg", "v_own_mps", "v_int_mps")
 """Box fields in the file, in the state's order; angles in degrees (the state uses radians)."""
+VERTICAL_BOX_KEYS = ("tau_s", "h_m", "vz_own_mps", "vz_int_mps")
+"""Vertical box fields (altitude-aware policies): tau (s) directly, or the relative altitude
+(intruder minus ownship, m) and both vertical rates (m/s, up), whose tau interval is what the
+network sees. A property without them is about co-altitude traffic (tau 0)."""
 ANGLE_DIMS = (THETA, PSI)
 CLAIM_KINDS = ("advisory_in", "advisory_not_in", "q_difference", "q_at_least", "q_not_lowest")
 
@@ -111,9 +115,39 @@ class Property:
         return [Case(-q_matrix[[a]], np.array([v - q_offset[a]]), f"Q({arg['a']}) < {v:g}")]
 
     # -------------------------------------------------------------------- box
-    def raw_boxes(self, low: np.ndarray, high: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    @property
+    def has_vertical_box(self) -> bool:
+        return any(k in self.box for k in VERTICAL_BOX_KEYS)
+
+    def tau_interval(self, threshold_m: float) -> tuple[float, float]:
+        """[lowest, highest] tau (s) over the box (inf: never vertically close), by
+        core.vertical's definition: from tau_s, or from h_m and both rates, or (0, 0)."""
+        if "tau_s" in self.box:
+            return self.box["tau_s"]
+        if not any(k in self.box for k in ("h_m", "vz_own_mps", "vz_int_mps")):
+            return 0.0, 0.0
+        h_lo, h_hi = self.box.get("h_m", (0.0, 0.0))
+        vo_lo, vo_hi = self.box.get("vz_own_mps", (0.0, 0.0))
+        vi_lo, vi_hi = self.box.get("vz_int_mps", (0.0, 0.0))
+        if h_lo <= threshold_m and h_hi >= -threshold_m:  # the box reaches the vertical band
+            lowest = 0.0
+            return lowest, (0.0 if -threshold_m <= h_lo and h_hi <= threshold_m else np.inf)
+        above = h_lo > 0.0
+        gap_lo = (h_lo if above else -h_hi) - threshold_m
+        gap_hi = (h_hi if above else -h_lo) - threshold_m
+        # closing speed -sign(h) (vz_int - vz_own): its range over the box
+        close_hi = (vo_hi - vi_lo) if above else (vi_hi - vo_lo)
+        close_lo = (vo_lo - vi_hi) if above else (vi_lo - vo_hi)
+        lowest = np.inf if close_hi <= 0.0 else gap_lo / close_hi
+        highest = np.inf if close_lo <= 0.0 else gap_hi / close_lo
+        return float(lowest), float(highest)
+
+    def raw_boxes(self, low: np.ndarray, high: np.ndarray, tau: tuple[float, float] | None = None
+                  ) -> list[tuple[np.ndarray, np.ndarray]]:
         """The box in SI state units (angles in rad), split where an angle interval wraps
-        through +-180 deg. `low`/`high` are the model's state bounds (missing fields span them)."""
+        through +-180 deg. `low`/`high` are the model's state bounds (missing fields span them);
+        for an altitude-aware policy (six bounds) the sixth is tau, given as `tau` (default:
+        the box's own tau_s, or 0)."""
         pieces = [[]]
         for d, key in enumerate(BOX_KEYS):
             if key in self.box:
@@ -136,6 +170,12 @@ class Property:
                     raise ValueError(f"property {self.name}: {key} [{lo:g}, {hi:g}] leaves the model's range "
                                      f"[{low[d]:g}, {high[d]:g}]")
             pieces = [p + [iv] for p in pieces for iv in intervals]
+        if len(low) > STATE_DIM:
+            lo, hi = tau if tau is not None else self.box.get("tau_s", (0.0, 0.0))
+            if lo < low[STATE_DIM] - 1e-9 or hi > high[STATE_DIM] + 1e-9:
+                raise ValueError(f"property {self.name}: tau [{lo:g}, {hi:g}] s leaves the policy's "
+                                 f"[{low[STATE_DIM]:g}, {high[STATE_DIM]:g}] s")
+            pieces = [p + [(lo, hi)] for p in pieces]
         return [(np.array([iv[0] for iv in p]), np.array([iv[1] for iv in p])) for p in pieces]
 
     def mode_codes(self, kind: str) -> list[int]:
@@ -156,8 +196,8 @@ def _check(prop: dict, source: str) -> Property:
             raise ValueError(f"{where}: missing field {key!r}")
     box = {}
     for key, value in (prop["box"] or {}).items():
-        if key not in BOX_KEYS:
-            raise ValueError(f"{where}: unknown box field {key!r}; expected {', '.join(BOX_KEYS)}")
+        if key not in BOX_KEYS + VERTICAL_BOX_KEYS:
+            raise ValueError(f"{where}: unknown box field {key!r}; expected {', '.join(BOX_KEYS + VERTICAL_BOX_KEYS)}")
         if not (isinstance(value, (list, tuple)) and len(value) == 2 and float(value[0]) <= float(value[1])):
             raise ValueError(f"{where}: box field {key} must be [low, high] with low <= high, got {value!r}")
         box[key] = (float(value[0]), float(value[1]))
@@ -242,9 +282,28 @@ class VerifiablePolicy:
     def to_norm(self, raw: np.ndarray) -> np.ndarray:
         return normalize_states(np.asarray(raw), self.state_mean, self.state_range)
 
+    @property
+    def input_dim(self) -> int:
+        return len(self.state_mean)
+
     def decide(self, raw_states: np.ndarray, mode: int) -> tuple[np.ndarray, np.ndarray]:
-        codes, _, q = self.advisor.decide(np.asarray(raw_states).reshape(-1, STATE_DIM), mode)
+        """The decision rule on raw inputs: the five states, and tau (s) as a sixth column for
+        an altitude-aware policy."""
+        raw = np.asarray(raw_states).reshape(-1, self.input_dim)
+        tau = raw[:, STATE_DIM] if self.input_dim > STATE_DIM else None
+        codes, _, q = self.advisor.decide(raw[:, :STATE_DIM], mode, tau)
         return codes, q
+
+
+def policy_bounds(policy: VerifiablePolicy) -> tuple[np.ndarray, np.ndarray]:
+    """The raw input box of a policy: the model's state box, and tau over [0, tau_max_s] for an
+    altitude-aware one."""
+    from acas_dqn_ros.core.model import EncounterModel
+
+    model = EncounterModel(policy.advisor.model_config)
+    if policy.input_dim == STATE_DIM:
+        return model.state_low, model.state_high
+    return np.append(model.state_low, 0.0), np.append(model.state_high, model.config.tau_max_s)
 
 
 def mode_label(policy: VerifiablePolicy, mode: int) -> str:

@@ -8,13 +8,13 @@ from acas_dqn_ros.core.actions import STATE_DIM
 
 
 class ReplayMemory:
-    def __init__(self, capacity: int, n_successors: int):
+    def __init__(self, capacity: int, n_successors: int, state_dim: int = STATE_DIM):
         self.capacity = int(capacity)
         self.n_successors = int(n_successors)
-        self.states = np.zeros((capacity, STATE_DIM), dtype=np.float32)
+        self.states = np.zeros((capacity, state_dim), dtype=np.float32)
         self.actions = np.zeros(capacity, dtype=np.int64)
         self.rewards = np.zeros((capacity, n_successors), dtype=np.float32)
-        self.next_states = np.zeros((capacity, n_successors, STATE_DIM), dtype=np.float32)
+        self.next_states = np.zeros((capacity, n_successors, state_dim), dtype=np.float32)
         self.terminal = np.zeros((capacity, n_successors), dtype=bool)
         self.cursor = 0  # next slot to write
         self.size = 0

@@ -108,7 +108,7 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
     device = pick_device(config.device)
     model = EncounterModel(config.model)
     learner = QLearner(config, model, device)
-    replay = ReplayMemory(config.replay_capacity, config.n_successors)
+    replay = ReplayMemory(config.replay_capacity, config.n_successors, model.input_dim)
     generator = SampleGenerator(model, config.samples_per_update, config.n_successors, rng,
                                 coherent=config.policy_kind == "coherent")
     wall_before = 0.0

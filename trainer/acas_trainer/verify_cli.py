@@ -22,16 +22,37 @@ from acas_dqn_ros.core.model import EncounterModel
 from tqdm import tqdm
 
 from .evaluate_cli import load_advisor
-from .properties import Property, VerifiablePolicy, default_property_files, load_properties, mode_label
+from .properties import (Property, VerifiablePolicy, default_property_files, load_properties, mode_label,
+                         policy_bounds)
 from .verify import VerifyOptions, verify_box
 
 MIRROR_MODE = np.array([MODES.index((int(MIRROR_ACTION[a]), -int(s))) for a, s in MODES])
 
 
 def _state_dict(raw: np.ndarray) -> dict:
-    return {"range_m": round(float(raw[0]), 3), "theta_deg": round(float(np.rad2deg(raw[1])), 4),
-            "psi_deg": round(float(np.rad2deg(raw[2])), 4), "v_own_mps": round(float(raw[3]), 4),
-            "v_int_mps": round(float(raw[4]), 4)}
+    out = {"range_m": round(float(raw[0]), 3), "theta_deg": round(float(np.rad2deg(raw[1])), 4),
+           "psi_deg": round(float(np.rad2deg(raw[2])), 4), "v_own_mps": round(float(raw[3]), 4),
+           "v_int_mps": round(float(raw[4]), 4)}
+    if len(raw) > STATE_DIM:
+        out["tau_s"] = round(float(raw[STATE_DIM]), 4)
+    return out
+
+
+def _by_decision_rule(prop: Property, mode_labels: list[str], tau: tuple[float, float], start: float) -> dict:
+    """Beyond the vertical horizon the decision rule gives COC whatever the network says: the
+    verdict is whether COC satisfies the claim."""
+    violating = COC in prop.violating_advisories()
+    if prop.claim_kind not in ("advisory_in", "advisory_not_in"):
+        verdict, note = "unknown", "no Q beyond the vertical horizon (the decision rule gives COC)"
+    else:
+        verdict = "counterexample" if violating else "proven"
+        note = f"by the decision rule: tau >= {tau[0]:.3g} s, beyond the vertical horizon: COC"
+    return {"name": prop.name, "claim": prop.claim_text(), "description": prop.description,
+            "adapted_from": prop.adapted_from, "box": {k: list(v) for k, v in prop.box.items()},
+            "modes": mode_labels, "verdict": verdict,
+            "counterexample": {"state": {"tau_s": tau[0]}, "advisory": "COC", "found_by": "decision rule"}
+            if verdict == "counterexample" else None, "time_s": round(time.monotonic() - start, 3), "boxes": 0,
+            "milps": 0, "pieces": 0, "pieces_proven": 0, "proven_volume_fraction": None, "notes": [note]}
 
 
 def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOptions, low, high) -> dict:
@@ -39,7 +60,18 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
     deadline = start + options.time_limit_s
     verdict, counterexample, notes = "proven", None, []
     boxes = milps = 0
-    pieces = [(mode, lo, hi) for mode in prop.mode_codes(policy.kind) for lo, hi in prop.raw_boxes(low, high)]
+    tau = None
+    if policy.input_dim > STATE_DIM:  # altitude-aware: the network sees tau up to its horizon
+        mc = policy.advisor.model_config
+        tau_lo, tau_hi = prop.tau_interval(mc.vertical_threshold_m)
+        if tau_lo > mc.tau_max_s:
+            return _by_decision_rule(prop, [mode_label(policy, m) for m in prop.mode_codes(policy.kind)],
+                                     (tau_lo, tau_hi), start)
+        if tau_hi > mc.tau_max_s:
+            notes.append(f"tau above {mc.tau_max_s:g} s: COC by the decision rule"
+                         + (" (violates the claim)" if COC in prop.violating_advisories() else ""))
+        tau = (tau_lo, min(tau_hi, mc.tau_max_s))
+    pieces = [(mode, lo, hi) for mode in prop.mode_codes(policy.kind) for lo, hi in prop.raw_boxes(low, high, tau)]
     proven_pieces, proven_volume, total_volume = 0, 0.0, 0.0
     for mode, lo, hi in pieces:
         volume = float(np.prod(np.maximum(policy.to_norm(hi) - policy.to_norm(lo), 1e-12)))
@@ -92,7 +124,7 @@ def sample_violations(policy: VerifiablePolicy, prop: Property, n: int, low, hig
     for (lo, hi), k in zip(boxes, counts):
         for chunk in range(0, int(k), 250_000):
             m = min(250_000, int(k) - chunk)
-            states = rng.uniform(lo, hi, size=(m, STATE_DIM))
+            states = rng.uniform(lo, hi, size=(m, len(lo)))
             mode_of_row = rng.choice(modes, size=m)
             for mode in modes:
                 rows = mode_of_row == mode
@@ -106,7 +138,7 @@ def symmetry_agreement(policy: VerifiablePolicy, n: int, low, high, seed: int = 
     """Left/right mirror symmetry by dense sampling: the advisory for a state and mode against
     the mirrored advisory for the mirrored state (theta, psi negated) and mirrored mode."""
     rng = np.random.default_rng(seed)
-    states = rng.uniform(low, high, size=(n, STATE_DIM))
+    states = rng.uniform(low, high, size=(n, len(low)))
     modes = rng.integers(0, NUM_MODES, size=n) if policy.kind == "coherent" else np.zeros(n, dtype=np.int64)
     mirrored = states.copy()
     mirrored[:, THETA] *= -1.0
@@ -218,9 +250,19 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError(f"no property named {', '.join(missing)}")
             props = [p for p in props if p.name in args.only]
         model = EncounterModel(advisor.model_config)
-        low, high = model.state_low, model.state_high
+        flat = [p.name for p in props if policy.input_dim == STATE_DIM and p.has_vertical_box]
+        if flat:
+            print(f"acas-verify: note: {advisor.name} has no altitude input; skipping the properties with a vertical "
+                  f"box: {', '.join(flat)}", file=sys.stderr)
+            props = [p for p in props if p.name not in flat]
+        low, high = policy_bounds(policy)
         for p in props:
-            p.raw_boxes(low, high)  # a box outside the model fails here, before any work
+            tau = p.tau_interval(model.config.vertical_threshold_m) if policy.input_dim > STATE_DIM else None
+            if tau is not None and tau[0] <= model.config.tau_max_s:
+                tau = (tau[0], min(tau[1], model.config.tau_max_s))
+                p.raw_boxes(low, high, tau)  # a box outside the model fails here, before any work
+            elif tau is None:
+                p.raw_boxes(low, high)
     except (OSError, ValueError, KeyError) as exc:
         print(f"acas-verify: error: {exc}", file=sys.stderr)
         return 1

@@ -24,6 +24,11 @@ from acas_dqn_ros.core.export import relu_mlp_nodes, save_onnx
 from .properties import Property, VerifiablePolicy, _action
 
 
+def input_names(policy: VerifiablePolicy) -> list[str]:
+    """The network's inputs: the five states, and tau_s (s) for an altitude-aware policy."""
+    return list(STATE_NAMES) + ["tau_s"] * (policy.input_dim - STATE_DIM)
+
+
 def n_modes(policy: VerifiablePolicy) -> int:
     return NUM_MODES if policy.kind == "coherent" else 1
 
@@ -36,11 +41,12 @@ def write_verification_onnx(policy: VerifiablePolicy, path: Path) -> Path:
     nodes, inits = relu_mlp_nodes(list(zip(full.weights, full.biases)), policy.state_mean, policy.state_range,
                                   "q_all")
     modes = [MODE_NAMES[m] for m in range(n_modes(policy))] if policy.kind == "coherent" else ["any"]
-    meta = {"state_order": list(STATE_NAMES), "action_order": list(ACTION_NAMES), "mode_order": modes,
+    names = input_names(policy)
+    meta = {"state_order": names, "action_order": list(ACTION_NAMES), "mode_order": modes,
             "policy": policy.advisor.name,
             "output": "q_all[6 * mode + advisory]: Q with coherence rewards and COC margin; "
                       "argmax over a mode's six is the advisory"}
-    return save_onnx(nodes, inits, [helper.make_tensor_value_info("state", TensorProto.FLOAT, [1, STATE_DIM])],
+    return save_onnx(nodes, inits, [helper.make_tensor_value_info("state", TensorProto.FLOAT, [1, len(names)])],
                      [helper.make_tensor_value_info("q_all", TensorProto.FLOAT, [1, NUM_ACTIONS * len(modes)])],
                      "acas_dqn_verify", meta, path, producer="acas-dqn acas-verify")
 
@@ -57,12 +63,12 @@ def vnnlib_text(prop: Property, policy: VerifiablePolicy, mode: int, raw_lo: np.
              f"; {prop.description}".rstrip() if prop.description else ";",
              f"; policy {policy.advisor.name}, mode in force "
              f"{MODE_NAMES[mode] if policy.kind == 'coherent' else 'any (memoryless)'}",
-             "; X: state " + ", ".join(STATE_NAMES) + " (SI, angles rad); Y: q_all of the .verify.onnx",
+             "; X: state " + ", ".join(input_names(policy)) + " (SI, angles rad); Y: q_all of the .verify.onnx",
              "; the assertions describe a violation: sat = counterexample, unsat = the property holds", ""]
-    lines += [f"(declare-const X_{i} Real)" for i in range(STATE_DIM)]
+    lines += [f"(declare-const X_{i} Real)" for i in range(policy.input_dim)]
     lines += [f"(declare-const Y_{j} Real)" for j in range(n_out)]
     lines.append("")
-    for i in range(STATE_DIM):
+    for i in range(policy.input_dim):
         lines += [f"(assert (>= X_{i} {_num(raw_lo[i])}))", f"(assert (<= X_{i} {_num(raw_hi[i])}))"]
     kind, arg = prop.claim_kind, prop.claim[prop.claim_kind]
     if kind in ("advisory_in", "advisory_not_in"):

@@ -189,6 +189,37 @@ class EncounterModel:
             states[:, None, :], np.asarray(actions)[:, None], z[0], z[1], z[2], intruder_bank)
         return nxt, rewards, terminal
 
+    def random_inputs(self, n: int, rng: np.random.Generator, tau_zero_fraction: float = 0.3) -> np.ndarray:
+        """Policy inputs drawn for training: the states of random_states, and for the 3-D model
+        tau in a sixth column (tau_zero_fraction of them at 0, co-altitude; the rest uniform
+        over [0, tau_max_s])."""
+        states = self.random_states(n, rng)
+        if not self.config.vertical:
+            return states
+        tau = rng.uniform(0.0, self.config.tau_max_s, n)
+        tau[rng.random(n) < tau_zero_fraction] = 0.0
+        return np.concatenate([states, tau[:, None]], axis=1)
+
+    def sample_input_successors(self, inputs: np.ndarray, actions: np.ndarray, n_successors: int,
+                                rng: np.random.Generator):
+        """sample_successors over policy inputs. For the 3-D model tau falls by dt each period
+        (0 once vertically close) and the separation penalty applies to the share of the
+        period spent vertically close, max(0, 1 - tau / dt): the Q-learning counterpart of the
+        table's tau layers (layer 0 penalized, the layers above not, read linearly in tau)."""
+        if not self.config.vertical:
+            return self.sample_successors(inputs, actions, n_successors, rng)
+        inputs = np.asarray(inputs, dtype=np.float64)
+        states, tau = inputs[:, :STATE_DIM], inputs[:, STATE_DIM]
+        n = states.shape[0]
+        z = rng.standard_normal((3, n, n_successors))
+        intruder_bank = self.sample_intruder_bank(rng, (n, n_successors)) if self.config.intruder_turns else 0.0
+        actions = np.asarray(actions)[:, None]
+        nxt, _, r_sep, terminal = self.transition(states[:, None, :], actions, z[0], z[1], z[2], intruder_bank)
+        close_share = np.clip(1.0 - tau / self.config.dt_s, 0.0, 1.0)[:, None]
+        rewards = close_share * self.separation_reward(r_sep) + self.action_reward(np.broadcast_to(actions, r_sep.shape))
+        tau_next = np.broadcast_to(np.maximum(tau - self.config.dt_s, 0.0)[:, None, None], nxt.shape[:2] + (1,))
+        return np.concatenate([nxt, tau_next], axis=2), rewards, terminal
+
     def random_states(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """G.randomState: states drawn uniformly over the state box."""
         return rng.uniform(self.state_low, self.state_high, size=(n, STATE_DIM))

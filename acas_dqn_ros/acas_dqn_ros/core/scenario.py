@@ -166,7 +166,8 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
         intruder_model = IntruderModel(kind, kind, **{k: float(v) for k, v in raw_model.items()})
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{path}: intruder_model: {exc} (kind one of {', '.join(INTRUDER_KINDS[:3])}; fields "
-                         "bank_noise_deg, turn_start_prob, turn_bank_deg, turn_periods)") from None
+                         "bank_noise_deg, turn_start_prob, turn_bank_deg, turn_periods, vertical_change_prob, "
+                         "vertical_rate_mps, vertical_periods)") from None
     return Scenario(name, own, intruders, duration, int(data.get("seed", 0)), str(data.get("description", "")),
                     str(path), equipped, intruder_model)
 

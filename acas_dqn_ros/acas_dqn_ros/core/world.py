@@ -131,8 +131,13 @@ class StraightFlyer:
                  vertical: VerticalPlan | None = None):
         self.model = model
         self.vertical = vertical or VerticalPlan()
-        self.state = replace(start, vz_mps=self.vertical.rate_for_period(start.z_m, model.config.dt_s))
+        # an intruder model with vertical manoeuvres changes the planned rate by the evaluator's rule
+        self.vertical_rule = (turns.vertical_manoeuvres(0.0)
+                              if turns is not None and getattr(turns, "vertical_change_prob", 0.0) > 0 else None)
+        self._vz_planned = np.array([self.vertical.rate_mps])
+        self._vz_remaining = np.zeros(1, dtype=np.int64)
         self.rng = rng
+        self.state = replace(start, vz_mps=self._next_vz(start.z_m))
         self.turns = turns if turns is not None and turns.turns else None
         self.true_bank_deg = 0.0
         self._remaining = np.zeros(1, dtype=np.int64)
@@ -154,11 +159,21 @@ class StraightFlyer:
         if self.turns is not None:
             heading = float(wrap_angle(heading + self.model.intruder_turn_rad(self.true_bank_deg, s.speed_mps)))
         self.state = replace(s, heading_rad=heading,
-                             speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)),
-                             vz_mps=self.vertical.rate_for_period(s.z_m, c.dt_s))
+                             speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)))
         if self.turns is not None:
             self._draw_bank()
+        self.state = replace(self.state, vz_mps=self._next_vz(s.z_m))
         return self.state
+
+    def _next_vz(self, z_m: float) -> float:
+        """The vertical rate of the period starting now: the plan's, or with vertical manoeuvres
+        the evaluator's rule (three uniforms a period, drawn after the bank's)."""
+        if self.vertical_rule is None:
+            return self.vertical.rate_for_period(z_m, self.model.config.dt_s)
+        u = self.rng.random((3, 1))
+        rate, self._vz_planned, self._vz_remaining = self.vertical_rule.step_rate(
+            self._vz_planned, self._vz_remaining, u, np.zeros(1))
+        return float(np.clip(rate[0], -self.model.config.vertical_rate_max_mps, self.model.config.vertical_rate_max_mps))
 
 
 def relative_to(own: Kinematics, intruder: Kinematics) -> np.ndarray:

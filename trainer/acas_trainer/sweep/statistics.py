@@ -25,7 +25,18 @@ def metrics_of(eval_report: dict) -> dict:
             "alert_rate": conflict["alert_rate"], "alerts_per_conflict": conflict["alerts_per_encounter"],
             "reversal_rate": conflict["reversal_rate"], "false_alert_rate": benign["false_alert_rate"],
             "mean_alert_duration_s": conflict["mean_alert_duration_s"], "nmac_count": a, "coc_nmac_count": b,
-            **intruder_metrics(eval_report, names[0])}
+            **vertical_metrics(pol), **intruder_metrics(eval_report, names[0])}
+
+
+def vertical_metrics(pol: dict) -> dict:
+    """The 3-D sets' headline figures, when the report has them."""
+    out = {}
+    if "vertical_conflict" in pol:
+        out["vertical_conflict.nmac_risk_ratio"] = pol["vertical_conflict"]["nmac_risk_ratio"]
+        out["vertical_conflict.reversal_rate"] = pol["vertical_conflict"]["reversal_rate"]
+    if "vertically_separated" in pol:
+        out["vertically_separated.false_alert_rate"] = pol["vertically_separated"]["false_alert_rate"]
+    return out
 
 
 def intruder_metrics(eval_report: dict, name: str) -> dict:

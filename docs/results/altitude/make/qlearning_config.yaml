@@ -1,0 +1,60 @@
+seed: 0
+total_updates: 40000
+hidden_sizes:
+- 64
+- 64
+- 64
+replay_initial_samples: 50000
+replay_capacity: 400000
+samples_per_update: 20
+batch_size: 512
+n_successors: 16
+target_update_every: 1000
+gamma: 0.97
+epsilon_start: 1.0
+epsilon_final: 0.1
+epsilon_decay_samples: 500000
+optimizer: adamax
+learning_rate: 0.002
+loss: mse
+max_grad_norm: 0.0
+device: auto
+torch_threads: 0
+checkpoint_every_s: 120.0
+checkpoint_every_updates: 0
+save_replay: true
+log_every_updates: 250
+eval_encounters: 20000
+policy_kind: coherent
+model:
+  dt_s: 5.0
+  gravity_mps2: 9.81
+  range_max_m: 3000.0
+  speed_min_mps: 10.0
+  speed_max_mps: 20.0
+  bank_noise_deg: 4.0
+  coc_bank_noise_deg: 10.0
+  speed_noise_mps: 2.0
+  r_min_m: 500.0
+  smoothing_c_m: 100.0
+  separation_weight: 1.0
+  nmac_penalty: 10.0
+  nmac_smoothing_m: 30.0
+  bank_penalty_per_deg2: 0.0002
+  alert_penalty: 0.03
+  nmac_m: 152.4
+  intruder_bank_noise_deg: 10.0
+  intruder_turn_start_prob: 0.0
+  intruder_turn_bank_deg: 15.0
+  intruder_turn_periods: 3.0
+  vertical_threshold_m: 30.48
+  tau_max_s: 40.0
+  nmac_vertical_m: 30.48
+  los_vertical_m: 76.2
+  vertical_rate_max_mps: 5.0
+costs:
+  reversal: 1.0
+  alert_onset: 1.0
+  strengthen: 0.01
+  weaken: 0.005
+  coc_reward: 0.03
