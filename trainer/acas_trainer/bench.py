@@ -57,12 +57,19 @@ def bench_simulator(n_states: int = 100_000, k: int = 16, repeats: int = 5) -> f
     return repeats * n_states * k / (time.perf_counter() - start)
 
 
-def bench_evaluator(weights: Path, n_encounters: int) -> tuple[float, float]:
+def bench_evaluator(weights: Path, n_encounters: int, vertical: bool = False) -> tuple[float, float]:
+    """Encounters per second of one policy on one set; vertical: the vertically converging set
+    in 3-D (the vertical profile drawn, tau read every period, the cylinder measured)."""
+    from acas_dqn_ros.core.evaluate import IntruderModel
+
     policy = QNetworkPolicy.from_file(weights)
     model = EncounterModel(policy.model_config)
-    enc = make_encounter_set(EncounterSetConfig("conflict", n_encounters, 1), model)
+    cfg = EncounterSetConfig("vertical_conflict", n_encounters, 1, vertical="converging") if vertical else \
+        EncounterSetConfig("conflict", n_encounters, 1)
+    enc = make_encounter_set(cfg, model)
     start = time.perf_counter()
-    simulate(Advisor(policy), model, enc.initial_states, enc.noise)
+    profile = enc.vertical_profile(IntruderModel(), model) if vertical else None
+    simulate(Advisor(policy), model, enc.initial_states, enc.noise, vertical=profile)
     elapsed = time.perf_counter() - start
     return n_encounters / elapsed, elapsed
 
@@ -93,6 +100,11 @@ def main(argv: list[str] | None = None) -> int:
     figures["evaluator_encounters_per_s"] = round(rate)
     figures["evaluator_100k_s"] = round(elapsed * 100_000 / args.encounters, 2)
     print(f"evaluator ({weights.name}): {rate:,.0f} encounters/s; {args.encounters:,} encounters in {elapsed:.2f} s")
+    rate, elapsed = bench_evaluator(weights, args.encounters, vertical=True)
+    figures["evaluator_3d_encounters_per_s"] = round(rate)
+    figures["evaluator_3d_100k_s"] = round(elapsed * 100_000 / args.encounters, 2)
+    print(f"evaluator in 3-D ({weights.name}, vertically converging set): {rate:,.0f} encounters/s; "
+          f"{args.encounters:,} encounters in {elapsed:.2f} s")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2))
     return 0
