@@ -230,12 +230,41 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
                         executor.shutdown(timeout_sec=2.0)
                     except Exception as exc:
                         print(f"[WARN] executor shutdown failed: {exc}", file=sys.stderr)
-                node.destroy_node()
+                sys.stdout.flush()
+                sys.stderr.flush()
+                watchdog = _teardown_watchdog(TEARDOWN_LIMIT_S)
+                try:
+                    node.destroy_node()
+                finally:
+                    watchdog.kill()
+                    watchdog.wait()
         finally:
             faulthandler.cancel_dump_traceback_later()
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(code)
+
+
+TEARDOWN_LIMIT_S = 3.0
+"""How long destroying a node's DDS entities may take at process exit before the process ends
+by SIGINT's default action (see _teardown_watchdog)."""
+
+
+def _teardown_watchdog(limit_s: float):
+    """Bound the DDS teardown: Fast DDS 2.14 can also deadlock deleting an endpoint while a
+    discovery callback runs (seen: sim_clock inside destroy_service, 1 ROS suite in 2), in a C
+    call that holds the GIL, so no Python thread can step in. A separate process sends SIGINT
+    after limit_s, and SIGINT is set back to its default action first: the node, whose last
+    messages are out and acknowledged by then, ends as terminated by the stop signal it was
+    sent (status -SIGINT), saying why on stderr. Killed as soon as the teardown returns."""
+    import subprocess
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    message = (f"[WARN] DDS teardown still running after {limit_s:g} s (a Fast DDS deadlock at entity deletion); "
+               "ending the process by SIGINT")
+    return subprocess.Popen(["/bin/sh", "-c", f'sleep {limit_s:g}; echo "{message}" >&2; kill -INT {os.getpid()}'],
+                            stdin=subprocess.DEVNULL)
 
 
 def stop_process(proc, timeout_s: float = 10.0) -> int:

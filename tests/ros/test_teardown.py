@@ -1,0 +1,61 @@
+"""A node process's end (common.run_node): on SIGINT it leaves the graph and exits 0; when
+the DDS teardown hangs (Fast DDS 2.14 can deadlock deleting entities), the process still ends
+within the teardown limit, terminated by the stop signal, and says why."""
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from .conftest import ros_env
+
+pytestmark = pytest.mark.ros
+
+NODE = textwrap.dedent("""
+    import sys, time
+    from rclpy.node import Node
+    from acas_dqn_ros.common import run_node
+
+    class Probe(Node):
+        def __init__(self):
+            super().__init__("teardown_probe")
+            self.create_timer(0.05, lambda: None)
+            print("spinning", flush=True)
+
+        def destroy_node(self):
+            if sys.argv[1] == "hang":
+                time.sleep(60.0)  # stands for a DDS deletion that never returns
+            return super().destroy_node()
+
+    sys.exit(run_node(Probe))
+""")
+
+
+def start(mode: str) -> subprocess.Popen:
+    proc = subprocess.Popen([sys.executable, "-c", NODE, mode], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=ros_env())
+    assert proc.stdout.readline().strip() == "spinning"
+    return proc
+
+
+@pytest.mark.parametrize("mode", ["normal", "hang"])
+def test_a_stopped_node_ends_cleanly_even_when_the_dds_teardown_hangs(mode):
+    from acas_dqn_ros.common import TEARDOWN_LIMIT_S
+
+    proc = start(mode)
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    code = proc.wait(timeout=TEARDOWN_LIMIT_S + 5.0)
+    elapsed = time.monotonic() - t0
+    err = proc.stderr.read()
+    if mode == "normal":
+        assert code == 0 and "DDS teardown" not in err, err
+        assert elapsed < TEARDOWN_LIMIT_S
+    else:
+        assert code == -signal.SIGINT, (code, err)
+        assert TEARDOWN_LIMIT_S - 0.5 < elapsed < TEARDOWN_LIMIT_S + 4.0
+        assert "DDS teardown still running" in err
