@@ -236,7 +236,10 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
                 try:
                     node.destroy_node()
                 finally:
-                    watchdog.kill()
+                    try:  # the shell and its sleep: neither may keep the node's stderr open
+                        os.killpg(watchdog.pid, signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
                     watchdog.wait()
         finally:
             faulthandler.cancel_dump_traceback_later()
@@ -245,7 +248,7 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
             os._exit(code)
 
 
-TEARDOWN_LIMIT_S = 3.0
+TEARDOWN_LIMIT_S = 5.0
 """How long destroying a node's DDS entities may take at process exit before the process ends
 by SIGINT's default action (see _teardown_watchdog)."""
 
@@ -256,23 +259,27 @@ def _teardown_watchdog(limit_s: float):
     call that holds the GIL, so no Python thread can step in. A separate process sends SIGINT
     after limit_s, and SIGINT is set back to its default action first: the node, whose last
     messages are out and acknowledged by then, ends as terminated by the stop signal it was
-    sent (status -SIGINT), saying why on stderr. Killed as soon as the teardown returns."""
+    sent (status -SIGINT), saying why on stderr. Killed as soon as the teardown returns. From
+    here on a second SIGINT ends the process at once (whoever stops a node sends one: see
+    stop_process); SIGTERM keeps its handler."""
     import subprocess
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    pid = os.getpid()
     message = (f"[WARN] DDS teardown still running after {limit_s:g} s (a Fast DDS deadlock at entity deletion); "
                "ending the process by SIGINT")
-    return subprocess.Popen(["/bin/sh", "-c", f'sleep {limit_s:g}; echo "{message}" >&2; kill -INT {os.getpid()}'],
-                            stdin=subprocess.DEVNULL)
+    return subprocess.Popen(["/bin/sh", "-c", f'sleep {limit_s:g}; kill -0 {pid} 2>/dev/null && '
+                             f'{{ echo "{message}" >&2; kill -INT {pid}; }}'], stdin=subprocess.DEVNULL,
+                            start_new_session=True)
 
 
-def stop_process(proc, timeout_s: float = 10.0) -> int:
-    """SIGINT a node process (its `finally:` teardown runs), SIGKILL it if it does not end
-    within timeout_s; returns its exit status."""
+def stop_process(proc, timeout_s: float = 10.0, signaled: bool = False) -> int:
+    """SIGINT a node process (its `finally:` teardown runs) unless `signaled` (sent already:
+    one SIGINT only, a second one during the teardown ends it at once), SIGKILL it if it does
+    not end within timeout_s; returns its exit status."""
     import subprocess
 
-    if proc.poll() is None:
+    if proc.poll() is None and not signaled:
         proc.send_signal(signal.SIGINT)
     try:
         return proc.wait(timeout=timeout_s)

@@ -234,7 +234,7 @@ def run_encounter(scenario: str, *, time_scale: float = 20.0, weights: str = "",
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
         for p in procs.values():
-            stop_process(p)
+            stop_process(p, signaled=True)
         for f in logs.values():
             f.close()
         node.destroy_node()
