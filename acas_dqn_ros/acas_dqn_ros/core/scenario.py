@@ -16,6 +16,7 @@ import yaml
 
 from .actions import COC
 from .advisor import INITIAL_MODE, Advisor
+from .config import EncounterModelConfig
 from .evaluate import INTRUDER_KINDS, EncounterSetConfig, IntruderModel, make_encounter_set
 from .model import EncounterModel
 from .timing import PeriodClock
@@ -99,7 +100,8 @@ def scenario_names() -> list[str]:
     return sorted(p.stem for p in (config_dir() / "scenarios").glob("*.yaml"))
 
 
-def _aircraft(spec: dict, where: str, max_rate_mps: float = 5.0) -> AircraftSpec:
+def _aircraft(spec: dict, where: str,
+              max_rate_mps: float = EncounterModelConfig().vertical_rate_max_mps) -> AircraftSpec:
     try:
         level_off = spec.get("level_off_m")
         out = AircraftSpec(str(spec["id"]), float(spec["x_m"]), float(spec["y_m"]), float(spec["heading_deg"]),
