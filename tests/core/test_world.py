@@ -15,6 +15,7 @@ from acas_dqn_ros.core.world import (
     period_min_separation,
     relative_states_at,
     relative_to,
+    vertical_at,
 )
 
 
@@ -94,6 +95,21 @@ def test_vectorized_relative_states_match_the_single_ones():
     got = relative_states_at(own, intruders, 10.4)
     for row, intruder in zip(got, intruders):
         np.testing.assert_allclose(row, relative_to(own.at(10.4), intruder.at(10.4)), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("own_known", [True, False])
+def test_vectorized_vertical_inputs_match_the_single_ones(own_known):
+    rng = np.random.default_rng(6)
+    own = Kinematics(10.0, 0.0, 0.0, 0.0, 14.0, 95.0, -1.5, own_known)
+    intruders = [Kinematics(10.0 - rng.uniform(0, 1), 500.0, 0.0, 0.0, 15.0, rng.uniform(0, 300),
+                            rng.uniform(-4, 4), bool(i % 3)) for i in range(12)]
+    h, vz_own, vz_int = vertical_at(own, intruders, 10.4)
+    for k, intruder in enumerate(intruders):
+        both = intruder.altitude_known and own_known
+        want = intruder.at(10.4).z_m - own.at(10.4).z_m if both else np.nan
+        np.testing.assert_allclose(h[k], want, rtol=0, atol=1e-9)
+        assert vz_int[k] == (intruder.vz_mps if intruder.altitude_known else 0.0)
+        assert vz_own[k] == (-1.5 if own_known else 0.0)
 
 
 @pytest.mark.parametrize("kind", ["random_turn", "manoeuvre"])

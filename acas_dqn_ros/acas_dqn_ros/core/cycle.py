@@ -163,7 +163,7 @@ class AdvisoryCycle:
             self.refused.extend(f"{who[:64]}: {p}" for p in problems)
             return None
         self.last_stamp[who] = report.t_s
-        speed = float(np.clip(report.speed_mps, *self.model_speed))
+        speed = min(max(float(report.speed_mps), self.model_speed[0]), self.model_speed[1])
         known = not report.altitude_unknown
         return Kinematics(report.t_s, report.x_m, report.y_m, report.heading_rad, speed,
                           float(report.z_m) if known else 0.0, float(report.vz_mps) if known else 0.0, known)

@@ -65,12 +65,14 @@ class VerticalPlan:
 
 def vertical_at(own: Kinematics, intruders: list[Kinematics], t_s: float):
     """(h (N,), vz_own, vz_int (N,)) of intruders at t_s: intruder minus ownship altitude
-    (NaN when either altitude is unknown) and the vertical rates."""
-    o = own.at(t_s)
-    h = np.array([(i.at(t_s).z_m - o.z_m) if (i.altitude_known and o.altitude_known) else np.nan
-                  for i in intruders], dtype=np.float64)
-    vz_int = np.array([i.vz_mps if i.altitude_known else 0.0 for i in intruders], dtype=np.float64)
-    return h, np.full(len(intruders), o.vz_mps if o.altitude_known else 0.0), vz_int
+    (NaN when either altitude is unknown) and the vertical rates (vectorized
+    `intruder.at(t_s).z_m - own.at(t_s).z_m`: the advisory cycle runs it for every intruder)."""
+    k = np.array([[i.t_s, i.z_m, i.vz_mps, i.altitude_known] for i in intruders], dtype=np.float64).reshape(-1, 4)
+    known = (k[:, 3] > 0.0) & own.altitude_known
+    z_own = own.z_m + own.vz_mps * (t_s - own.t_s)
+    h = np.where(known, k[:, 1] + k[:, 2] * (t_s - k[:, 0]) - z_own, np.nan)
+    vz_int = np.where(k[:, 3] > 0.0, k[:, 2], 0.0)
+    return h, np.full(len(intruders), own.vz_mps if own.altitude_known else 0.0), vz_int
 
 
 def noise_stream(seed: int, aircraft_index: int) -> np.random.Generator:
