@@ -65,6 +65,21 @@ class Rig(StateFeeder):
         assert self.node.spin_until(lambda: len(fresh()) >= n, timeout), self.proc.output()[-3000:]
         return fresh()[:n]
 
+    def first(self, predicate, since_s: float, timeout: float = 20.0):
+        """The first advisory of a cycle that can have seen a message sent at since_s and
+        satisfies predicate: waits for the event itself, not for a number of cycles (a
+        loaded machine can take a few cycles to deliver a stream that has just matched)."""
+        start = len(self.advisories)
+
+        def found():
+            return next((m for _, m in self.advisories[start:]
+                         if stamp_s(m) >= since_s - PERIOD_S and predicate(m)), None)
+
+        ok = self.node.spin_until(lambda: found() is not None, timeout)
+        assert ok, ([(m.valid, m.reason[:200], list(m.intruder_ids)) for _, m in self.advisories[start:][-5:]],
+                    self.proc.output()[-2000:])
+        return found()
+
 
 def stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
@@ -135,13 +150,11 @@ def test_fuzzed_inputs_flag_the_cycle_and_never_kill_the_node(fuzz_rig, case):
     msg = rig.state(aircraft_id, stamp_s=stamp, frame=frame, **kwargs)
     t_sent = rig.now_s()
     (rig.pub_own if who == "ownship" else rig.pub_int).publish(msg)
-    got = rig.next_advisories(4, since_s=t_sent)
-    flagged = [m for m in got if not m.valid and expected in m.reason]
-    assert flagged, ([(m.valid, m.reason) for m in got], rig.proc.output()[-1500:])
-    assert all(m.code == m.INVALID and math.isnan(m.commanded_bank_deg) for m in flagged)
+    flagged = rig.first(lambda m: not m.valid and expected in m.reason, since_s=t_sent, timeout=10.0)
+    assert flagged.code == flagged.INVALID and math.isnan(flagged.commanded_bank_deg)
     assert rig.proc.alive(), rig.proc.output()[-3000:]
     # and the node recovers: good inputs give valid advisories again
-    assert any(m.valid for m in rig.next_advisories(3, since_s=rig.now_s()))
+    rig.first(lambda m: m.valid, since_s=rig.now_s())
 
 
 def test_valid_advisory_content(test_node, start_node):
@@ -167,7 +180,7 @@ def test_missing_topics_are_reported(test_node, start_node):
     assert not m.valid
     assert "no ownship state received" in m.reason and "no intruder state received" in m.reason
     rig.feed_ownship = rig.feed_intruder = True
-    assert any(a.valid for a in rig.next_advisories(4, since_s=rig.now_s()))
+    rig.first(lambda m: m.valid, since_s=rig.now_s())
     rig.feed_ownship = False  # the ownship topic goes silent: max_state_age_s (1 s) later it is stale
     t_silent = rig.now_s()
     stale = lambda m: not m.valid and "ownship state" in m.reason and "old" in m.reason  # noqa: E731
@@ -362,12 +375,9 @@ def test_all_traffic_in_one_array_message(test_node, start_node):
         pub.publish(arr)
 
     test_node.create_timer(0.05, feed_array)
-    t0 = rig.now_s()
-    got = rig.next_advisories(3, since_s=t0 + 2 * PERIOD_S)
-    ok = [m for m in got if m.valid]
-    assert ok and list(ok[-1].intruder_ids) == ["intruder_a", "intruder_b", "intruder_c"], [
-        (m.valid, m.reason, list(m.intruder_ids)) for m in got]
+    # the first valid advisory once the node hears both streams: every intruder of the array in it
+    first_valid = rig.first(lambda m: m.valid, since_s=rig.now_s())
+    assert list(first_valid.intruder_ids) == ["intruder_a", "intruder_b", "intruder_c"], first_valid
     bad["value"] = True
-    t1 = rig.now_s()
-    flagged = [m for m in rig.next_advisories(3, since_s=t1 + PERIOD_S) if not m.valid]
-    assert flagged and "intruder_bad: non-finite position.x" in flagged[0].reason
+    flagged = rig.first(lambda m: not m.valid and "intruder_bad" in m.reason, since_s=rig.now_s() + PERIOD_S)
+    assert "intruder_bad: non-finite position.x" in flagged.reason, flagged.reason

@@ -2,8 +2,8 @@
 the core model flying the same scenario with the same noise streams.
 
 Tolerance: the graph and the core reference must agree on the minimum separation within
-1 m (the ROS monitor samples at 10 Hz and interpolates linearly between samples; the
-advisories themselves must be identical, period by period).
+1 m (the ROS monitor measures each period exactly from the states it receives, as the core
+does; the advisories themselves must be identical, period by period).
 """
 from __future__ import annotations
 

@@ -23,8 +23,15 @@ NODE = textwrap.dedent("""
     class Probe(Node):
         def __init__(self):
             super().__init__("teardown_probe")
-            self.create_timer(0.05, lambda: None)
-            print("spinning", flush=True)
+            self.told = False
+            self.create_timer(0.05, self.tick)
+
+        def tick(self):
+            # said from a callback: the node is spinning (a SIGINT before that ends the
+            # process before the node exists, and there is no teardown to test)
+            if not self.told:
+                self.told = True
+                print("spinning", flush=True)
 
         def destroy_node(self):
             if sys.argv[1] == "hang":

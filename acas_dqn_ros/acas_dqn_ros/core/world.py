@@ -12,6 +12,7 @@ scenario flown in the ROS graph and the same scenario flown here see the same dr
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -229,22 +230,135 @@ def closest_approach(own: Kinematics, intruder: Kinematics) -> tuple[float, floa
     return t, float(np.hypot(*(p + v * max(t, 0.0))))
 
 
-def separation_between(own0: Kinematics, int0: Kinematics, own1: Kinematics, int1: Kinematics,
-                       clock: PeriodClock) -> float:
-    """Exact smallest separation between two samples of the same two aircraft (each pair at
-    one time): both fly straight except at period boundaries, so the interval is split at
-    the boundary and each straight piece is measured. A gap of more than one boundary has
-    no exact path: the samples and the boundary are measured instead."""
-    points = [(int0.x_m - own0.x_m, int0.y_m - own0.y_m)]
-    t_b = clock.next_boundary_after(own0.t_s)
-    if own0.t_s < t_b < own1.t_s:
-        a, b = int0.at(t_b), own0.at(t_b)  # flown straight until the boundary
-        points.append((a.x_m - b.x_m, a.y_m - b.y_m))
-        if own1.t_s > t_b + clock.period_s:
-            points.append((int1.x_m - own1.x_m, int1.y_m - own1.y_m))
-            return float(min(np.hypot(*q) for q in points))
-    points.append((int1.x_m - own1.x_m, int1.y_m - own1.y_m))
-    return float(min(segment_min_distance(p[0], p[1], q[0] - p[0], q[1] - p[1]) for p, q in zip(points, points[1:])))
+@dataclass(frozen=True)
+class SeparationFigures:
+    """One intruder's separation over a stretch of straight flight (or the smallest over
+    many): horizontal range, the NMAC cylinder's range (inf: never within its height), the
+    vertical separation (an unknown altitude counts as 0: co-altitude), and whether the
+    loss-of-separation cylinder was entered."""
+
+    range_m: float = math.inf
+    nmac_range_m: float = math.inf
+    vertical_m: float = math.inf
+    loss_of_separation: bool = False
+
+    def merged(self, other: "SeparationFigures") -> "SeparationFigures":
+        return SeparationFigures(min(self.range_m, other.range_m), min(self.nmac_range_m, other.nmac_range_m),
+                                 min(self.vertical_m, other.vertical_m),
+                                 self.loss_of_separation or other.loss_of_separation)
+
+
+def straight_figures(own: Kinematics, intruder: Kinematics, duration_s: float, limits: "SeparationLimits"
+                     ) -> SeparationFigures:
+    """The figures while both fly straight for duration_s from the same time (exact)."""
+    p, v = relative_motion(own, intruder)
+    known = own.altitude_known and intruder.altitude_known
+    h0 = intruder.z_m - own.z_m if known else 0.0
+    dh = (intruder.vz_mps - own.vz_mps) * duration_s if known else 0.0
+    dx, dy = v[0] * duration_s, v[1] * duration_s
+    h1 = h0 + dh
+    return SeparationFigures(
+        float(segment_min_distance(p[0], p[1], dx, dy)),
+        float(window_min_distance(p[0], p[1], dx, dy, h0, dh, limits.nmac_vertical_m)),
+        0.0 if h0 * h1 <= 0.0 else min(abs(h0), abs(h1)),
+        bool(window_min_distance(p[0], p[1], dx, dy, h0, dh, limits.los_vertical_m) < limits.los_m))
+
+
+@dataclass(frozen=True)
+class SeparationLimits:
+    """The cylinders an encounter is judged by (m)."""
+
+    los_m: float
+    nmac_vertical_m: float
+    los_vertical_m: float
+
+
+class EncounterSeparation:
+    """Exact separation figures of an encounter from aircraft states as they arrive, in any
+    order and with any gaps inside a period: every aircraft flies straight through a period,
+    so any one state of each aircraft in a period gives that period's whole path, and each
+    (intruder, period) is measured once, when the last of the two states arrives. The same
+    measure as `core.scenario.fly_scenario` (each period from its start, for dt)."""
+
+    def __init__(self, clock: PeriodClock, start_s: float, end_s: float | None, limits: SeparationLimits):
+        self.clock, self.limits = clock, limits
+        self.first = clock.index_at(start_s)
+        self.last = None if end_s is None else clock.index_at(end_s) - 1  # the period ending at end_s
+        self.own: dict[int, Kinematics] = {}
+        self.intruders: dict[str, dict[int, Kinematics]] = {}
+        self.periods: dict[str, dict[int, SeparationFigures]] = {}
+        self._below: dict[str, tuple[int, SeparationFigures]] = {}
+
+    def _period(self, kin: Kinematics) -> int | None:
+        k = self.clock.index_at(kin.t_s)
+        if k < self.first or (self.last is not None and k > self.last):
+            return None
+        return k
+
+    def offer_ownship(self, kin: Kinematics) -> None:
+        k = self._period(kin)
+        if k is not None:
+            self.own.setdefault(k, kin)
+            for iid in self.intruders:
+                self._measure(iid, k)
+
+    def offer_intruder(self, iid: str, kin: Kinematics) -> None:
+        self.periods.setdefault(iid, {})
+        k = self._period(kin)
+        if k is not None:
+            self.intruders.setdefault(iid, {}).setdefault(k, kin)
+            self._measure(iid, k)
+
+    def _pair_at_start(self, iid: str, k: int):
+        own, intr = self.own.get(k), self.intruders.get(iid, {}).get(k)
+        if own is None or intr is None:
+            return None
+        t_k = self.clock.start_of(k)
+        return own.at(t_k), intr.at(t_k)
+
+    def _measure(self, iid: str, k: int) -> None:
+        if k in self.periods[iid]:
+            return
+        pair = self._pair_at_start(iid, k)
+        if pair is not None:
+            fig = self.periods[iid][k] = straight_figures(*pair, self.clock.period_s, self.limits)
+            below = self._below.get(iid)
+            if below is not None and k < below[0]:  # a late state of a period already behind
+                self._below[iid] = (below[0], below[1].merged(fig))
+
+    def _merged_below(self, iid: str, k_now: int) -> SeparationFigures:
+        # recomputed once per period (a node asks every sample; encounters can run for hours)
+        below = self._below.get(iid)
+        if below is None or below[0] != k_now:
+            out = SeparationFigures()
+            for k, fig in self.periods.get(iid, {}).items():
+                if k < k_now:
+                    out = out.merged(fig)
+            below = self._below[iid] = (k_now, out)
+        return below[1]
+
+    def figures(self, iid: str, until_s: float | None = None) -> SeparationFigures:
+        """The smallest figures of one intruder over the periods measured (until_s: only up
+        to that time, the period in progress measured from its start to until_s)."""
+        if until_s is None:
+            out = SeparationFigures()
+            for fig in self.periods.get(iid, {}).values():
+                out = out.merged(fig)
+            return out
+        k_now = self.clock.index_at(until_s)
+        out = self._merged_below(iid, k_now)
+        pair = self._pair_at_start(iid, k_now) if k_now in self.periods.get(iid, {}) else None
+        if pair is not None:
+            out = out.merged(straight_figures(*pair, until_s - self.clock.start_of(k_now), self.limits))
+        return out
+
+    def intruder_at(self, iid: str, t_s: float) -> Kinematics | None:
+        """The intruder at t_s from its state in t_s's period (None: none of that period yet)."""
+        kin = self.intruders.get(iid, {}).get(self.clock.index_at(t_s))
+        return None if kin is None else kin.at(t_s)
+
+    def measured_ids(self) -> list[str]:
+        return sorted(iid for iid, p in self.periods.items() if p)
 
 
 def world_tracks(states: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:

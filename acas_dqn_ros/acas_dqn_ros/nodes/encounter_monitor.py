@@ -35,8 +35,7 @@ from ..core.config import EncounterModelConfig
 from ..core.evaluate import alert_statistics
 from ..core.scenario import load_scenario
 from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
-from ..core.vertical import window_min_distance
-from ..core.world import Kinematics, closest_approach, separation_between
+from ..core.world import EncounterSeparation, Kinematics, SeparationFigures, SeparationLimits, closest_approach
 from ..qos import ADVISORY_SUB_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
 
 
@@ -87,13 +86,10 @@ class EncounterMonitor(Node):
         self.own: Kinematics | None = None
         self.own_id = "ownship"
         self.intruders: dict[str, Kinematics] = {}
-        self.prev: dict[str, tuple[Kinematics, Kinematics]] = {}
-        self.min_sep: dict[str, float] = {}
+        self.separation = EncounterSeparation(
+            self.periods, self.start_s, self.start_s + self.duration_s if self.duration_s > 0 else None,
+            SeparationLimits(self.r_min_m, self.nmac_vertical_m, self.los_vertical_m))
         self.tracks: dict[str, list[tuple[float, float, float]]] = {"ownship": []}
-        self.prev_cyl: dict[str, tuple[float, float, float, float]] = {}
-        self.min_cyl: dict[str, float] = {}
-        self.min_vertical: dict[str, float] = {}
-        self.los_seen = False
         self.advisories: list[dict] = []
         self.finished = False
         self.done = False  # run_node stops spinning once set
@@ -121,6 +117,8 @@ class EncounterMonitor(Node):
         kin = self._kin(msg)
         if kin is not None and msg.aircraft_id and not self.finished:
             self.intruders[msg.aircraft_id] = kin
+            self.separation.offer_intruder(msg.aircraft_id, kin)
+            self._finish_when_all_past_end()
 
     def _on_advisory(self, msg: Advisory) -> None:
         t = stamp_to_s(msg.header.stamp)
@@ -137,6 +135,15 @@ class EncounterMonitor(Node):
             self.last_status.advisories_received = 1
             self.pub_status.publish(self.last_status)
 
+    def _finish_when_all_past_end(self) -> None:
+        """The encounter ends once every aircraft has a state past its end: each stream's
+        states of the last period are in (streams arrive in their own order; the timer's
+        fallback ends it if one never comes)."""
+        end_s = self.start_s + self.duration_s
+        if (not self.finished and self.duration_s > 0 and self.own is not None and self.own.t_s > end_s + 1e-9
+                and all(k.t_s > end_s + 1e-9 for k in self.intruders.values())):
+            self.finish()
+
     def _on_own(self, msg: AircraftState) -> None:
         own = self._kin(msg)
         if own is None or self.finished:
@@ -146,51 +153,38 @@ class EncounterMonitor(Node):
         if own.t_s < self.start_s:
             return
         if self.duration_s > 0 and own.t_s > end_s + 1e-9:
-            self.finish()  # the boundary state at end_s has been seen (or never comes)
+            self._finish_when_all_past_end()
             return
+        self.separation.offer_ownship(own)
         status = EncounterStatus()
         s_to_stamp(own.t_s, status.header.stamp)
         status.header.frame_id = self.frame_id
         status.ownship_id = self.own_id
         self.tracks["ownship"].append((own.x_m, own.y_m, own.z_m))
+        so_far = {}
         for iid, intr in sorted(self.intruders.items()):
-            at = intr.at(own.t_s)
+            # the exact figures up to now (self.separation); the sample itself only for the
+            # instantaneous range and the closest-approach prediction
+            fig = so_far[iid] = self.separation.figures(iid, until_s=own.t_s)
+            if not math.isfinite(fig.range_m):
+                continue  # no state of this intruder in a period the ownship has flown yet
+            at = self.separation.intruder_at(iid, own.t_s) or intr.at(own.t_s)
             rng = math.hypot(at.x_m - own.x_m, at.y_m - own.y_m)
             known = at.altitude_known and own.altitude_known
             h = at.z_m - own.z_m if known else 0.0
-            prev = self.prev_cyl.get(iid)
-            if prev is not None and own.t_s >= prev[0]:
-                # the straight piece between two samples, inside the NMAC cylinder's height
-                d_cyl = float(window_min_distance(prev[1], prev[2], at.x_m - own.x_m - prev[1], at.y_m - own.y_m - prev[2],
-                                                  prev[3], h - prev[3], self.nmac_vertical_m))
-            else:
-                d_cyl = rng if abs(h) < self.nmac_vertical_m else math.inf
-            self.prev_cyl[iid] = (own.t_s, at.x_m - own.x_m, at.y_m - own.y_m, h)
-            self.min_cyl[iid] = min(self.min_cyl.get(iid, math.inf), d_cyl)
-            self.min_vertical[iid] = min(self.min_vertical.get(iid, math.inf), abs(h))
-            # Extrapolation is exact only inside one period (speeds step at boundaries):
-            # the minimum is advanced from state pairs in the same period.
-            if self.periods.straight_between(intr.t_s, own.t_s):
-                sep = rng
-                if iid in self.prev and own.t_s > self.prev[iid][0].t_s:
-                    sep = separation_between(*self.prev[iid], own, at, self.periods)
-                self.prev[iid] = (own, at)
-                self.min_sep[iid] = min(self.min_sep.get(iid, math.inf), sep)
-            elif iid not in self.min_sep:
-                continue
             self.tracks.setdefault(iid, []).append((at.x_m, at.y_m, at.z_m))
             t_cpa, d_cpa = closest_approach(own, at)
-            item = IntruderSeparation(intruder_id=iid, range_m=rng, min_range_m=self.min_sep[iid],
+            item = IntruderSeparation(intruder_id=iid, range_m=rng, min_range_m=fig.range_m,
                                       time_to_cpa_s=t_cpa, cpa_distance_m=d_cpa,
-                                      vertical_m=h if known else math.nan, min_nmac_range_m=self.min_cyl[iid],
+                                      vertical_m=h if known else math.nan, min_nmac_range_m=fig.nmac_range_m,
                                       loss_of_separation=rng < self.r_min_m and abs(h) < self.los_vertical_m,
                                       nmac=rng < self.nmac_m and abs(h) < self.nmac_vertical_m)
             status.intruders.append(item)
-        overall = min(self.min_sep.values(), default=math.inf)
-        status.min_separation_m = overall
-        status.loss_of_separation = any(i.loss_of_separation for i in status.intruders) or self.los_seen
-        status.nmac = min(self.min_cyl.values(), default=math.inf) < self.nmac_m
-        self.los_seen = status.loss_of_separation
+        measured = [f for f in so_far.values() if math.isfinite(f.range_m)]
+        status.min_separation_m = min((f.range_m for f in measured), default=math.inf)
+        status.loss_of_separation = any(i.loss_of_separation for i in status.intruders) or any(
+            f.loss_of_separation for f in measured)
+        status.nmac = min((f.nmac_range_m for f in measured), default=math.inf) < self.nmac_m
         status.advisories_received = len(self.advisories)
         self.pub_status.publish(status)
         self.last_status = status
@@ -230,7 +224,7 @@ class EncounterMonitor(Node):
         text = self._marker("advisory", 0, Marker.TEXT_VIEW_FACING, advisory_rgb(code, valid), 80.0, stamp)
         text.pose.position.x, text.pose.position.y, text.pose.position.z = own.x_m, own.y_m + 150.0, own.z_m + 50.0
         text.text = advisory_label(code, valid) + \
-            f"  sep {min(self.min_sep.values(), default=float('nan')):.0f} m"
+            f"  sep {self._overall().range_m:.0f} m"
         arr.markers.append(text)
         return arr
 
@@ -239,20 +233,27 @@ class EncounterMonitor(Node):
         if not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s + 2.0:
             self.finish()
 
+    def _overall(self) -> SeparationFigures:
+        out = SeparationFigures()
+        for iid in self.separation.measured_ids():
+            out = out.merged(self.separation.figures(iid))
+        return out
+
     def summary(self) -> dict:
         codes = np.array([a["code"] for a in self.advisories if a["valid"] and a["code"] < NUM_ACTIONS],
                          dtype=np.int64)
         stats = alert_statistics(codes)  # the evaluator's definitions
-        overall = min(self.min_sep.values(), default=math.inf)
-        cylinder = min(self.min_cyl.values(), default=math.inf)
+        per = {iid: self.separation.figures(iid) for iid in self.separation.measured_ids()}
+        overall = self._overall()
+        finite = lambda v: round(v, 2) if math.isfinite(v) else None  # noqa: E731
         return {
             "scenario": self.scenario,
-            "min_separation_m": {k: round(v, 2) for k, v in self.min_sep.items()},
-            "overall_min_separation_m": round(overall, 2) if math.isfinite(overall) else None,
-            "min_nmac_range_m": {k: (round(v, 2) if math.isfinite(v) else None) for k, v in self.min_cyl.items()},
-            "min_vertical_separation_m": {k: round(v, 2) for k, v in self.min_vertical.items()},
-            "loss_of_separation": self.los_seen,
-            "nmac": cylinder < self.nmac_m,
+            "min_separation_m": {k: round(f.range_m, 2) for k, f in per.items()},
+            "overall_min_separation_m": finite(overall.range_m),
+            "min_nmac_range_m": {k: finite(f.nmac_range_m) for k, f in per.items()},
+            "min_vertical_separation_m": {k: round(f.vertical_m, 2) for k, f in per.items()},
+            "loss_of_separation": overall.loss_of_separation,
+            "nmac": overall.nmac_range_m < self.nmac_m,
             "advisories_issued": len(self.advisories),
             "invalid_advisories": sum(1 for a in self.advisories if not a["valid"]),
             "alert_onsets": int(stats["onsets"][0]),
