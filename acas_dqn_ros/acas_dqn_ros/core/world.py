@@ -248,22 +248,6 @@ class SeparationFigures:
                                  self.loss_of_separation or other.loss_of_separation)
 
 
-def straight_figures(own: Kinematics, intruder: Kinematics, duration_s: float, limits: "SeparationLimits"
-                     ) -> SeparationFigures:
-    """The figures while both fly straight for duration_s from the same time (exact)."""
-    p, v = relative_motion(own, intruder)
-    known = own.altitude_known and intruder.altitude_known
-    h0 = intruder.z_m - own.z_m if known else 0.0
-    dh = (intruder.vz_mps - own.vz_mps) * duration_s if known else 0.0
-    dx, dy = v[0] * duration_s, v[1] * duration_s
-    h1 = h0 + dh
-    return SeparationFigures(
-        float(segment_min_distance(p[0], p[1], dx, dy)),
-        float(window_min_distance(p[0], p[1], dx, dy, h0, dh, limits.nmac_vertical_m)),
-        0.0 if h0 * h1 <= 0.0 else min(abs(h0), abs(h1)),
-        bool(window_min_distance(p[0], p[1], dx, dy, h0, dh, limits.los_vertical_m) < limits.los_m))
-
-
 @dataclass(frozen=True)
 class SeparationLimits:
     """The cylinders an encounter is judged by (m)."""
@@ -271,6 +255,20 @@ class SeparationLimits:
     los_m: float
     nmac_vertical_m: float
     los_vertical_m: float
+
+
+def straight_figures(own: Kinematics, intruder: Kinematics, duration_s: float, limits: SeparationLimits
+                     ) -> SeparationFigures:
+    """The figures while both fly straight for duration_s from the same time (exact): the
+    period measures above, over duration_s, and the vertical separation's minimum."""
+    known = own.altitude_known and intruder.altitude_known
+    h0 = intruder.z_m - own.z_m if known else 0.0
+    h1 = h0 + (intruder.vz_mps - own.vz_mps) * duration_s if known else 0.0
+    return SeparationFigures(
+        period_min_separation(own, intruder, duration_s),
+        period_cylinder_separation(own, intruder, duration_s, limits.nmac_vertical_m),
+        0.0 if h0 * h1 <= 0.0 else min(abs(h0), abs(h1)),
+        period_cylinder_separation(own, intruder, duration_s, limits.los_vertical_m) < limits.los_m)
 
 
 class EncounterSeparation:
