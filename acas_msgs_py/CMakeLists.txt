@@ -51,6 +51,7 @@ endforeach()
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/AircraftState.msg"
   "msg/AircraftStateArray.msg"
+  "msg/TrackStatus.msg"
   "msg/Advisory.msg"
   "msg/IntruderSeparation.msg"
   "msg/EncounterStatus.msg"

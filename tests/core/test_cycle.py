@@ -9,8 +9,8 @@ import pytest
 
 from acas_dqn_ros.core.actions import COC
 from acas_dqn_ros.core.advisor import INITIAL_MODE, NEXT_MODE, Advisor, mode_by_name
-from acas_dqn_ros.core.cycle import (INVALID_CODE, MAX_REASON_CHARS, AdvisoryCycle, CycleLimits, StateReport,
-                                     bounded_reason, check_report)
+from acas_dqn_ros.core.cycle import (INVALID_CODE, MAX_REASON_CHARS, TRACK_COASTING, TRACK_NOT_USED, TRACK_USED,
+                                     AdvisoryCycle, CycleLimits, StateReport, bounded_reason, check_report)
 from acas_dqn_ros.core.policy import QNetworkPolicy, default_weights_path
 from acas_dqn_ros.core.timing import PeriodClock
 from acas_dqn_ros.core.world import Kinematics, relative_states_at
@@ -76,10 +76,11 @@ def test_a_cycle_times_out_after_max_wait(advisor):
     result = cy.step(10.5)  # waited max_wait_s: runs on the states it has (0.1 s old: usable)
     assert result.valid and result.t_s == 10.0
     cy.offer_ownship(own(10.2), 10.6)
-    result = cy.step(15.5)  # the intruder stopped at 9.9: 5.1 s old at 15
-    assert not result.valid and "intruder_1: state 5.10 s old (max 1.0 s)" in result.reason
-    assert "ownship state 4.80 s old" in result.reason and result.code == INVALID_CODE
-    assert np.isnan(result.q_values).all()
+    result = cy.step(15.5)  # the ownship stopped at 10.2: 4.8 s old at 15; the intruder at 9.9
+    assert not result.valid and result.reason == "ownship state 4.80 s old (max 1.0 s)"
+    assert result.code == INVALID_CODE and np.isnan(result.q_values).all()
+    (track,) = result.tracks  # an invalid advisory still says what it holds of each track
+    assert track.status == TRACK_COASTING and track.age_s == pytest.approx(5.1) and math.isnan(track.range_m)
 
 
 def test_a_paused_clock_skips_ahead_instead_of_replaying_every_missed_cycle(advisor):
@@ -126,7 +127,7 @@ def test_the_mode_is_carried_and_starts_from_the_initial_mode(advisor):
         modes.append(result.mode)
 
 
-def test_every_problem_is_in_the_reason_and_the_next_good_cycle_recovers(advisor):
+def test_every_ownship_problem_is_in_the_reason_and_the_next_good_cycle_recovers(advisor):
     cy = make_cycle(advisor, period_s=1.0)
     assert cy.step(9.9) is None
     assert not cy.offer_ownship(own(9.9, frame="odom", x=math.nan, speed=-3.0), 9.9)
@@ -134,12 +135,18 @@ def test_every_problem_is_in_the_reason_and_the_next_good_cycle_recovers(advisor
     assert not cy.offer_intruder(intruder(9.9, aircraft_id=""), 9.9)
     result = cy.step(10.5)
     for expected in ("ownship: unknown frame 'odom'", "ownship: non-finite position.x", "ground speed -3 m/s outside",
-                     "intruder_1: position.y 1e+300 m beyond", "intruder_1: non-finite heading_rad",
-                     "empty aircraft_id", "no ownship state received", "no intruder state received"):
+                     "no ownship state received"):
         assert expected in result.reason, result.reason
+    assert "intruder_1" not in result.reason and "aircraft_id" not in result.reason  # intruders never invalidate
+    (track,) = result.tracks
+    assert track.status == TRACK_NOT_USED and "position.y 1e+300 m beyond" in track.reason
+    assert "non-finite heading_rad" in track.reason and track.refused_reports == 1
+    refused = cy.counters.refused
+    assert refused["empty aircraft_id"] == 1 and refused["non-finite value"] == 2 and refused["unknown frame"] == 1
     cy.offer_ownship(own(11.0), 11.0)
     cy.offer_intruder(intruder(11.0), 11.0)
-    assert cy.step(11.0).valid  # refused inputs are reported once, by the cycle after them
+    result = cy.step(11.0)
+    assert result.valid and [t.status for t in result.tracks] == [TRACK_USED]  # the track recovers on a good report
 
 
 def test_stamps_out_of_order_or_from_the_future_are_refused(advisor):
@@ -148,8 +155,12 @@ def test_stamps_out_of_order_or_from_the_future_are_refused(advisor):
     assert not cy.offer_ownship(own(9.5), 10.0)
     assert not cy.offer_intruder(intruder(11.0), 10.0)
     assert cy.offer_intruder(intruder(10.4), 10.0)
-    reason = cy.run(10.0).reason
-    assert "ownship: out-of-order stamp 9.500 s" in reason and "intruder_1: stamp 11.000 s ahead" in reason
+    assert not cy.offer_intruder(intruder(10.2), 10.0)  # older than the newest accepted: dropped, counted
+    result = cy.run(10.0)
+    assert "ownship: out-of-order stamp 9.500 s" in result.reason and "intruder" not in result.reason
+    assert cy.counters.refused["stamp in the future"] == 1 and cy.counters.refused["out-of-order stamp"] == 2
+    (track,) = result.tracks  # refused twice, but its newest report (10.4) was good
+    assert track.refused_reports == 2 and track.status == TRACK_USED and track.reason == ""
 
 
 def test_speeds_slightly_outside_the_model_are_clipped_beyond_refused(advisor):
@@ -160,24 +171,152 @@ def test_speeds_slightly_outside_the_model_are_clipped_beyond_refused(advisor):
 
 
 def test_an_intruder_unheard_for_its_timeout_leaves(advisor):
-    cy = make_cycle(advisor, period_s=1.0, intruder_timeout_s=3.0, max_state_age_s=5.0)
+    cy = make_cycle(advisor, period_s=1.0, intruder_timeout_s=3.0, coast_limit_s=2.0, max_state_age_s=0.5)
     cy.offer_ownship(own(10.0), 10.0)
     cy.offer_intruder(intruder(10.0), 10.0)
-    cy.offer_intruder(intruder(10.0, "intruder_2", x=-3000.0), 10.0)
+    cy.offer_intruder(intruder(10.0, "intruder_2", x=-2000.0), 10.0)
     assert cy.step(10.0).intruder_ids == ("intruder_1", "intruder_2")
     seen = []
     for t in (11.0, 12.0, 13.0):
         cy.offer_ownship(own(t), t)
         cy.offer_intruder(intruder(t), t)
         at_once = cy.step(t)
-        assert (at_once is None) == (t < 13.0)  # waits for intruder_2 until it is past its timeout
+        assert (at_once is None) == (t == 11.0)  # waits for intruder_2 once; a track that missed an update, not
         seen.append(at_once or cy.step(t + 0.5))
     assert [r.intruder_ids for r in seen] == [("intruder_1", "intruder_2")] * 2 + [("intruder_1",)]
+    status = [{t.aircraft_id: t.status for t in r.tracks}.get("intruder_2") for r in seen]
+    assert status == [TRACK_COASTING, TRACK_COASTING, None]  # coasting to 2 s, then gone at its 3 s timeout
     assert all(r.valid for r in seen)
-    cy.intruders.clear()
+    cy.tracks.clear()
     cy.offer_ownship(own(14.0), 14.0)
     result = cy.step(14.5)  # every intruder gone: COC, the mode resets
     assert result.valid and result.code == COC and result.mode == INITIAL_MODE and result.intruder_ids == ()
+
+
+def test_no_traffic_is_a_valid_coc_that_diagnostics_can_tell_apart(advisor):
+    cy = make_cycle(advisor, period_s=1.0)
+    cy.offer_ownship(own(10.0), 10.0)
+    result = cy.run(10.0)
+    assert result.valid and result.code == COC and result.tracks == () and not cy.traffic_heard
+
+
+# ---------------------------------------------------------------- one bad track never blinds the node
+def head_on_threat(t):
+    return intruder(t, "threat", x=1200.0, y=0.0, heading=math.pi, speed=15.0)
+
+
+def fly(advisor, extra=None, times=(10.0, 15.0, 20.0, 25.0, 30.0), threat_times=None, **limits):
+    """Cycles of a 5-s period node against the head-on threat (stamped at threat_times, default
+    every cycle) plus extra(t) -> reports (or None); the results."""
+    cy = make_cycle(advisor, period_s=5.0, **limits)
+    threat_times = times if threat_times is None else threat_times
+    out = []
+    for t in times:
+        cy.offer_ownship(own(t, x=15.0 * (t - 10.0)), t)
+        if t in threat_times:
+            cy.offer_intruder(StateReport("threat", t, "map", 1200.0 - 15.0 * (t - 10.0), 0.0, math.pi, 15.0), t)
+        for report in (extra(t) if extra else None) or ():
+            cy.offer_intruder(report, t)
+        out.append(cy.step(t) or cy.step(t + 0.5))
+    return out
+
+
+@pytest.mark.parametrize("name, extra, status, degraded", [
+    ("60 m/s 20 km away", lambda t: [intruder(t, "fast", x=20000.0, y=0.0, speed=60.0)], TRACK_NOT_USED, False),
+    ("reports 2 s old, far", lambda t: [intruder(t - 2.0, "old", x=-9000.0, y=4000.0)], TRACK_COASTING, False),
+    ("far, stops reporting", lambda t: [intruder(t, "quiet", x=-8000.0)] if t < 15.0 else [], None, False),
+    ("NaN velocity, far", lambda t: [intruder(t, "nan", x=8000.0, y=8000.0, speed=math.nan)], TRACK_NOT_USED, False),
+    ("hovering 2 km to the side", lambda t: [intruder(t, "hover", x=0.0, y=2000.0, speed=0.0)], TRACK_NOT_USED, True),
+])
+def test_a_bad_track_never_invalidates_the_advisory_against_the_threat(advisor, name, extra, status, degraded):
+    alone = fly(advisor)
+    mixed = fly(advisor, extra)
+    assert all(r.valid for r in mixed), name
+    assert [r.code for r in mixed] == [r.code for r in alone], name
+    assert any(r.code != COC for r in alone)  # the threat alone is alerted on
+    other = [[t for t in r.tracks if t.aircraft_id != "threat"] for r in mixed]
+    if status is not None:
+        assert all(len(o) == 1 and o[0].status == status for o in other), (name, other)
+    assert [r.degraded for r in mixed] == [degraded] * len(mixed), name
+
+
+def test_reasons_of_the_tracks_that_are_not_used(advisor):
+    results = fly(advisor, lambda t: [intruder(t, "fast", x=20000.0, speed=60.0),
+                                      intruder(t, "nan", x=3000.0, y=-500.0, speed=math.nan)]
+                  + ([intruder(t, "quiet", x=2500.0, y=2500.0)] if t < 15.0 else []), intruder_timeout_s=20.0)
+    by_id = {t.aircraft_id: t for t in results[3].tracks}  # t = 25
+    assert by_id["fast"].reason.startswith("out of the envelope: ground speed 60 m/s outside")
+    assert by_id["nan"].reason.startswith("bad report: non-finite ground_speed_mps") and by_id["nan"].threat_possible
+    assert by_id["quiet"].status == TRACK_NOT_USED and by_id["quiet"].age_s == pytest.approx(15.0)
+    assert "past the 10 s coasting limit" in by_id["quiet"].reason
+    assert results[3].degraded and results[3].valid  # the NaN track is 3 km away: could be a threat
+    assert not by_id["fast"].threat_possible and by_id["fast"].range_m == pytest.approx(math.hypot(20000.0 - 225.0, 100.0))
+    assert [{t.aircraft_id: t.status for t in r.tracks}["quiet"] for r in results[:3]] == [TRACK_USED,
+                                                                                        TRACK_COASTING, TRACK_COASTING]
+
+
+def test_a_threat_that_misses_two_updates_keeps_its_alert_then_is_dropped(advisor):
+    times = (10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
+    alone = fly(advisor, times=times)
+    missing = fly(advisor, times=times, threat_times=(10.0, 15.0))  # no update at 20, 25, 30
+    assert alone[1].code != COC
+    assert [r.code for r in missing[:4]] == [r.code for r in alone[:4]]  # 20 and 25: coasted, same alert
+    statuses = [{t.aircraft_id: t for t in r.tracks}.get("threat") for r in missing]
+    assert [s.status if s else None for s in statuses] == [TRACK_USED, TRACK_USED, TRACK_COASTING, TRACK_COASTING,
+                                                           TRACK_NOT_USED, None]  # unheard 20 s at 35: gone
+    assert missing[2].coasted_ids == ("threat",) and missing[3].intruder_ids == ("threat",)
+    assert "past the 10 s coasting limit" in statuses[4].reason and missing[4].intruder_ids == ()
+    assert missing[4].valid and missing[4].code == COC and missing[4].degraded  # a close threat lost: said so
+
+
+def test_a_coasted_track_is_decided_on_its_dead_reckoned_state(advisor):
+    cy = make_cycle(advisor, period_s=1.0, max_state_age_s=0.5)
+    cy.offer_ownship(own(12.0), 12.0)
+    cy.offer_intruder(intruder(9.0, x=1300.0), 9.0)
+    result = cy.run(12.0)
+    states = relative_states_at(Kinematics(12.0, 0.0, 0.0, 0.0, 15.0), [Kinematics(9.0, 1300.0, 100.0, math.pi, 15.0)],
+                                12.0)
+    code, _, q = advisor.decide_fused(states, INITIAL_MODE)
+    assert result.coasted_ids == ("intruder_1",) and result.code == code and np.allclose(result.q_values, q)
+    assert result.tracks[0].range_m == pytest.approx(math.hypot(1300.0 - 45.0, 100.0))
+
+
+def test_a_bad_report_is_coasted_through_an_envelope_one_is_not(advisor):
+    cy = make_cycle(advisor, period_s=1.0)
+    cy.offer_ownship(own(10.0), 10.0)
+    cy.offer_intruder(intruder(10.0), 10.0)
+    cy.offer_intruder(intruder(10.0, "fastening"), 10.0)
+    cy.offer_intruder(intruder(10.2, heading=math.nan), 10.2)  # garbled: the track coasts on its 10.0 state
+    cy.offer_intruder(intruder(10.2, "fastening", speed=45.0), 10.2)  # it left the envelope: not used at once
+    by_id = {t.aircraft_id: t for t in cy.run(11.0).tracks}
+    assert by_id["intruder_1"].status == TRACK_COASTING and "last report refused" in by_id["intruder_1"].reason
+    assert by_id["fastening"].status == TRACK_NOT_USED and by_id["fastening"].reason.startswith("out of the envelope")
+
+
+def test_the_ages_are_one_ordered_set():
+    with pytest.raises(ValueError, match="max_state_age_s .* <= coast_limit_s"):
+        CycleLimits(max_state_age_s=2.0, coast_limit_s=1.0)
+    with pytest.raises(ValueError, match="coast_limit_s .* <= intruder_timeout_s"):
+        CycleLimits(coast_limit_s=20.0, intruder_timeout_s=15.0)
+    assert CycleLimits().problems(coast_limit_s=0.5) and not CycleLimits().problems(coast_limit_s=12.0)
+
+
+def test_only_a_track_that_could_be_a_threat_degrades(advisor):
+    def fast(t, z, unknown=False):
+        return StateReport("fast", t, "map", 1500.0, 500.0, math.pi, 60.0, z, 0.0, unknown)
+
+    def degraded(report_at):
+        cy = make_cycle(advisor, period_s=1.0)
+        cy.offer_ownship(StateReport("ownship", 10.0, "map", 0.0, 0.0, 0.0, 15.0, 100.0, 0.0), 10.0)
+        cy.offer_intruder(report_at(10.0), 10.0)
+        result = cy.run(10.0)
+        assert result.valid and result.tracks[0].status == TRACK_NOT_USED
+        return result.degraded
+
+    assert not degraded(lambda t: fast(t, 100.0 + 350.0))  # 350 m above: known to be vertically far
+    assert degraded(lambda t: fast(t, 100.0 + 250.0))
+    assert degraded(lambda t: fast(t, 0.0, unknown=True))  # no altitude: never known to be far
+    assert not degraded(lambda t: StateReport("fast", t, "map", 5200.0, 0.0, math.pi, 60.0, 100.0))  # past 5 km
 
 
 def test_an_internal_error_gives_an_invalid_advisory_and_keeps_the_schedule(advisor):
@@ -200,7 +339,7 @@ def test_reasons_are_bounded_at_whole_problems():
     assert len(long) <= MAX_REASON_CHARS and long.endswith("more problem(s)")
     assert bounded_reason(["a", "b", "a"]) == "a; b"
     problems = check_report(own(0.0, frame="odom"), CycleLimits(), (8.0, 22.0))
-    assert problems == ["unknown frame 'odom' (expected 'map')"]
+    assert problems == [("unknown frame", "unknown frame 'odom' (expected 'map')")]
 
 
 def test_stamps_in_whole_nanoseconds_fall_on_their_boundary():

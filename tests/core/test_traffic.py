@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from acas_dqn_ros.core.traffic import (DROP_REASONS, GeodeticReference, Traffic, enu_to_geodetic,
+from acas_dqn_ros.core.traffic import (DROP_REASONS, NO_VELOCITY_REASONS, GeodeticReference, Traffic, enu_to_geodetic,
                                        from_mavros_adsb_vehicle, from_px4_transponder_report, geodetic_to_enu,
                                        heading_to_track_rad, ownship_from_fix, ownship_from_odometry,
                                        traffic_to_state, track_to_heading_rad)
@@ -89,8 +89,8 @@ def mavros(**kw):
 def test_the_heading_unit_trap_px4_radians_mavros_degrees():
     """PX4 gives the heading in radians, MAVROS in degrees: the same aircraft flying east
     comes out heading east (0 rad ENU) from both, with the same position and speeds."""
-    a, why_a = traffic_to_state(from_px4_transponder_report(px4(), 100.0), REF, 100.0, 5.0)
-    b, why_b = traffic_to_state(from_mavros_adsb_vehicle(mavros(), 100.0), REF, 100.0, 5.0)
+    a, why_a = traffic_to_state(from_px4_transponder_report(px4(), 100.0), REF)
+    b, why_b = traffic_to_state(from_mavros_adsb_vehicle(mavros(), 100.0), REF)
     assert why_a == why_b == ""
     for s in (a, b):
         assert s.heading_rad == pytest.approx(0.0, abs=1e-12) and s.ground_speed_mps == 15.0
@@ -99,7 +99,7 @@ def test_the_heading_unit_trap_px4_radians_mavros_degrees():
     assert (a.x_m, a.y_m, a.z_m) == pytest.approx((b.x_m, b.y_m, b.z_m))
     assert from_px4_transponder_report(px4(), 0.0).callsign == "TEST1"
     # read the wrong way round, 90 "radians" would point somewhere else entirely
-    wrong, _ = traffic_to_state(from_px4_transponder_report(px4(heading=90.0), 100.0), REF, 100.0, 5.0)
+    wrong, _ = traffic_to_state(from_px4_transponder_report(px4(heading=90.0), 100.0), REF)
     assert abs(wrong.heading_rad) > 0.1
 
 
@@ -118,34 +118,51 @@ def report(**kw):
     ({"longitude_deg": math.inf}, "position not finite"),
     ({"latitude_deg": 91.0}, "latitude out of range"),
     ({"longitude_deg": -180.5}, "longitude out of range"),
+    ({"time_since_last_contact_s": math.nan}, "no data time"),
+    ({"t_s": math.inf}, "no data time"),
+    ({"icao_address": 0xFFFFFF}, "own transponder"),
+])
+def test_bad_reports_give_no_state_and_say_why(fields, reason):
+    state, why = traffic_to_state(report(**fields), REF, ownship_icao_address=0xFFFFFF)
+    assert state is None and why == reason and why in DROP_REASONS
+
+
+@pytest.mark.parametrize("fields, reason", [
     ({"horizontal_velocity_valid": False}, "velocity invalid"),
     ({"track_valid": False}, "velocity invalid"),
     ({"track_rad": math.nan}, "velocity not finite"),
     ({"horizontal_speed_mps": -1.0}, "velocity not finite"),
-    ({"time_since_last_contact_s": 9.0}, "stale"),
-    ({"t_s": 40.0}, "stale"),
-    ({"time_since_last_contact_s": math.nan}, "stale"),
-    ({"icao_address": 0xFFFFFF}, "own transponder"),
 ])
-def test_bad_reports_give_no_state_and_say_why(fields, reason):
-    state, why = traffic_to_state(report(**fields), REF, 50.0, 5.0, ownship_icao_address=0xFFFFFF)
-    assert state is None and why == reason and why in DROP_REASONS
+def test_a_placed_report_without_velocity_is_forwarded_without_it(fields, reason):
+    """The advisory node must know the track is there (it may be close) even when it cannot
+    use it: the state keeps the position and says why it has no velocity."""
+    state, why = traffic_to_state(report(**fields), REF)
+    good, _ = traffic_to_state(report(), REF)
+    assert why == reason and why in NO_VELOCITY_REASONS
+    assert math.isnan(state.heading_rad) and math.isnan(state.ground_speed_mps)
+    assert (state.x_m, state.y_m, state.t_s) == (good.x_m, good.y_m, good.t_s)
+
+
+def test_the_age_of_a_report_is_not_judged_here():
+    """The node's CycleLimits owns the ages: an old report is forwarded with its data time."""
+    state, why = traffic_to_state(report(time_since_last_contact_s=9.0), REF)
+    assert why == "" and state.t_s == pytest.approx(50.0 - 9.0)
 
 
 def test_no_reference_no_state_and_a_good_report_is_placed():
-    assert traffic_to_state(report(), None, 50.0, 5.0) == (None, "no geodetic reference")
-    state, why = traffic_to_state(report(), REF, 50.0, 5.0)
+    assert traffic_to_state(report(), None) == (None, "no geodetic reference")
+    state, why = traffic_to_state(report(), REF)
     e, n, u = geodetic_to_enu(47.40, 8.55, 600.0, REF)
     assert why == "" and (state.x_m, state.y_m, state.z_m) == pytest.approx((e, n, u))
     assert state.t_s == 49.5 and state.heading_rad == pytest.approx(math.pi / 2 - 1.0)
 
 
 def test_a_report_without_altitude_is_an_unknown_altitude_state():
-    state, _ = traffic_to_state(report(altitude_valid=False), REF, 50.0, 5.0)
+    state, _ = traffic_to_state(report(altitude_valid=False), REF)
     assert state.altitude_unknown and state.z_m == 0.0 and state.vertical_speed_mps == 0.0
-    state, _ = traffic_to_state(report(altitude_m=math.nan), REF, 50.0, 5.0)
+    state, _ = traffic_to_state(report(altitude_m=math.nan), REF)
     assert state.altitude_unknown
-    state, _ = traffic_to_state(report(vertical_velocity_valid=False), REF, 50.0, 5.0)
+    state, _ = traffic_to_state(report(vertical_velocity_valid=False), REF)
     assert not state.altitude_unknown and state.vertical_speed_mps == 0.0
 
 

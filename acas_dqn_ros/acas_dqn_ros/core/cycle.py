@@ -6,16 +6,35 @@ and asks `step(now_s)` on every message and timer tick; `step` returns the cycle
 `CycleResult` when one is due, which the node turns into an Advisory message.
 
 When a cycle runs: every advisory period starts at a `PeriodClock` boundary t_c. Its
-cycle runs as soon as every input is stamped at or after t_c (the states that complete
-it have arrived), or at t_c + max_wait_s with whatever there is. A cycle is invalid when
-any input is missing, stale (older than max_state_age_s at t_c) or was refused since the
-last cycle (bad values, wrong frame, out-of-order or future stamps): its reason lists
-every problem. The mode in force is carried from valid cycle to valid cycle.
+cycle runs as soon as the ownship and every intruder track that was updated within the
+last period are stamped at or after t_c, or at t_c + max_wait_s with whatever there is.
+
+Validity depends on the ownship alone: a cycle is invalid when the ownship state is
+missing, stale (older than max_state_age_s at t_c) or was refused since the last cycle, or
+on an internal error. One bad intruder track never blinds the node. Every track gets a
+`TrackStatus` each cycle:
+
+- used: its newest accepted state is at most max_state_age_s old;
+- coasting: it missed its updates (or its latest report was unreadable), and its last
+  accepted state, at most coast_limit_s old, is dead-reckoned to t_c: the decision uses it;
+- not used, with the reason: out of the model's envelope, stale past the coasting limit, or
+  no report of it could be used (bad values, unknown frame, ...).
+
+Refused reports are counted against their track (and by reason in `CycleCounters`); they
+never invalidate the advisory. A valid advisory is `degraded` when a track that could be a
+threat (inside the proximity volume of `CycleLimits`: within proximity_range_m horizontally
+and not known to be more than proximity_vertical_m above or below) is not used. A track
+unheard for intruder_timeout_s has left and is forgotten. The mode in force is carried from
+valid cycle to valid cycle.
+
+`CycleLimits` is the one owner of the ages: the traffic adapter forwards reports stamped with
+the time of their data and judges no age of its own.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +47,18 @@ MAX_REASON_CHARS = 1000
 """Bound of an invalid advisory's reason: every problem is listed up to here, then a count."""
 
 STAMP_TOL_S = 1e-9
+
+TRACK_USED, TRACK_COASTING, TRACK_NOT_USED = 0, 1, 2
+"""Track status codes (acas_msgs_py/TrackStatus USED, COASTING, NOT_USED)."""
+TRACK_STATUS_NAMES = ("used", "coasting", "not used")
+
+# Why a report is refused: the keys the counters and /diagnostics use (the text beside each
+# refusal says the values). An "envelope" refusal drops the track at once (an aircraft
+# outside the modelled speeds cannot be dead-reckoned on states from inside them); any
+# other refusal is a bad report, which the track coasts through.
+REFUSAL_KINDS = ("unknown frame", "non-finite value", "position out of range", "outside the speed envelope",
+                 "out-of-order stamp", "stamp in the future", "empty aircraft_id", "unreadable message")
+ENVELOPE_REFUSALS = frozenset({"outside the speed envelope"})
 
 
 def bounded_reason(problems: list[str], limit: int = MAX_REASON_CHARS) -> str:
@@ -63,15 +94,77 @@ class StateReport:
 
 @dataclass
 class CycleLimits:
-    """What the cycle accepts and how long it waits (the advisory node's parameters)."""
+    """What the cycle accepts, how long it waits and how old a state may be (the advisory
+    node's parameters). The one owner of the ages: max_state_age_s <= coast_limit_s <=
+    intruder_timeout_s."""
 
     frame_id: str = "map"
     max_state_age_s: float = 1.0
+    """Oldest ownship state a cycle uses; an intruder state up to this old is 'used' (s)."""
     max_wait_s: float = 0.5
-    intruder_timeout_s: float = 15.0
+    """How long a cycle waits for the states that complete it (s)."""
+    coast_limit_s: float = 10.0
+    """Oldest intruder state the decision still dead-reckons ('coasting'); older, the track is
+    not used (s). 10 s is two decision periods: a stream that updates once a period (the
+    simulators) may miss two updates, a 1 Hz ADS-B feed ten. In 10 s an intruder turning at a
+    standard rate (3 deg/s) at 60 m/s, or banking 15 deg at 20 m/s, drifts 130-160 m from its
+    dead-reckoned position, about the NMAC radius: longer coasting would answer a position
+    that is no longer there."""
+    intruder_timeout_s: float = 20.0
+    """A track unheard (no report received, usable or not) for this long has left and is
+    forgotten (s). Between coast_limit_s and this, a silent track is listed as not used (stale)
+    for at least one 5-s period, so the advisory says which track it lost."""
     max_future_s: float = 0.5
     max_position_m: float = 1.0e6
     speed_tolerance_mps: float = 2.0
+    proximity_range_m: float = 5000.0
+    """Horizontal size of the proximity volume: a track inside it that cannot be used makes the
+    advisory degraded (m). 5 km is the policy's 3 km range plus 25 s at 80 m/s, the fastest
+    manned traffic a drone meets at low altitude."""
+    proximity_vertical_m: float = 300.0
+    """Vertical size of the proximity volume (m): 300 m (about 1,000 ft) is 30 s at the 10 m/s
+    vertical rates of light aircraft. A track whose altitude (or the ownship's) is unknown is
+    never known to be vertically far."""
+
+    def __post_init__(self) -> None:
+        problems = self.problems()
+        if problems:
+            raise ValueError("; ".join(problems))
+
+    def problems(self, **changes) -> list[str]:
+        """What is wrong with these limits (with changes applied), empty when they are usable."""
+        v = {**self.__dict__, **changes}
+        out = []
+        if not 0.0 <= v["max_state_age_s"] <= v["coast_limit_s"] <= v["intruder_timeout_s"]:
+            out.append(f"the ages must satisfy 0 <= max_state_age_s ({v['max_state_age_s']}) <= coast_limit_s "
+                       f"({v['coast_limit_s']}) <= intruder_timeout_s ({v['intruder_timeout_s']})")
+        for name in ("proximity_range_m", "proximity_vertical_m", "max_position_m"):
+            if not v[name] > 0.0:
+                out.append(f"{name} must be > 0 (got {v[name]})")
+        return out
+
+
+@dataclass(frozen=True)
+class TrackStatus:
+    """One intruder track as a cycle saw it (acas_msgs_py/TrackStatus)."""
+
+    aircraft_id: str
+    status: int
+    age_s: float
+    """Age at the cycle of its newest accepted state (s); NaN when none was accepted."""
+    range_m: float
+    """Horizontal range from the ownship at the cycle: the dead-reckoned state for a used or
+    coasting track, the last reported position otherwise (m); NaN when unknown."""
+    threat_possible: bool
+    """Inside the proximity volume, or its position is unknown."""
+    reason: str = ""
+    """Not used: why; coasting: what it coasts through; empty when used."""
+    refused_reports: int = 0
+    """Its reports refused since the previous cycle."""
+
+    @property
+    def in_decision(self) -> bool:
+        return self.status != TRACK_NOT_USED
 
 
 @dataclass(frozen=True)
@@ -84,31 +177,44 @@ class CycleResult:
     mode: int
     q_values: np.ndarray
     intruder_ids: tuple[str, ...]
+    """The tracks the decision used (used and coasting), sorted."""
     reason: str = ""
     tau_s: tuple[float, ...] = ()
     """Per intruder_ids: tau (s) as the policy read it; NaN for a 2-D policy."""
     co_altitude_assumed: tuple[str, ...] = ()
     """Intruders treated as co-altitude because an altitude (theirs or the ownship's) is unknown."""
+    tracks: tuple[TrackStatus, ...] = ()
+    """Every track held, by aircraft_id."""
+    degraded: bool = False
+    """Valid, but a track inside the proximity volume could not be used."""
+
+    @property
+    def coasted_ids(self) -> tuple[str, ...]:
+        return tuple(t.aircraft_id for t in self.tracks if t.status == TRACK_COASTING)
 
 
-def check_report(report: StateReport, limits: CycleLimits, speed_range: tuple[float, float]) -> list[str]:
-    """Every reason a state cannot be used, whatever the history (empty: usable)."""
+def check_report(report: StateReport, limits: CycleLimits,
+                 speed_range: tuple[float, float]) -> list[tuple[str, str]]:
+    """Every reason a state cannot be used, whatever the history, as (kind, text) pairs with
+    kind one of REFUSAL_KINDS (empty: usable)."""
     problems = []
     if report.frame_id != limits.frame_id:
-        problems.append(f"unknown frame {report.frame_id[:64]!r} (expected {limits.frame_id!r})")
+        problems.append(("unknown frame", f"unknown frame {report.frame_id[:64]!r} (expected {limits.frame_id!r})"))
     values = {"position.x": report.x_m, "position.y": report.y_m, "heading_rad": report.heading_rad,
               "ground_speed_mps": report.speed_mps}
     if not report.altitude_unknown:
         values.update({"position.z": report.z_m, "vertical_speed_mps": report.vz_mps})
     for name, value in values.items():
         if not math.isfinite(value):
-            problems.append(f"non-finite {name} ({value})")
+            problems.append(("non-finite value", f"non-finite {name} ({value})"))
     for name in ("position.x", "position.y"):
         if math.isfinite(values[name]) and abs(values[name]) > limits.max_position_m:
-            problems.append(f"{name} {values[name]:.6g} m beyond +-{limits.max_position_m:.0f} m")
+            problems.append(("position out of range",
+                             f"{name} {values[name]:.6g} m beyond +-{limits.max_position_m:.0f} m"))
     lo, hi = speed_range
     if math.isfinite(report.speed_mps) and not lo <= report.speed_mps <= hi:
-        problems.append(f"ground speed {report.speed_mps:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s")
+        problems.append(("outside the speed envelope",
+                         f"ground speed {report.speed_mps:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s"))
     return problems
 
 
@@ -118,9 +224,31 @@ class CycleCounters:
 
     valid_cycles: int = 0
     invalid_cycles: int = 0
+    degraded_cycles: int = 0
     last_valid: bool | None = None
     last_code: int | None = None
     last_invalid_reason: str = ""
+    last_degraded_by: tuple[str, ...] = ()
+    refused: Counter = field(default_factory=Counter)
+    """Refused reports by kind (REFUSAL_KINDS), ownship and intruders, since start."""
+    tracks_by_status: tuple[int, int, int] = (0, 0, 0)
+    """Tracks used, coasting and not used at the last cycle."""
+
+
+@dataclass
+class _Track:
+    """What the cycle holds of one intruder track."""
+
+    last_heard_s: float
+    kin: Kinematics | None = None
+    """Newest accepted state."""
+    position: tuple[float, float, float, bool] | None = None
+    """Newest finite reported position, accepted or not: (x, y, z, altitude known)."""
+    problem: str = ""
+    """Why its newest report was refused (empty: the newest report was accepted)."""
+    envelope: bool = False
+    """That refusal put it outside the model's envelope."""
+    refused_since_cycle: int = 0
 
 
 class AdvisoryCycle:
@@ -135,12 +263,18 @@ class AdvisoryCycle:
         self.model_speed = (mc.speed_min_mps, mc.speed_max_mps)
         self.mode = int(initial_mode) if advisor.space.kind == "coherent" else INITIAL_MODE
         self.ownship: Kinematics | None = None
-        self.intruders: dict[str, Kinematics] = {}
+        self.tracks: dict[str, _Track] = {}
         self.last_stamp: dict[str, float] = {}
         self.refused: list[str] = []
-        self.intruder_ever = False
+        """Ownship problems since the last cycle: each makes that cycle invalid."""
+        self.traffic_heard = False
         self.next_cycle_s: float | None = None
         self.counters = CycleCounters()
+
+    @property
+    def intruders(self) -> dict[str, Kinematics]:
+        """The newest accepted state of every track that has one."""
+        return {who: t.kin for who, t in self.tracks.items() if t.kin is not None}
 
     # ------------------------------------------------------------------ input
     @property
@@ -148,43 +282,67 @@ class AdvisoryCycle:
         tol = self.limits.speed_tolerance_mps
         return max(0.0, self.model_speed[0] - tol), self.model_speed[1] + tol
 
-    def refuse(self, problem: str) -> None:
-        """A problem the next cycle must report (an unreadable message, say)."""
-        self.refused.append(problem)
+    def refuse(self, problem: str, kind: str = "unreadable message", ownship: bool = True) -> None:
+        """A message that could not be read: an ownship one makes the next cycle invalid; an
+        intruder one (it names no track) is counted only."""
+        self.counters.refused[kind] += 1
+        if ownship:
+            self.refused.append(problem)
 
-    def _accept(self, report: StateReport, who: str, now_s: float) -> Kinematics | None:
+    def _check(self, report: StateReport, who: str, now_s: float) -> list[tuple[str, str]]:
         problems = check_report(report, self.limits, self.accept_speed)
         last = self.last_stamp.get(who)
         if last is not None and report.t_s < last:
-            problems.append(f"out-of-order stamp {report.t_s:.3f} s (latest {last:.3f} s)")
+            problems.append(("out-of-order stamp", f"out-of-order stamp {report.t_s:.3f} s (latest {last:.3f} s)"))
         elif now_s > 0.0 and report.t_s > now_s + self.limits.max_future_s:  # 0: no clock yet
-            problems.append(f"stamp {report.t_s:.3f} s ahead of the clock ({now_s:.3f} s)")
-        if problems:
-            self.refused.extend(f"{who[:64]}: {p}" for p in problems)
-            return None
-        self.last_stamp[who] = report.t_s
+            problems.append(("stamp in the future", f"stamp {report.t_s:.3f} s ahead of the clock ({now_s:.3f} s)"))
+        for kind, _ in problems:
+            self.counters.refused[kind] += 1
+        return problems
+
+    def _kinematics(self, report: StateReport) -> Kinematics:
         speed = min(max(float(report.speed_mps), self.model_speed[0]), self.model_speed[1])
         known = not report.altitude_unknown
         return Kinematics(report.t_s, report.x_m, report.y_m, report.heading_rad, speed,
                           float(report.z_m) if known else 0.0, float(report.vz_mps) if known else 0.0, known)
 
     def offer_ownship(self, report: StateReport, now_s: float) -> bool:
-        """Take an ownship state; False (and a reason for the next cycle) when refused."""
-        kin = self._accept(report, "ownship", now_s)
-        if kin is not None:
-            self.ownship = kin
-        return kin is not None
+        """Take an ownship state; False (and a reason that invalidates the next cycle) when refused."""
+        problems = self._check(report, "ownship", now_s)
+        if problems:
+            self.refused.extend(f"ownship: {text}" for _, text in problems)
+            return False
+        self.last_stamp["ownship"] = report.t_s
+        self.ownship = self._kinematics(report)
+        return True
 
     def offer_intruder(self, report: StateReport, now_s: float) -> bool:
-        """Take an intruder state (keyed by its aircraft_id)."""
-        if not report.aircraft_id:
-            self.refused.append("intruder state with an empty aircraft_id")
+        """Take an intruder state (keyed by its aircraft_id). A refused one is counted against
+        its track (False); it never invalidates the advisory."""
+        who = report.aircraft_id
+        if not who:
+            self.counters.refused["empty aircraft_id"] += 1
             return False
-        kin = self._accept(report, report.aircraft_id, now_s)
-        if kin is not None:
-            self.intruders[report.aircraft_id] = kin
-            self.intruder_ever = True
-        return kin is not None
+        self.traffic_heard = True
+        track = self.tracks.get(who)
+        if track is None:
+            track = self.tracks[who] = _Track(now_s)
+        track.last_heard_s = max(track.last_heard_s, now_s)
+        problems = self._check(report, who, now_s)
+        if math.isfinite(report.x_m) and math.isfinite(report.y_m):
+            if not (problems and problems[0][0] == "out-of-order stamp" and len(problems) == 1):
+                known = not report.altitude_unknown and math.isfinite(report.z_m)
+                track.position = (float(report.x_m), float(report.y_m), float(report.z_m) if known else 0.0, known)
+        if problems:
+            track.refused_since_cycle += 1
+            if any(kind != "out-of-order stamp" for kind, _ in problems):  # an old report changes nothing
+                track.problem = bounded_reason([text for _, text in problems], 300)
+                track.envelope = any(kind in ENVELOPE_REFUSALS for kind, _ in problems)
+            return False
+        self.last_stamp[who] = report.t_s
+        track.kin = self._kinematics(report)
+        track.problem, track.envelope = "", False
+        return True
 
     # ------------------------------------------------------------------ schedule
     def restart_schedule(self) -> None:
@@ -192,12 +350,14 @@ class AdvisoryCycle:
         self.next_cycle_s = None
 
     def is_complete(self, t_c: float) -> bool:
-        """Every input of cycle t_c has arrived: the ownship and every current intruder
-        stamped at or after t_c."""
-        if self.ownship is None or self.ownship.t_s < t_c - STAMP_TOL_S or not self.intruders:
+        """Every input of cycle t_c has arrived: the ownship and every track updated within the
+        last period stamped at or after t_c (a track that missed an update is not waited for)."""
+        if self.ownship is None or self.ownship.t_s < t_c - STAMP_TOL_S or not self.tracks:
             return False
-        return all(k.t_s >= t_c - STAMP_TOL_S for k in self.intruders.values()
-                   if t_c - k.t_s < self.limits.intruder_timeout_s)
+        recent = self.clock.period_s + self.limits.max_state_age_s
+        awaited = [t.kin for t in self.tracks.values()
+                   if t.kin is not None and not t.problem and t_c - t.kin.t_s < recent]
+        return bool(awaited) and all(k.t_s >= t_c - STAMP_TOL_S for k in awaited)
 
     def due(self, now_s: float) -> float | None:
         """The time of the cycle to run now, or None (not yet its time, still waiting)."""
@@ -234,31 +394,61 @@ class AdvisoryCycle:
 
     # ------------------------------------------------------------------ decision
     def current_ids(self) -> list[str]:
-        return sorted(self.intruders)
+        return sorted(self.tracks)
+
+    def track_statuses(self, t_c: float, own: Kinematics | None) -> list[TrackStatus]:
+        """The status of every track at cycle t_c (own: the ownship at t_c, None: unknown)."""
+        lim = self.limits
+        out = []
+        for who in sorted(self.tracks):
+            track = self.tracks[who]
+            kin = track.kin
+            age = t_c - kin.t_s if kin is not None else math.nan
+            refused, track.refused_since_cycle = track.refused_since_cycle, 0
+            if kin is not None and not track.envelope and age <= lim.coast_limit_s:
+                status = TRACK_USED if age <= lim.max_state_age_s and not track.problem else TRACK_COASTING
+                reason = "" if status == TRACK_USED else (
+                    f"last report refused ({track.problem}); coasting {age:.1f} s" if track.problem else
+                    f"no update for {age:.1f} s (coasting up to {lim.coast_limit_s:g} s)")
+                at = kin.at(t_c)
+                where = (at.x_m, at.y_m, at.z_m, at.altitude_known)
+            else:
+                status = TRACK_NOT_USED
+                if track.envelope:
+                    reason = f"out of the envelope: {track.problem}"
+                elif kin is None:
+                    reason = f"bad report: {track.problem}" if track.problem else "no usable report"
+                else:
+                    reason = f"stale: state {age:.1f} s old, past the {lim.coast_limit_s:g} s coasting limit"
+                    reason += f" (last report refused: {track.problem})" if track.problem else ""
+                where = track.position
+            rng, threat = math.nan, True
+            if own is not None and where is not None:
+                rng = math.hypot(where[0] - own.x_m, where[1] - own.y_m)
+                vertically_far = where[3] and own.altitude_known and abs(where[2] - own.z_m) > lim.proximity_vertical_m
+                threat = rng <= lim.proximity_range_m and not vertically_far
+            out.append(TrackStatus(who, status, float(age), float(rng), bool(threat), reason, refused))
+        return out
 
     def run(self, t_c: float) -> CycleResult:
         """The advisory of cycle t_c from the inputs held now."""
         reasons = list(dict.fromkeys(self.refused))
         self.refused.clear()
         lim = self.limits
-        for who in [k for k, v in self.intruders.items() if t_c - v.t_s >= lim.intruder_timeout_s]:
-            del self.intruders[who]  # left the area
-        ids = self.current_ids()
+        for who in [k for k, t in self.tracks.items() if t_c - t.last_heard_s >= lim.intruder_timeout_s]:
+            del self.tracks[who]  # left the area
         if self.ownship is None:
             reasons.append("no ownship state received")
         elif t_c - self.ownship.t_s > lim.max_state_age_s:
             reasons.append(f"ownship state {t_c - self.ownship.t_s:.2f} s old (max {lim.max_state_age_s} s)")
-        if not ids and not self.intruder_ever:
-            reasons.append("no intruder state received")
-        for who in ids:
-            age = t_c - self.intruders[who].t_s
-            if age > lim.max_state_age_s:
-                reasons.append(f"{who}: state {age:.2f} s old (max {lim.max_state_age_s} s)")
         if reasons:
-            return self.invalid(t_c, bounded_reason(reasons), ids)
+            return self.invalid(t_c, bounded_reason(reasons))
+        own = self.ownship.at(t_c)
+        tracks = self.track_statuses(t_c, own)
+        ids = [t.aircraft_id for t in tracks if t.in_decision]
         taus, assumed = (), ()
         if ids:
-            intruders = [self.intruders[i] for i in ids]
+            intruders = [self.tracks[i].kin for i in ids]
             states = relative_states_at(self.ownship, intruders, t_c)
             h, vz_own, vz_int = vertical_at(self.ownship, intruders, t_c)
             # an unknown altitude (NaN h) gives tau 0: co-altitude; a 2-D policy reads no tau
@@ -267,24 +457,33 @@ class AdvisoryCycle:
             q = np.full(NUM_ACTIONS, np.nan) if fused is None else np.asarray(fused, dtype=np.float64)
             taus = tuple(float(v) for v in (np.full(len(ids), np.nan) if tau is None else tau))
             assumed = tuple(i for i, v in zip(ids, h) if not np.isfinite(v))
-        else:  # every intruder has left
+        else:  # no track the decision can use
             code, mode, q = COC, INITIAL_MODE, np.full(NUM_ACTIONS, np.nan)
         self.mode = int(mode)
+        degraded_by = tuple(t.aircraft_id for t in tracks if not t.in_decision and t.threat_possible)
         c = self.counters
         c.valid_cycles += 1
-        c.last_valid, c.last_code = True, int(code)
-        return CycleResult(t_c, True, int(code), self.mode, q, tuple(ids), tau_s=taus, co_altitude_assumed=assumed)
+        c.degraded_cycles += bool(degraded_by)
+        c.last_valid, c.last_code, c.last_degraded_by = True, int(code), degraded_by
+        c.tracks_by_status = tuple(sum(t.status == s for t in tracks) for s in range(3))
+        return CycleResult(t_c, True, int(code), self.mode, q, tuple(ids), tau_s=taus, co_altitude_assumed=assumed,
+                           tracks=tuple(tracks), degraded=bool(degraded_by))
 
-    def invalid(self, t_s: float, reason: str, ids: list[str] | None = None) -> CycleResult:
-        """An advisory that must not be followed; the mode in force stays as it was."""
+    def invalid(self, t_s: float, reason: str) -> CycleResult:
+        """An advisory that must not be followed; the mode in force stays as it was. The
+        tracks' statuses come with it (ranges unknown: the ownship is)."""
         reason = reason[:MAX_REASON_CHARS]
         c = self.counters
         c.invalid_cycles += 1
         c.last_valid, c.last_code, c.last_invalid_reason = False, INVALID_CODE, reason
+        try:
+            tracks = self.track_statuses(t_s, None)
+        except Exception:  # an invalid advisory must always come out
+            tracks = []
         return CycleResult(max(t_s, 0.0), False, INVALID_CODE, self.mode, np.full(NUM_ACTIONS, np.nan),
-                           tuple(self.current_ids() if ids is None else ids), reason)
+                           tuple(t.aircraft_id for t in tracks if t.in_decision), reason, tracks=tuple(tracks))
 
     def input_ages_s(self, now_s: float) -> dict[str, float]:
         ages = {"ownship": now_s - self.ownship.t_s} if self.ownship is not None else {}
-        ages.update({who: now_s - k.t_s for who, k in self.intruders.items()})
+        ages.update({who: now_s - t.kin.t_s for who, t in self.tracks.items() if t.kin is not None})
         return ages

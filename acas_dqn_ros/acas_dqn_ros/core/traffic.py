@@ -28,8 +28,12 @@ ADSB_FLAG_VERTICAL_VELOCITY_VALID = 128
 """MAVLink ADSB_FLAGS bits, as PX4's TransponderReport and MAVROS' ADSBVehicle carry them."""
 
 DROP_REASONS = ("position invalid", "position not finite", "latitude out of range", "longitude out of range",
-                "velocity invalid", "velocity not finite", "stale", "no geodetic reference", "own transponder")
+                "no data time", "no geodetic reference", "own transponder")
 """Why a traffic report gives no intruder state (counted per reason by the adapter)."""
+NO_VELOCITY_REASONS = ("velocity invalid", "velocity not finite")
+"""Why a placed report has no usable velocity. Such a report is still forwarded, with NaN
+heading and ground speed: the advisory node then lists its track as not used (a bad report)
+and flags the advisory degraded when the track is close (counted per reason by the adapter)."""
 
 SIM_REFERENCE = (47.397742, 8.545594, 488.0)
 """The geodetic origin simulated drone-stack inputs use by default (PX4's SITL home)."""
@@ -142,14 +146,17 @@ class LocalState:
     altitude_unknown: bool
 
 
-def traffic_to_state(report: Traffic, ref: GeodeticReference | None, now_s: float, max_age_s: float,
+def traffic_to_state(report: Traffic, ref: GeodeticReference | None,
                      ownship_icao_address: int = 0) -> tuple[LocalState | None, str]:
-    """(the report as a local state, "") or (None, the reason it gives none: DROP_REASONS).
+    """(the report as a local state, "" or one of NO_VELOCITY_REASONS) or (None, the reason it
+    gives none: DROP_REASONS).
 
     The state is stamped with the time of its data (the report's stamp less its time since
-    last contact), so consumers extrapolate it like any other state; a report whose data is
-    older than max_age_s at now_s is stale. A missing altitude gives a state whose altitude is
-    unknown (treated as co-altitude by altitude-aware logic); a missing vertical speed is 0."""
+    last contact), so consumers extrapolate it like any other state. How old a state may be is
+    the advisory node's to judge (`core.cycle.CycleLimits`, the one owner of the ages), not
+    this conversion's. A missing altitude gives a state whose altitude is unknown (treated as
+    co-altitude by altitude-aware logic); a missing vertical speed is 0; a missing or
+    non-finite horizontal velocity gives NaN heading and speed and says why."""
     if ownship_icao_address and (int(report.icao_address) & 0xFFFFFF) == (ownship_icao_address & 0xFFFFFF):
         return None, "own transponder"
     if not report.position_valid:
@@ -157,15 +164,10 @@ def traffic_to_state(report: Traffic, ref: GeodeticReference | None, now_s: floa
     problem = position_problem(report.latitude_deg, report.longitude_deg)
     if problem:
         return None, problem
-    if not (report.horizontal_velocity_valid and report.track_valid):
-        return None, "velocity invalid"
-    if not (math.isfinite(report.track_rad) and math.isfinite(report.horizontal_speed_mps)
-            and report.horizontal_speed_mps >= 0.0):
-        return None, "velocity not finite"
     age_s = report.time_since_last_contact_s if math.isfinite(report.time_since_last_contact_s) else math.inf
     t_data = report.t_s - max(age_s, 0.0)
-    if not math.isfinite(t_data) or now_s - t_data > max_age_s:
-        return None, "stale"
+    if not math.isfinite(t_data):
+        return None, "no data time"
     if ref is None:
         return None, "no geodetic reference"
     altitude_known = report.altitude_valid and math.isfinite(report.altitude_m)
@@ -173,9 +175,16 @@ def traffic_to_state(report: Traffic, ref: GeodeticReference | None, now_s: floa
                               report.altitude_m if altitude_known else ref.altitude_m, ref)
     vz = report.vertical_speed_mps
     vz = vz if altitude_known and report.vertical_velocity_valid and math.isfinite(vz) else 0.0
-    return LocalState(report.aircraft_id, t_data, e, n, u if altitude_known else 0.0,
-                      track_to_heading_rad(report.track_rad), float(report.horizontal_speed_mps), float(vz),
-                      not altitude_known), ""
+    why = ""
+    if not (report.horizontal_velocity_valid and report.track_valid):
+        why = "velocity invalid"
+    elif not (math.isfinite(report.track_rad) and math.isfinite(report.horizontal_speed_mps)
+              and report.horizontal_speed_mps >= 0.0):
+        why = "velocity not finite"
+    heading, speed = ((track_to_heading_rad(report.track_rad), float(report.horizontal_speed_mps)) if not why
+                      else (math.nan, math.nan))
+    return LocalState(report.aircraft_id, t_data, e, n, u if altitude_known else 0.0, heading, speed, float(vz),
+                      not altitude_known), why
 
 
 # ---------------------------------------------------------------- the sources' own messages

@@ -2,7 +2,7 @@
 result as an Advisory."""
 from __future__ import annotations
 
-from acas_msgs_py.msg import Advisory, AircraftState
+from acas_msgs_py.msg import Advisory, AircraftState, TrackStatus
 
 from ..common import s_to_stamp, stamp_to_s
 from ..core.advisor import MODE_NAMES, MODE_SENSE
@@ -27,5 +27,10 @@ def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -
     msg.tau_s = [float(v) for v in result.tau_s]
     msg.co_altitude_assumed = list(result.co_altitude_assumed)
     msg.policy, msg.fusion = policy, fusion
+    msg.tracks = [TrackStatus(aircraft_id=t.aircraft_id, status=int(t.status), age_s=float(t.age_s),
+                              range_m=float(t.range_m), threat_possible=bool(t.threat_possible),
+                              refused_reports=min(int(t.refused_reports), 2**32 - 1), reason=t.reason)
+                  for t in result.tracks]
+    msg.degraded = bool(result.degraded)
     msg.mode, msg.mode_name, msg.last_sense = int(result.mode), MODE_NAMES[result.mode], int(MODE_SENSE[result.mode])
     return msg

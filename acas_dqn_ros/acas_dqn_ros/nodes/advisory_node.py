@@ -26,6 +26,7 @@ from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from .advisory_diagnostics import CycleRate, diagnostic_array, diagnostic_status
 from .advisory_messages import advisory_msg, report_of
 from .advisory_params import (
+    RUNTIME_LIMITS,
     declare_advisory_params,
     declare_coc_margin,
     watch_runtime_changes,
@@ -93,21 +94,21 @@ class AdvisoryAdapter:
             cycle.advisor.fusion = value
         elif name == "coc_margin":
             cycle.advisor = Advisor(cycle.advisor.policy, float(value), cycle.advisor.fusion)
-        elif name in ("max_state_age_s", "max_wait_s", "intruder_timeout_s"):
+        elif name in RUNTIME_LIMITS:
             setattr(cycle.limits, name, float(value))
 
     # ------------------------------------------------------------------ input
     # One clock reading per message: it stamps the acceptance checks and asks the cycle
     # (reading the ROS clock is the largest per-message cost of a burst of states).
-    def _offer(self, msg, offer, now: float) -> None:
+    def _offer(self, msg, offer, now: float, ownship: bool = False) -> None:
         try:
             offer(report_of(msg), now)
         except Exception as exc:  # a malformed message must never take the node down
-            self.cycle.refuse(f"unreadable state ({exc})")
+            self.cycle.refuse(f"{'ownship' if ownship else 'intruder'}: unreadable state ({exc})", ownship=ownship)
 
     def _on_ownship(self, msg: AircraftState) -> None:
         now = now_s(self)
-        self._offer(msg, self.cycle.offer_ownship, now)
+        self._offer(msg, self.cycle.offer_ownship, now, ownship=True)
         self._try_cycle(now)
 
     def _on_intruder(self, msg: AircraftState) -> None:
@@ -126,7 +127,7 @@ class AdvisoryAdapter:
                     state.header.frame_id = state.header.frame_id or msg.header.frame_id
                 self._offer(state, self.cycle.offer_intruder, now)
         except Exception as exc:
-            self.cycle.refuse(f"intruder array: unreadable ({exc})")
+            self.cycle.refuse(f"intruder array: unreadable ({exc})", ownship=False)
         self._try_cycle(now)
 
     # ------------------------------------------------------------------ output
@@ -143,7 +144,8 @@ class AdvisoryAdapter:
         if result.code != self.last_code:
             against = ", ".join(result.intruder_ids) or "none"
             if result.valid:
-                self.get_logger().info(f"t={result.t_s:.1f} s advisory {ACTION_NAMES[result.code]} against {against}")
+                self.get_logger().info(f"t={result.t_s:.1f} s advisory {ACTION_NAMES[result.code]} against {against}"
+                                       + (" (degraded)" if result.degraded else ""))
             else:
                 self.get_logger().warn(f"t={result.t_s:.1f} s advisory {advisory_label(result.code, False)}: "
                                        f"{result.reason}")

@@ -17,7 +17,10 @@ from ..core.advisor import (
 from ..core.cycle import CycleLimits
 from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
 
-RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin", "max_state_age_s", "max_wait_s", "intruder_timeout_s")
+RUNTIME_LIMITS = ("max_state_age_s", "max_wait_s", "coast_limit_s", "intruder_timeout_s", "proximity_range_m",
+                  "proximity_vertical_m")
+"""The CycleLimits fields `ros2 param set` may change (checked together: the ages keep their order)."""
+RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin") + RUNTIME_LIMITS
 """What `ros2 param set` may change on a running node."""
 
 
@@ -57,15 +60,22 @@ def _declare(node) -> AdvisoryParams:
                      choices=FUSION_MODES)
     period_s = declare(node, "advisory_period_s", 0.0, "advisory period in s; 0: the policy's dt",
                        read_only=True, min_value=0.0, max_value=60.0)
-    d = CycleLimits()  # the defaults
+    d = CycleLimits()  # the defaults; CycleLimits checks the ages' order (ValueError: the node stops saying why)
     limits = CycleLimits(
         frame_id=declare(node, "frame_id", d.frame_id, "the local ENU frame states must be in", read_only=True),
-        max_state_age_s=declare(node, "max_state_age_s", d.max_state_age_s, "oldest usable state at a cycle, s",
-                                min_value=0.0, max_value=60.0),
+        max_state_age_s=declare(node, "max_state_age_s", d.max_state_age_s, "oldest ownship state a cycle uses; "
+                                "an intruder state up to this old is 'used', s", min_value=0.0, max_value=60.0),
+        coast_limit_s=declare(node, "coast_limit_s", d.coast_limit_s, "oldest intruder state still dead-reckoned "
+                              "into the decision ('coasting'); older, the track is not used, s",
+                              min_value=0.0, max_value=60.0),
         max_wait_s=declare(node, "max_wait_s", d.max_wait_s, "how long a cycle waits for its completing states, s",
                            min_value=0.0, max_value=10.0),
-        intruder_timeout_s=declare(node, "intruder_timeout_s", d.intruder_timeout_s, "an intruder unheard for this long has "
-                                   "left and is dropped, s", min_value=0.1, max_value=600.0),
+        intruder_timeout_s=declare(node, "intruder_timeout_s", d.intruder_timeout_s, "a track unheard (no report, usable "
+                                   "or not) for this long has left and is forgotten, s", min_value=0.1, max_value=600.0),
+        proximity_range_m=declare(node, "proximity_range_m", d.proximity_range_m, "a track this close horizontally "
+                                  "that cannot be used makes the advisory degraded, m", min_value=1.0, max_value=1.0e6),
+        proximity_vertical_m=declare(node, "proximity_vertical_m", d.proximity_vertical_m, "... unless known to be "
+                                     "more than this above or below, m", min_value=1.0, max_value=1.0e5),
         speed_tolerance_mps=declare(node, "speed_tolerance_mps", d.speed_tolerance_mps, "speeds this far outside the model's "
                                     "range are clipped into it; beyond, invalid", min_value=0.0, max_value=50.0),
         max_position_m=declare(node, "max_position_m", d.max_position_m, "largest usable |x| or |y| in m",
@@ -103,6 +113,12 @@ def watch_runtime_changes(node, apply) -> None:
         for p in params:
             if p.name == "fusion_mode" and p.value not in FUSION_MODES:
                 return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
+        cycle = getattr(node, "cycle", None)
+        changes = {p.name: float(p.value) for p in params if p.name in RUNTIME_LIMITS}
+        if cycle is not None and changes:
+            problems = cycle.limits.problems(**changes)
+            if problems:
+                return SetParametersResult(successful=False, reason="; ".join(problems))
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(check)

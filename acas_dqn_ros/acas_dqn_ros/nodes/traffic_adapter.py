@@ -5,7 +5,11 @@ from PX4's TransponderReport or MAVROS' ADSBVehicle gives; `core.traffic` has bo
 conversions) become intruder states in the local ENU frame, around one stated geodetic
 reference; the ownship comes from nav_msgs/Odometry, or from sensor_msgs/NavSatFix plus an
 ENU velocity (geometry_msgs/TwistStamped). Reports that cannot be used are dropped and
-counted by reason on /diagnostics; the node never dies on a message.
+counted by reason on /diagnostics, and a report with a position but no usable velocity is
+forwarded with NaN heading and speed (the advisory node lists such a track as not used and
+flags a nearby one); the node never dies on a message. How old a report may be is the
+advisory node's to judge (its coast_limit_s and intruder_timeout_s): the states carry the
+time of their data (the report's stamp less its time since last contact).
 
 A node of its own rather than inputs of the advisory node: the advisory node stays an
 adapter of the advisory cycle, a stack that already publishes AircraftState pays nothing,
@@ -29,7 +33,7 @@ from acas_msgs_py.msg import AircraftState, AircraftStateArray, TrafficReport, T
 
 from .. import topics
 from ..common import StartupError, declare, now_s, reject_runtime_changes, run_node, s_to_stamp, stamp_to_s
-from ..core.traffic import (DROP_REASONS, GeodeticReference, LocalState, Traffic, from_mavros_adsb_vehicle,
+from ..core.traffic import (DROP_REASONS, NO_VELOCITY_REASONS, GeodeticReference, LocalState, Traffic, from_mavros_adsb_vehicle,
                             from_px4_transponder_report, ownship_from_fix, ownship_from_odometry, traffic_to_state)
 from ..qos import DIAGNOSTICS_QOS, STATE_QOS
 
@@ -74,6 +78,7 @@ class TrafficAdapter(Node):
             raise StartupError(f"traffic_adapter: {exc}") from exc
         reject_runtime_changes(self)
         self.dropped: Counter = Counter()
+        self.forwarded_without_velocity: Counter = Counter()
         self.ownship_dropped: Counter = Counter()
         self.published = 0
         self.velocity: tuple[float, tuple[float, float, float]] | None = None
@@ -142,9 +147,6 @@ class TrafficAdapter(Node):
         self.ownship_icao = declare(self, "ownship_icao_address", 0, "the ownship's own ICAO address: its own "
                                     "transponder's reports are dropped (0: none)", read_only=True,
                                     min_value=0, max_value=0xFFFFFF)
-        self.max_age_s = declare(self, "max_report_age_s", 5.0, "a report whose data is older than this is stale, "
-                                 "s (the report's time since last contact included)", read_only=True,
-                                 min_value=0.0, max_value=120.0)
         self.max_velocity_age_s = declare(self, "max_velocity_age_s", 1.0, "oldest velocity used with a fix, s",
                                           read_only=True, min_value=0.0, max_value=60.0)
         self.input_qos = declare(self, "input_qos", "reliable", "QoS of the subscriptions: reliable, or "
@@ -201,19 +203,21 @@ class TrafficAdapter(Node):
             self.get_logger().warn(f"unusable geodetic reference on {self.reference_topic}: {exc}")
 
     # ------------------------------------------------------------------ traffic
-    def _convert(self, msg, now: float, read=traffic_of) -> AircraftState | None:
+    def _convert(self, msg, read=traffic_of) -> AircraftState | None:
         try:
-            state, why = traffic_to_state(read(msg), self.reference, now, self.max_age_s, self.ownship_icao)
+            state, why = traffic_to_state(read(msg), self.reference, self.ownship_icao)
         except Exception as exc:  # a malformed report must never take the node down
             state, why = None, f"unreadable ({type(exc).__name__})"
         if state is None:
             self.dropped[why] += 1
             return None
+        if why:
+            self.forwarded_without_velocity[why] += 1
         self.published += 1
         return state_msg(state, self.frame_id)
 
     def _on_report(self, msg: TrafficReport) -> None:
-        state = self._convert(msg, now_s(self))
+        state = self._convert(msg)
         if state is not None:
             self.pub_state.publish(state)
 
@@ -222,15 +226,14 @@ class TrafficAdapter(Node):
         its receipt time stands for it."""
         now = now_s(self)
         received = stamp_to_s(msg.header.stamp) if hasattr(msg, "header") else now
-        state = self._convert(msg, now, lambda m: self.foreign_convert(m, received))
+        state = self._convert(msg, lambda m: self.foreign_convert(m, received))
         if state is not None:
             self.pub_state.publish(state)
 
     def _on_report_array(self, msg: TrafficReportArray) -> None:
         out = AircraftStateArray()
         out.header.stamp, out.header.frame_id = msg.header.stamp, self.frame_id
-        now = now_s(self)  # one clock reading for the whole scan
-        out.states = [s for s in (self._convert(r, now) for r in msg.reports) if s is not None]
+        out.states = [s for s in (self._convert(r) for r in msg.reports) if s is not None]
         self.pub_array.publish(out)  # an empty array still says "nothing usable at this time"
 
     # ------------------------------------------------------------------ ownship
@@ -288,6 +291,8 @@ class TrafficAdapter(Node):
             values = {"reports_used": str(self.published), "reference": self._ref_text() if self.reference else ""}
             values.update({f"dropped.{reason}": str(self.dropped.get(reason, 0)) for reason in DROP_REASONS})
             values.update({f"dropped.{k}": str(n) for k, n in self.dropped.items() if k not in DROP_REASONS})
+            values.update({f"forwarded_without_velocity.{reason}": str(self.forwarded_without_velocity.get(reason, 0))
+                           for reason in NO_VELOCITY_REASONS})
             values.update({f"ownship_dropped.{k}": str(n) for k, n in self.ownship_dropped.items()})
             status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
             arr = DiagnosticArray()
