@@ -18,7 +18,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from . import topics
+from . import dds_shm, topics
 from .core.world import Kinematics
 
 ADVISORY_LISTENERS = ("ownship_dynamics", "encounter_monitor")
@@ -169,7 +169,9 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     (eProsima/Fast-DDS#6513). A hidden guard node (no topics, services or rosout) keeps the
     participant, so destroying the real node only removes its endpoints and its name from the
     graph, which never waited; the process then exits without deleting the participant, which
-    its peers drop when its lease runs out."""
+    its peers drop when its lease runs out. Its shared-memory files, which only deleting the
+    participant would remove, the process removes itself as it ends (`dds_shm`), also when the
+    teardown watchdog has to end it."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
     spinning = threading.Event()
@@ -192,8 +194,10 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
     node = None
     executor = None
     code = 0
+    shm_files: list = []
     try:
         guard = _participant_guard()  # noqa: F841 (held, never destroyed)
+        shm_files = dds_shm.owned_files()  # the participant's own: removed when the process ends
         node = make_node()
         # Start-up objects (rclpy, numpy, torch) leave the garbage collector's view, so
         # collections while spinning only scan what the callbacks create.
@@ -232,7 +236,7 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
                         print(f"[WARN] executor shutdown failed: {exc}", file=sys.stderr)
                 sys.stdout.flush()
                 sys.stderr.flush()
-                watchdog = _teardown_watchdog(TEARDOWN_LIMIT_S)
+                watchdog = _teardown_watchdog(TEARDOWN_LIMIT_S, shm_files)
                 try:
                     node.destroy_node()
                 finally:
@@ -243,6 +247,7 @@ def run_node(make_node: Callable[[], Node], args=None, on_shutdown: Callable[[No
                     watchdog.wait()
         finally:
             faulthandler.cancel_dump_traceback_later()
+            dds_shm.remove(set(shm_files) | set(dds_shm.owned_files()))
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(code)
@@ -253,7 +258,7 @@ TEARDOWN_LIMIT_S = 5.0
 by SIGINT's default action (see _teardown_watchdog)."""
 
 
-def _teardown_watchdog(limit_s: float):
+def _teardown_watchdog(limit_s: float, shm_files=()):
     """Bound the DDS teardown: Fast DDS 2.14 can also deadlock deleting an endpoint while a
     discovery callback runs (seen: sim_clock inside destroy_service, 1 ROS suite in 2), in a C
     call that holds the GIL, so no Python thread can step in. A separate process sends SIGINT
@@ -261,15 +266,20 @@ def _teardown_watchdog(limit_s: float):
     messages are out and acknowledged by then, ends as terminated by the stop signal it was
     sent (status -SIGINT), saying why on stderr. Killed as soon as the teardown returns. From
     here on a second SIGINT ends the process at once (whoever stops a node sends one: see
-    stop_process); SIGTERM keeps its handler."""
+    stop_process); SIGTERM keeps its handler. Once the process is gone the watchdog removes its
+    shared-memory files (shm_files), which the process ended that way could not."""
+    import shlex
     import subprocess
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     pid = os.getpid()
     message = (f"[WARN] DDS teardown still running after {limit_s:g} s (a Fast DDS deadlock at entity deletion); "
                "ending the process by SIGINT")
+    cleanup = " ".join(shlex.quote(str(p)) for p in shm_files)
+    after = (f"; i=0; while kill -0 {pid} 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i+1)); done; "
+             f"rm -f {cleanup}") if cleanup else ""
     return subprocess.Popen(["/bin/sh", "-c", f'sleep {limit_s:g}; kill -0 {pid} 2>/dev/null && '
-                             f'{{ echo "{message}" >&2; kill -INT {pid}; }}'], stdin=subprocess.DEVNULL,
+                             f'{{ echo "{message}" >&2; kill -INT {pid}{after}; }}'], stdin=subprocess.DEVNULL,
                             start_new_session=True)
 
 

@@ -66,3 +66,38 @@ def test_a_stopped_node_ends_cleanly_even_when_the_dds_teardown_hangs(mode):
         assert code == -signal.SIGINT, (code, err)
         assert TEARDOWN_LIMIT_S - 0.5 < elapsed < TEARDOWN_LIMIT_S + 4.0
         assert "DDS teardown still running" in err
+
+
+def _segments() -> set[str]:
+    """Fast DDS participant segments in /dev/shm (the per-participant ones; ports are reused)."""
+    from acas_dqn_ros.dds_shm import PREFIX, SHM_DIR
+
+    return {p.name for p in SHM_DIR.iterdir() if p.name.startswith(PREFIX) and not p.name.startswith(PREFIX + "port")}
+
+
+@pytest.mark.parametrize("mode", ["normal", "hang"])
+def test_a_node_process_leaves_no_shared_memory_behind(mode):
+    """Its segment, its ports and their locks are gone once it has ended, also when the
+    teardown watchdog had to end it."""
+    from acas_dqn_ros.common import TEARDOWN_LIMIT_S
+    from acas_dqn_ros.dds_shm import owned_files
+
+    proc = start(mode)
+    owned = owned_files(proc.pid)
+    assert any(p.name.endswith("_el") and "port" not in p.name for p in owned), owned  # it had a segment
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=TEARDOWN_LIMIT_S + 5.0)
+    deadline = time.monotonic() + 5.0  # the watchdog removes them just after the process is gone
+    while any(p.exists() for p in owned) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert [p.name for p in owned if p.exists()] == []
+
+
+def test_twenty_node_runs_leave_no_new_segment():
+    before = _segments()
+    for _ in range(10):  # two at a time, as a supervisor restarting nodes would
+        procs = [start("normal"), start("normal")]
+        for proc in procs:
+            proc.send_signal(signal.SIGINT)
+        assert [proc.wait(timeout=10.0) for proc in procs] == [0, 0]
+    assert _segments() - before == set()

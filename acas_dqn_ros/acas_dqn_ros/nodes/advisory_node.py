@@ -47,6 +47,7 @@ class AdvisoryAdapter:
         self.executor_kind = self.params.executor_kind
         self.rate = CycleRate()
         self.last_code: int | None = None
+        self.last_degraded = False
         self.pub = self.diag_pub = None
         self._subscriptions_and_timers: list = []
         watch_runtime_changes(self, self._apply_param)
@@ -141,15 +142,16 @@ class AdvisoryAdapter:
         self.pub.publish(advisory_msg(result, self.params.limits.frame_id, self.policy_name,
                                       self.cycle.advisor.fusion))
         self.rate.tick()
-        if result.code != self.last_code:
+        if result.code != self.last_code or result.degraded != self.last_degraded:
             against = ", ".join(result.intruder_ids) or "none"
             if result.valid:
+                lost = [f"{t.aircraft_id} ({t.reason})" for t in result.tracks if not t.in_decision and t.threat_possible]
                 self.get_logger().info(f"t={result.t_s:.1f} s advisory {ACTION_NAMES[result.code]} against {against}"
-                                       + (" (degraded)" if result.degraded else ""))
+                                       + (f"; degraded, not used: {'; '.join(lost)[:300]}" if lost else ""))
             else:
                 self.get_logger().warn(f"t={result.t_s:.1f} s advisory {advisory_label(result.code, False)}: "
                                        f"{result.reason}")
-        self.last_code = result.code
+        self.last_code, self.last_degraded = result.code, result.degraded
 
     def _publish_diagnostics(self) -> None:
         try:

@@ -18,6 +18,7 @@ from acas_msgs_py.msg import (
     AircraftStateArray,
     EncounterStatus,
     IntruderSeparation,
+    TrackStatus,
 )
 
 from .. import topics
@@ -129,7 +130,10 @@ class EncounterMonitor(Node):
         code = int(msg.code)
         self.advisories.append({"t_s": round(t, 3), "code": code, "valid": bool(msg.valid),
                                 "advisory": advisory_label(code, bool(msg.valid)),
-                                "reason": msg.reason})
+                                "reason": msg.reason, "degraded": bool(msg.degraded),
+                                "coasted": [tr.aircraft_id for tr in msg.tracks if tr.status == TrackStatus.COASTING],
+                                "not_used": {tr.aircraft_id: tr.reason for tr in msg.tracks
+                                             if tr.status == TrackStatus.NOT_USED}})
         if len(self.advisories) == 1 and self.last_status is not None:
             # a clock holding at the start waits for this: the advisory stream reaches the monitor
             self.last_status.advisories_received = 1
@@ -256,6 +260,8 @@ class EncounterMonitor(Node):
             "nmac": overall.nmac_range_m < self.nmac_m,
             "advisories_issued": len(self.advisories),
             "invalid_advisories": sum(1 for a in self.advisories if not a["valid"]),
+            "degraded_advisories": sum(1 for a in self.advisories if a["valid"] and a.get("degraded")),
+            "coasted_advisories": sum(1 for a in self.advisories if a.get("coasted")),
             "alert_onsets": int(stats["onsets"][0]),
             "alert_periods": int(stats["alert_periods"][0]),
             "reversals": int(stats["reversals"][0]),

@@ -3,7 +3,8 @@ running any policy file, and report where its advisories differ from the recorde
 
 The way a team checks a new policy against logged flights: the recorded ownship and intruder
 states are published again on the recorded sim time (this tool publishes /clock), cycle by
-cycle, and each recorded advisory is compared with the new node's advisory of the same cycle.
+cycle, and each recorded advisory is compared with the new node's advisory of the same cycle (its
+validity, its code and its degraded flag).
 """
 from __future__ import annotations
 
@@ -127,10 +128,13 @@ def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_varian
             def label(m) -> str:
                 return advisory_label(m.code, m.valid)
 
-            if (old.valid, old.code) != (new.valid, new.code):
+            if (old.valid, old.code, old.degraded) != (new.valid, new.code, new.degraded):
                 differences.append({"t_s": t_c, "recorded": label(old), "replayed": label(new),
+                                    "recorded_degraded": bool(old.degraded), "replayed_degraded": bool(new.degraded),
                                     "recorded_policy": old.policy, "replayed_mode": new.mode_name})
-                echo(f"t = {t_c:8.1f} s  recorded {label(old):<8} replayed {label(new):<8} (mode {new.mode_name})")
+                flags = "".join(f" ({who} degraded)" for who, m in (("recorded", old), ("replayed", new)) if m.degraded)
+                echo(f"t = {t_c:8.1f} s  recorded {label(old):<8} replayed {label(new):<8} (mode {new.mode_name})"
+                     + flags)
         policy = next(iter(replayed.values())).policy if replayed else ""
     finally:
         node.destroy_node()
