@@ -24,9 +24,12 @@
     fusion_mode: max_sum      # max_sum or max_min
     # coc_margin: online cost favouring COC; default by policy kind (coherent 0.0, memoryless 0.08)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)
-    max_state_age_s: 1.0
+    max_state_age_s: 1.0      # oldest ownship state a cycle uses; intruder states up to this old are "used"
+    coast_limit_s: 10.0       # intruder states up to this old are dead-reckoned ("coasting"); older: not used
     max_wait_s: 4.0           # sim seconds a cycle waits for the states stamped at its start (< dt: an advisory late in its period still acts exactly)
-    intruder_timeout_s: 15.0
+    intruder_timeout_s: 20.0  # a track unheard this long is forgotten (max_state_age_s <= coast_limit_s <= this)
+    proximity_range_m: 5000.0 # a track inside this and proximity_vertical_m that cannot be used: degraded
+    proximity_vertical_m: 300.0
     speed_tolerance_mps: 2.0
     max_future_s: 5.0         # sim clocks of separate processes lag by real milliseconds times time_scale
     executor: events          # events (rclpy C++ EventsExecutor) or single_threaded

@@ -150,8 +150,17 @@ def test_fuzzed_inputs_flag_the_cycle_and_never_kill_the_node(fuzz_rig, case):
     msg = rig.state(aircraft_id, stamp_s=stamp, frame=frame, **kwargs)
     t_sent = rig.now_s()
     (rig.pub_own if who == "ownship" else rig.pub_int).publish(msg)
-    flagged = rig.first(lambda m: not m.valid and expected in m.reason, since_s=t_sent, timeout=10.0)
-    assert flagged.code == flagged.INVALID and math.isnan(flagged.commanded_bank_deg)
+    if who == "ownship":  # a bad ownship state flags the cycle: its advisory must not be followed
+        flagged = rig.first(lambda m: not m.valid and expected in m.reason, since_s=t_sent, timeout=10.0)
+        assert flagged.code == flagged.INVALID and math.isnan(flagged.commanded_bank_deg)
+    elif field == "empty_id":  # names no track: counted only, the advisories stay valid
+        assert all(m.valid for m in rig.next_advisories(2, since_s=t_sent))
+    else:  # a bad intruder report is counted against its track and never invalidates the advisory
+        def refused(m):
+            tracks = {t.aircraft_id: t for t in m.tracks}
+            return "intruder_1" in tracks and tracks["intruder_1"].refused_reports >= 1
+        counted = rig.first(refused, since_s=t_sent, timeout=10.0)
+        assert counted.valid and "intruder" not in counted.reason
     assert rig.proc.alive(), rig.proc.output()[-3000:]
     # and the node recovers: good inputs give valid advisories again
     rig.first(lambda m: m.valid, since_s=rig.now_s())
@@ -177,9 +186,11 @@ def test_valid_advisory_content(test_node, start_node):
 def test_missing_topics_are_reported(test_node, start_node):
     rig = Rig(test_node, start_node, feed_ownship=False, feed_intruder=False)
     m = rig.next_advisories(1, since_s=rig.t_matched_s + PERIOD_S)[0]  # a cycle after the match, not history
-    assert not m.valid
-    assert "no ownship state received" in m.reason and "no intruder state received" in m.reason
-    rig.feed_ownship = rig.feed_intruder = True
+    assert not m.valid and m.reason == "no ownship state received"  # validity is the ownship's alone
+    rig.feed_ownship = True  # the ownship alone: valid, nothing to answer (COC), no track
+    ownship_only = rig.first(lambda m: m.valid, since_s=rig.now_s())
+    assert ownship_only.code == ownship_only.COC and list(ownship_only.tracks) == []
+    rig.feed_intruder = True
     rig.first(lambda m: m.valid, since_s=rig.now_s())
     rig.feed_ownship = False  # the ownship topic goes silent: max_state_age_s (1 s) later it is stale
     t_silent = rig.now_s()
@@ -378,6 +389,9 @@ def test_all_traffic_in_one_array_message(test_node, start_node):
     # the first valid advisory once the node hears both streams: every intruder of the array in it
     first_valid = rig.first(lambda m: m.valid, since_s=rig.now_s())
     assert list(first_valid.intruder_ids) == ["intruder_a", "intruder_b", "intruder_c"], first_valid
-    bad["value"] = True
-    flagged = rig.first(lambda m: not m.valid and "intruder_bad" in m.reason, since_s=rig.now_s() + PERIOD_S)
-    assert "intruder_bad: non-finite position.x" in flagged.reason, flagged.reason
+    bad["value"] = True  # a bad state in the array: its track is listed, the advisory stays valid
+    listed = rig.first(lambda m: "intruder_bad" in {t.aircraft_id for t in m.tracks}, since_s=rig.now_s() + PERIOD_S)
+    bad_track = next(t for t in listed.tracks if t.aircraft_id == "intruder_bad")
+    assert listed.valid and list(listed.intruder_ids) == ["intruder_a", "intruder_b", "intruder_c"]
+    assert bad_track.status == bad_track.NOT_USED and "bad report: non-finite position.x" in bad_track.reason
+    assert listed.degraded  # where it is is unknown: it could be a threat

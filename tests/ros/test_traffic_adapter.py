@@ -47,7 +47,7 @@ class AdapterRig:
         self.ns = f"/adapter{os.getpid()}_{AdapterRig.count}"
         base = {"use_sim_time": False, "reference.latitude_deg": REF.latitude_deg,
                 "reference.longitude_deg": REF.longitude_deg, "reference.altitude_m": REF.altitude_m,
-                "diagnostics_rate_hz": 20.0, "max_report_age_s": 5.0}
+                "diagnostics_rate_hz": 20.0}
         self.proc = start_node("traffic_adapter", {**base, **(params or {})}, namespace=self.ns)
         self.node, self.TrafficReport = node, TrafficReport
         self.pub_report = node.create_publisher(TrafficReport, f"{self.ns}/{topics.TRAFFIC_REPORTS}", STATE_QOS)
@@ -186,11 +186,15 @@ BAD_REPORTS = st.one_of(
     st.tuples(st.just("callsign"), st.text(st.characters(blacklist_categories=("Cs",)), max_size=40)),  # harmless
     st.tuples(st.just("icao_address"), st.integers(min_value=0, max_value=2**32 - 1)),  # any address: harmless
 )
-EXPECTED = {"latitude_deg": ("position not finite", "latitude out of range"),
-            "longitude_deg": ("position not finite", "longitude out of range"),
-            "position_valid": ("position invalid",), "track_valid": ("velocity invalid",),
-            "horizontal_velocity_valid": ("velocity invalid",), "track_rad": ("velocity not finite",),
-            "horizontal_speed_mps": ("velocity not finite",), "time_since_last_contact_s": ("stale",)}
+EXPECTED = {"latitude_deg": ("dropped.position not finite", "dropped.latitude out of range"),
+            "longitude_deg": ("dropped.position not finite", "dropped.longitude out of range"),
+            "position_valid": ("dropped.position invalid",),
+            # placed but without a usable velocity: forwarded (NaN velocity) for the node to list
+            "track_valid": ("forwarded_without_velocity.velocity invalid",),
+            "horizontal_velocity_valid": ("forwarded_without_velocity.velocity invalid",),
+            "track_rad": ("forwarded_without_velocity.velocity not finite",),
+            "horizontal_speed_mps": ("forwarded_without_velocity.velocity not finite",)}
+# time_since_last_contact_s: forwarded with the time of its data; its age is the node's to judge
 
 
 @pytest.fixture(scope="module")
@@ -215,10 +219,10 @@ def test_fuzzed_reports_are_counted_by_reason_and_never_kill_the_node(fuzz_adapt
     rig.pub_report.publish(rig.report())  # and a good one after it
     assert rig.node.spin_until(lambda: len(rig.intruders) > n_out, 10.0), rig.proc.output()[-2000:]
     reasons = EXPECTED.get(field)
-    if reasons:  # the bad one was dropped and counted under its reason
+    if reasons:  # the bad one was dropped or forwarded without velocity, and counted under its reason
         def counted():
             now = rig.counters()
-            return any(int(now.get(f"dropped.{r}", 0)) > int(before.get(f"dropped.{r}", 0)) for r in reasons)
+            return any(int(now.get(r, 0)) > int(before.get(r, 0)) for r in reasons)
         assert rig.node.spin_until(counted, 10.0), (field, value, rig.counters())
     assert rig.proc.alive(), rig.proc.output()[-3000:]
 

@@ -81,6 +81,7 @@ class TrafficAdapter(Node):
         self.forwarded_without_velocity: Counter = Counter()
         self.ownship_dropped: Counter = Counter()
         self.published = 0
+        self.received = 0
         self.velocity: tuple[float, tuple[float, float, float]] | None = None
         in_qos = qos_profile_sensor_data if self.input_qos == "sensor_data" else STATE_QOS
         self.pub_state = self.create_publisher(AircraftState, topics.INTRUDER_STATES, STATE_QOS)
@@ -204,6 +205,7 @@ class TrafficAdapter(Node):
 
     # ------------------------------------------------------------------ traffic
     def _convert(self, msg, read=traffic_of) -> AircraftState | None:
+        self.received += 1
         try:
             state, why = traffic_to_state(read(msg), self.reference, self.ownship_icao)
         except Exception as exc:  # a malformed report must never take the node down
@@ -288,7 +290,8 @@ class TrafficAdapter(Node):
             else:
                 status.level = DiagnosticStatus.OK if not dropped else DiagnosticStatus.WARN
                 status.message = f"{self.published} reports used, {dropped} inputs dropped"
-            values = {"reports_used": str(self.published), "reference": self._ref_text() if self.reference else ""}
+            values = {"reports_received": str(self.received), "reports_used": str(self.published),
+                      "reference": self._ref_text() if self.reference else ""}
             values.update({f"dropped.{reason}": str(self.dropped.get(reason, 0)) for reason in DROP_REASONS})
             values.update({f"dropped.{k}": str(n) for k, n in self.dropped.items() if k not in DROP_REASONS})
             values.update({f"forwarded_without_velocity.{reason}": str(self.forwarded_without_velocity.get(reason, 0))
