@@ -106,9 +106,13 @@ class StackRig:
             setattr(msg, key, value)
         return msg
 
+    paused = False
+
     def feed(self) -> None:
         from acas_dqn_ros.common import s_to_stamp
 
+        if self.paused:
+            return
         t = self.now_s()
         odom = self.Odometry()
         s_to_stamp(t, odom.header.stamp)
@@ -277,6 +281,16 @@ def fuzzed(rig, case):
     return msg
 
 
+def _settled(rig, quiet_s: float = 1.5) -> bool:
+    """The adapter's reports_received has not changed for quiet_s."""
+    import time
+
+    now, value = time.monotonic(), rig.counters("traffic").get("reports_received")
+    if getattr(rig, "_last_count", None) != value:
+        rig._last_count, rig._since = value, now
+    return value is not None and now - rig._since >= quiet_s
+
+
 @pytest.fixture(scope="module")
 def fuzz_rig(graph, threat_alone):
     rig = StackRig(graph.node, graph.start_node)
@@ -287,6 +301,13 @@ def fuzz_rig(graph, threat_alone):
         return batch
 
     rig.extra = take
+    # what the adapter has received before the fuzz (reports sent before the match are lost):
+    # counted from a pause, once its counters have settled
+    rig.paused = True
+    assert graph.node.spin_until(lambda: rig.counters("traffic").get("reports_received") == str(rig.sent_reports)
+                                 or _settled(rig), 20.0)
+    rig.baseline = (rig.sent_reports, int(rig.counters("traffic")["reports_received"]))
+    rig.paused = False
     yield rig
     rig.stop()
 
@@ -319,15 +340,16 @@ def test_every_fuzzed_report_is_counted_by_reason(fuzz_rig):
     def received() -> int:
         return int(rig.counters("traffic").get("reports_received", -1))
 
-    assert rig.sent_reports >= 10000
-    # every report the adapter received is used (forwarded) or dropped under a reason; a
-    # reliable keep-last stream may still lose a few under load (counted here, not hidden)
-    assert rig.node.spin_until(lambda: counted() == received() >= 0.999 * rig.sent_reports, 20.0), (
-        counted(), received(), rig.sent_reports)
+    sent0, received0 = rig.baseline
+    assert rig.sent_reports - sent0 >= 10000
+    # every report sent since the match reached the adapter and is used (forwarded) or dropped
+    # under its reason
+    assert rig.node.spin_until(lambda: counted() == received() and received() - received0 == rig.sent_reports - sent0,
+                               20.0), (counted(), received(), rig.sent_reports, rig.baseline)
     c = rig.counters("traffic")
     assert int(c["dropped.position not finite"]) > 0 and int(c["dropped.longitude out of range"]) > 0
     assert int(c["dropped.no data time"]) > 0 and int(c["forwarded_without_velocity.velocity invalid"]) > 0
     assert rig.node.spin_until(lambda: rig.counters("advisories"), 10.0)
     a = rig.counters("advisories")
     assert int(a["refused.non-finite value"]) > 0 and int(a["refused.outside the speed envelope"]) > 0
-    assert a["invalid_cycles"] == "0" or int(a["invalid_cycles"]) <= 1, a  # at most the one before the first feed
+    assert int(a["degraded_cycles"]) > 0  # fuzzed tracks near the ownship that could not be used

@@ -108,7 +108,8 @@ def test_replay_of_a_recording_with_a_timed_out_cycle(tmp_path):
     node_params = yaml.safe_load((REPO_ROOT / "config" / "params.yaml").read_text())["/**/advisory_node"]
     node_params = node_params["ros__parameters"]
     assert node_params["max_wait_s"] > 1.0  # what the replay must not guess (it used to assume 0.5 s)
-    limits = CycleLimits(**{k: float(node_params[k]) for k in ("max_state_age_s", "max_wait_s", "intruder_timeout_s",
+    limits = CycleLimits(**{k: float(node_params[k]) for k in ("max_state_age_s", "coast_limit_s", "max_wait_s",
+                                                              "intruder_timeout_s",
                                                               "max_future_s", "speed_tolerance_mps")})
     policy = load_policy_file(default_weights_path())
     cycle = AdvisoryCycle(Advisor(policy), PeriodClock(policy.model_config.dt_s), limits)
@@ -144,8 +145,9 @@ def test_replay_of_a_recording_with_a_timed_out_cycle(tmp_path):
         else:
             assert cycle.step(t_s + limits.max_wait_s - 0.01) is None  # still waiting
             results.append(advise(t_s + limits.max_wait_s))
-    assert [r.valid for r in results] == [True, True, False, True]
-    assert "intruder_1: state 5.00 s old" in results[2].reason
+    # the cycle of t = 20 waited max_wait_s, then ran on the intruder coasted from t = 15
+    assert [r.valid for r in results] == [True, True, True, True] and results[2].t_s == 20.0
+    assert results[2].coasted_ids == ("intruder_1",) and results[2].tracks[0].age_s == 5.0
     bag = tmp_path / "timed_out_bag"
     _write_bag(bag, messages)
     report_path = tmp_path / "report.json"

@@ -183,7 +183,7 @@ def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
     """A late `ros2 topic echo --once` gets the advisory in force (transient local, a history
     of one): here the invalid one that followed many valid ones, not an older valid one."""
     fed = _Fed(test_node, start_node, f"/echo{os.getpid()}")
-    fed.feed_intruder = False  # the intruder's state goes stale: the advisory in force turns invalid
+    fed.feed_ownship = False  # the ownship's state goes stale: the advisory in force turns invalid
     n = len(fed.advisories)
     assert test_node.spin_until(lambda: any(not m.valid and "old" in m.reason for m in fed.advisories[n:]), 20.0)
     echo = subprocess.Popen([ROS2, "topic", "echo", "--once", "--no-daemon", "--spin-time", "5", f"{fed.ns}/advisory",
@@ -196,7 +196,8 @@ def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
     out, err = echo.communicate(timeout=10)
     assert echo.returncode == 0, err
     assert out.count("---") == 1, out
-    assert "valid: false" in out and "intruder_1: state" in out and "mode_name:" in out, out
+    assert "valid: false" in out and "ownship state" in out and "mode_name:" in out, out
+    assert "tracks:" in out and "aircraft_id: intruder_1" in out and "degraded:" in out, out  # per-track status
 
 
 def test_param_set_refusals_change_nothing(test_node, start_node):

@@ -101,3 +101,12 @@ def test_twenty_node_runs_leave_no_new_segment():
             proc.send_signal(signal.SIGINT)
         assert [proc.wait(timeout=10.0) for proc in procs] == [0, 0]
     assert _segments() - before == set()
+
+
+def test_an_aircraft_node_on_wall_time_with_a_sim_time_start_stops_saying_why(start_node):
+    """`ros2 run acas_dqn_ros intruder_sim` on wall time used to fly every 5-s period since the
+    encounter's 10 s start, 1.8e9 s ago, at 100 % CPU forever; it stops at once with what to do."""
+    proc = start_node("intruder_sim", {"use_sim_time": False})
+    proc.proc.wait(timeout=60)
+    out = proc.output()
+    assert proc.proc.returncode == 1 and "use_sim_time:=true" in out and "encounter_start_s:=0.0" in out, out

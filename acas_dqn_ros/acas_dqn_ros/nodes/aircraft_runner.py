@@ -20,6 +20,10 @@ from ._model_params import declare_flight
 
 INITIAL_REPEAT_S = 0.2
 """Wall-clock seconds between repeats of the initial states while the clock holds."""
+MAX_CATCH_UP_PERIODS = 10_000
+"""A clock further than this many periods past the encounter's start is not the encounter's
+clock (a node started on wall time with a sim-time start): the node stops saying so instead of
+flying every period since 1970."""
 
 
 class AircraftRunner(Node):
@@ -86,5 +90,10 @@ class AircraftRunner(Node):
             self._start(self.periods.period_start_at(now))
         if not self.started or now < self.start_s:
             return
+        if now - self.period_start_s > MAX_CATCH_UP_PERIODS * self.periods.period_s:
+            raise StartupError(
+                f"{self.get_name()}: the clock reads {now:.1f} s, {now - self.start_s:.3g} s after the encounter's "
+                f"start ({self.start_s:g} s): run it on the simulation clock (use_sim_time:=true with a /clock, as "
+                "acas-sim and the launch file do) or start the encounter now (encounter_start_s:=0.0)")
         self.advance_to(now)
         self.publish_at(now)
