@@ -262,3 +262,45 @@ def test_vertical_boxes_give_the_tau_the_network_sees():
     assert verify_property(policy, alerting, VerifyOptions(time_limit_s=30.0), low, high)["verdict"] == "counterexample"
     r = verify_property(policy, props["head_on_close_vertical_conflict_now"], VerifyOptions(time_limit_s=120.0), low, high)
     assert r["verdict"] == "proven", r
+
+
+def test_the_documented_vnnlib_command_regenerates_the_exports(tmp_path):
+    """The VNN-LIB exports are not tracked: docs/results.md gives the command that writes them.
+    That very command (on the small property set CI runs, into a temporary folder) writes the
+    ONNX, one VNN-LIB file per property, mode and box piece, and an instances.csv naming them."""
+    import csv
+    import re
+    import shlex
+
+    import yaml
+
+    from tests.conftest import REPO_ROOT
+
+    blocks = re.findall(r"```bash\n(.*?)```", (REPO_ROOT / "docs" / "results.md").read_text(), re.S)
+    lines = [line for block in blocks for line in block.splitlines()
+             if line.startswith("acas-verify ") and "--vnnlib" in line]
+    assert len(lines) == 1, lines
+    argv = shlex.split(lines[0])[1:]
+    out_dir = Path(argv[argv.index("--vnnlib") + 1])
+    assert out_dir.parts[:3] == ("docs", "results", "verification")  # where the results say they are
+    argv[argv.index("--vnnlib") + 1] = str(tmp_path / "vnn")
+    for flag, value in (("--time-limit-s", "5"), ("--samples", "2000")):
+        argv[argv.index(flag) + 1] = value
+    quick = REPO_ROOT / "config" / "properties" / "quick.yaml"
+    argv += ["--properties", str(quick), "--json", str(tmp_path / "report.json")]
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", *argv], capture_output=True, text=True,
+                          timeout=600, cwd=REPO_ROOT)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    vnn = tmp_path / "vnn"
+    policy = Path(argv[0])
+    assert (vnn / f"{policy.stem}.verify.onnx").is_file()
+    with open(vnn / "instances.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows and all((vnn / onnx).is_file() and (vnn / spec).is_file() for onnx, spec, *_ in rows)
+    written = {p.name for p in vnn.glob("*.vnnlib")}
+    assert written == {spec for _, spec, *_ in rows}
+    names = [p["name"] for p in yaml.safe_load(quick.read_text())["properties"]]
+    reported = {p["name"] for p in json.loads((tmp_path / "report.json").read_text())["properties"]}
+    for name in names:
+        if name in reported:  # a property the policy has (a 2-D one skips the vertical ones)
+            assert any(w == f"{name}.vnnlib" or w.startswith(f"{name}__") for w in written), (name, sorted(written))
