@@ -42,8 +42,6 @@ def test_period_clock_boundaries():
     assert c.next_boundary_after(10.0) == 15.0 and c.period_start_at(14.999) == 10.0
     assert c.index_at(10.0) == 2 and c.index_at(9.999) == 1
     assert c.n_periods(120.0) == 24 and c.n_periods(121.0) == 25 and c.whole_periods(121.0) == 125.0
-    assert c.straight_between(10.0, 15.0) and not c.straight_between(10.0, 15.01)
-    assert c.straight_between(12.0, 10.0) and not c.straight_between(12.0, 9.99)
     assert PeriodClock.for_policy(0.0, 5.0).period_s == 5.0 and PeriodClock.for_policy(0.25, 5.0).period_s == 0.25
     c.check_start(10.0)
     c.check_start(0.0)

@@ -208,3 +208,16 @@ def test_world_intruders_follow_the_vertical_manoeuvre_rule():
         flyer.end_period()
         assert flyer.state.z_m == pytest.approx(z)
     assert [abs(r) for r in rates] == [0.0] + [2.0] * 5 and len(set(rates[1:])) == 2  # both senses
+
+
+@pytest.mark.parametrize("h, vo, vi", [((60.0, 120.0), (-1.0, 1.0), (-3.0, -2.0)), ((-300.0, -100.0), (-2.0, 0.0), (1.0, 4.0)),
+                                       ((50.0, 90.0), (0.0, 2.0), (-1.0, 3.0)), ((-20.0, 20.0), (0.0, 1.0), (0.0, 1.0))])
+def test_the_tau_interval_of_a_box_brackets_tau_over_the_box(h, vo, vi):
+    from acas_dqn_ros.core.vertical import vertical_tau_interval_s
+
+    rng = np.random.default_rng(0)
+    samples = vertical_tau_s(rng.uniform(*h, 20000), rng.uniform(*vo, 20000), rng.uniform(*vi, 20000), 30.48)
+    lo, hi = vertical_tau_interval_s(h, vo, vi, 30.48)
+    assert lo <= samples.min() + 1e-9 and samples.max() <= hi + 1e-9
+    corners = [vertical_tau_s(a, b, c, 30.48) for a in h for b in vo for c in vi]
+    assert lo == pytest.approx(min(corners)) or lo == 0.0

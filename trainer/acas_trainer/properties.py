@@ -126,21 +126,10 @@ class Property:
             return self.box["tau_s"]
         if not any(k in self.box for k in ("h_m", "vz_own_mps", "vz_int_mps")):
             return 0.0, 0.0
-        h_lo, h_hi = self.box.get("h_m", (0.0, 0.0))
-        vo_lo, vo_hi = self.box.get("vz_own_mps", (0.0, 0.0))
-        vi_lo, vi_hi = self.box.get("vz_int_mps", (0.0, 0.0))
-        if h_lo <= threshold_m and h_hi >= -threshold_m:  # the box reaches the vertical band
-            lowest = 0.0
-            return lowest, (0.0 if -threshold_m <= h_lo and h_hi <= threshold_m else np.inf)
-        above = h_lo > 0.0
-        gap_lo = (h_lo if above else -h_hi) - threshold_m
-        gap_hi = (h_hi if above else -h_lo) - threshold_m
-        # closing speed -sign(h) (vz_int - vz_own): its range over the box
-        close_hi = (vo_hi - vi_lo) if above else (vi_hi - vo_lo)
-        close_lo = (vo_lo - vi_hi) if above else (vi_lo - vo_hi)
-        lowest = np.inf if close_hi <= 0.0 else gap_lo / close_hi
-        highest = np.inf if close_lo <= 0.0 else gap_hi / close_lo
-        return float(lowest), float(highest)
+        from acas_dqn_ros.core.vertical import vertical_tau_interval_s
+
+        return vertical_tau_interval_s(self.box.get("h_m", (0.0, 0.0)), self.box.get("vz_own_mps", (0.0, 0.0)),
+                                       self.box.get("vz_int_mps", (0.0, 0.0)), threshold_m)
 
     def raw_boxes(self, low: np.ndarray, high: np.ndarray, tau: tuple[float, float] | None = None
                   ) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -181,13 +181,19 @@ class EncounterModel:
         states (N, 5), actions (N,) -> next_states (N, K, 5), rewards (N, K),
         terminal (N, K).
         """
+        nxt, rewards, _, terminal = self._sampled_transition(states, actions, n_successors, rng)
+        return nxt, rewards, terminal
+
+    def _sampled_transition(self, states: np.ndarray, actions: np.ndarray, n_successors: int,
+                            rng: np.random.Generator):
+        """The noise draws of K successors of each state (the pilot's bank and both speeds,
+        then the intruder's bank when it turns: one order, so every sampler sees the same
+        stream) and the transition: (next (N, K, 5), rewards, r_sep, terminal)."""
         states = np.asarray(states, dtype=np.float64)
         n = states.shape[0]
         z = rng.standard_normal((3, n, n_successors))
         intruder_bank = self.sample_intruder_bank(rng, (n, n_successors)) if self.config.intruder_turns else 0.0
-        nxt, rewards, _, terminal = self.transition(
-            states[:, None, :], np.asarray(actions)[:, None], z[0], z[1], z[2], intruder_bank)
-        return nxt, rewards, terminal
+        return self.transition(states[:, None, :], np.asarray(actions)[:, None], z[0], z[1], z[2], intruder_bank)
 
     def random_inputs(self, n: int, rng: np.random.Generator, tau_zero_fraction: float = 0.3) -> np.ndarray:
         """Policy inputs drawn for training: the states of random_states, and for the 3-D model
@@ -210,11 +216,8 @@ class EncounterModel:
             return self.sample_successors(inputs, actions, n_successors, rng)
         inputs = np.asarray(inputs, dtype=np.float64)
         states, tau = inputs[:, :STATE_DIM], inputs[:, STATE_DIM]
-        n = states.shape[0]
-        z = rng.standard_normal((3, n, n_successors))
-        intruder_bank = self.sample_intruder_bank(rng, (n, n_successors)) if self.config.intruder_turns else 0.0
+        nxt, _, r_sep, terminal = self._sampled_transition(states, actions, n_successors, rng)
         actions = np.asarray(actions)[:, None]
-        nxt, _, r_sep, terminal = self.transition(states[:, None, :], actions, z[0], z[1], z[2], intruder_bank)
         close_share = np.clip(1.0 - tau / self.config.dt_s, 0.0, 1.0)[:, None]
         rewards = close_share * self.separation_reward(r_sep) + self.action_reward(np.broadcast_to(actions, r_sep.shape))
         tau_next = np.broadcast_to(np.maximum(tau - self.config.dt_s, 0.0)[:, None, None], nxt.shape[:2] + (1,))

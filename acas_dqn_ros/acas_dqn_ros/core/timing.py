@@ -58,14 +58,6 @@ class PeriodClock:
     def is_boundary(self, t_s: float, tol_s: float = 1e-6) -> bool:
         return abs(self.boundary_at_or_after(t_s - tol_s) - t_s) <= tol_s
 
-    def straight_between(self, t_from: float, t_to: float) -> bool:
-        """Whether an aircraft state at t_from extrapolates exactly to t_to: no boundary
-        between them (flying forward up to a boundary is fine, back across one is not)."""
-        k = self.index_at(t_from)
-        if t_to >= t_from:
-            return t_to <= self.start_of(k + 1) + EPS_S
-        return t_to >= self.start_of(k) - EPS_S
-
     def n_periods(self, duration_s: float) -> int:
         """Whole periods covering duration_s (rounded up)."""
         return max(0, math.ceil((duration_s - EPS_S) / self.period_s))

@@ -36,6 +36,29 @@ def vertical_tau_s(h_m, vz_own_mps, vz_int_mps, threshold_m: float) -> np.ndarra
     return np.where(np.isfinite(h) & np.isfinite(closing), tau, 0.0)
 
 
+def vertical_tau_interval_s(h_m: tuple[float, float], vz_own_mps: tuple[float, float],
+                            vz_int_mps: tuple[float, float], threshold_m: float) -> tuple[float, float]:
+    """[lowest, highest] of `vertical_tau_s` over a box of relative altitudes and both rates
+    (each a (low, high) pair): the interval a verifier must cover. tau = (|h| - threshold) /
+    closing speed, so over a box on one side of the vertical band its extremes are the
+    nearest gap over the fastest closing and the farthest gap over the slowest (inf when
+    some point of the box does not close); a box reaching into the band has lowest 0."""
+    h_lo, h_hi = h_m
+    vo_lo, vo_hi = vz_own_mps
+    vi_lo, vi_hi = vz_int_mps
+    if h_lo <= threshold_m and h_hi >= -threshold_m:  # the box reaches the vertical band
+        return 0.0, (0.0 if -threshold_m <= h_lo and h_hi <= threshold_m else float("inf"))
+    above = h_lo > 0.0
+    gap_lo = (h_lo if above else -h_hi) - threshold_m
+    gap_hi = (h_hi if above else -h_lo) - threshold_m
+    # closing speed -sign(h) (vz_int - vz_own): its range over the box
+    close_hi = (vo_hi - vi_lo) if above else (vi_hi - vo_lo)
+    close_lo = (vo_lo - vi_hi) if above else (vi_lo - vo_hi)
+    lowest = float("inf") if close_hi <= 0.0 else gap_lo / close_hi
+    highest = float("inf") if close_lo <= 0.0 else gap_hi / close_lo
+    return float(lowest), float(highest)
+
+
 def window_min_distance(x0, y0, dx, dy, h0, dh, limit_m: float) -> np.ndarray:
     """Smallest horizontal distance over the straight segment (x0, y0) -> (x0 + dx, y0 + dy)
     while the vertical separation h0 + dh s (s in [0, 1]) is under limit_m: the closest
