@@ -110,3 +110,28 @@ def test_out_of_range_gives_coc_and_resets_the_mode():
     assert (codes == COC).all() and (modes == INITIAL_MODE).all()
     assert advisor.decide_fused(far, 3) == (COC, INITIAL_MODE, None)
     assert MODE_SENSE[INITIAL_MODE] == SENSE_NONE
+
+
+@pytest.mark.parametrize("variant", ["coherent", "paper"])
+def test_the_small_batch_forward_pass_is_the_networks(variant):
+    """An advisory cycle's few states go through numpy, the evaluator's many through torch:
+    the same values to float32 rounding, and the same advisories."""
+    import torch
+
+    from acas_dqn_ros.core.model import EncounterModel
+    from acas_dqn_ros.core.policy import SMALL_BATCH, QNetworkPolicy, default_weights_path
+
+    policy = QNetworkPolicy.from_file(default_weights_path(variant))
+    model = EncounterModel(policy.model_config)
+    x = model.random_inputs(SMALL_BATCH, np.random.default_rng(0))
+    states, tau = x[:, :5], (x[:, 5] if x.shape[1] > 5 else None)
+    small = policy.values(states, tau)
+    with torch.inference_mode():
+        full = np.concatenate([x, np.zeros((len(x), 0))], axis=1).astype(np.float32)
+        if policy.network.input_dim > 5:
+            from acas_dqn_ros.core.vertical import policy_tau_s
+            full[:, 5] = policy_tau_s(tau, policy.model_config.tau_max_s)
+        torch_values = policy.network(torch.as_tensor(full[:, :policy.network.input_dim])).numpy().astype(np.float64)
+    assert np.allclose(small, torch_values, rtol=1e-5, atol=1e-5)
+    big = policy.values(np.repeat(states, 2, axis=0), None if tau is None else np.repeat(tau, 2))[::2]  # torch path
+    assert (np.argmax(big, axis=1) == np.argmax(small, axis=1)).mean() > 0.999

@@ -197,6 +197,13 @@ def check_report(report: StateReport, limits: CycleLimits,
                  speed_range: tuple[float, float]) -> list[tuple[str, str]]:
     """Every reason a state cannot be used, whatever the history, as (kind, text) pairs with
     kind one of REFUSAL_KINDS (empty: usable)."""
+    lo, hi = speed_range
+    isfinite, bound = math.isfinite, limits.max_position_m
+    x, y, v = report.x_m, report.y_m, report.speed_mps
+    if (report.frame_id == limits.frame_id and isfinite(x) and isfinite(y) and isfinite(report.heading_rad)
+            and isfinite(v) and abs(x) <= bound and abs(y) <= bound and lo <= v <= hi
+            and (report.altitude_unknown or (isfinite(report.z_m) and isfinite(report.vz_mps)))):
+        return []  # the usual case, checked without building the descriptions
     problems = []
     if report.frame_id != limits.frame_id:
         problems.append(("unknown frame", f"unknown frame {report.frame_id[:64]!r} (expected {limits.frame_id!r})"))
@@ -211,7 +218,6 @@ def check_report(report: StateReport, limits: CycleLimits,
         if math.isfinite(values[name]) and abs(values[name]) > limits.max_position_m:
             problems.append(("position out of range",
                              f"{name} {values[name]:.6g} m beyond +-{limits.max_position_m:.0f} m"))
-    lo, hi = speed_range
     if math.isfinite(report.speed_mps) and not lo <= report.speed_mps <= hi:
         problems.append(("outside the speed envelope",
                          f"ground speed {report.speed_mps:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s"))
@@ -270,6 +276,10 @@ class AdvisoryCycle:
         self.traffic_heard = False
         self.next_cycle_s: float | None = None
         self.counters = CycleCounters()
+        self._pending_t_c: float | None = None
+        self._pending: set[str] = set()
+        """Tracks cycle _pending_t_c still waits for (so a message costs O(1), not O(tracks))."""
+        self._awaited_any = False
 
     @property
     def intruders(self) -> dict[str, Kinematics]:
@@ -341,6 +351,8 @@ class AdvisoryCycle:
             return False
         self.last_stamp[who] = report.t_s
         track.kin = self._kinematics(report)
+        if self._pending and report.t_s >= self._pending_t_c - STAMP_TOL_S:
+            self._pending.discard(who)
         track.problem, track.envelope = "", False
         return True
 
@@ -351,13 +363,19 @@ class AdvisoryCycle:
 
     def is_complete(self, t_c: float) -> bool:
         """Every input of cycle t_c has arrived: the ownship and every track updated within the
-        last period stamped at or after t_c (a track that missed an update is not waited for)."""
+        last period stamped at or after t_c (a track that missed an update, or whose newest
+        report was refused, is not waited for). Which tracks it waits for is decided once per
+        cycle; each accepted state then strikes its track off."""
         if self.ownship is None or self.ownship.t_s < t_c - STAMP_TOL_S or not self.tracks:
             return False
-        recent = self.clock.period_s + self.limits.max_state_age_s
-        awaited = [t.kin for t in self.tracks.values()
-                   if t.kin is not None and not t.problem and t_c - t.kin.t_s < recent]
-        return bool(awaited) and all(k.t_s >= t_c - STAMP_TOL_S for k in awaited)
+        if self._pending_t_c != t_c:
+            recent = self.clock.period_s + self.limits.max_state_age_s
+            awaited = [who for who, t in self.tracks.items()
+                       if t.kin is not None and not t.problem and t_c - t.kin.t_s < recent]
+            self._awaited_any = bool(awaited)
+            self._pending = {who for who in awaited if self.tracks[who].kin.t_s < t_c - STAMP_TOL_S}
+            self._pending_t_c = t_c
+        return self._awaited_any and not self._pending
 
     def due(self, now_s: float) -> float | None:
         """The time of the cycle to run now, or None (not yet its time, still waiting)."""
@@ -410,8 +428,10 @@ class AdvisoryCycle:
                 reason = "" if status == TRACK_USED else (
                     f"last report refused ({track.problem}); coasting {age:.1f} s" if track.problem else
                     f"no update for {age:.1f} s (coasting up to {lim.coast_limit_s:g} s)")
-                at = kin.at(t_c)
-                where = (at.x_m, at.y_m, at.z_m, at.altitude_known)
+                dt = t_c - kin.t_s  # dead-reckoned (Kinematics.at without its copy: this runs per track)
+                where = (kin.x_m + kin.speed_mps * math.cos(kin.heading_rad) * dt,
+                         kin.y_m + kin.speed_mps * math.sin(kin.heading_rad) * dt, kin.z_m + kin.vz_mps * dt,
+                         kin.altitude_known)
             else:
                 status = TRACK_NOT_USED
                 if track.envelope:

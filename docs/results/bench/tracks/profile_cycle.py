@@ -1,7 +1,7 @@
 """Where an advisory cycle's time goes, in-process (no DDS): the core AdvisoryCycle of the
 advisory node with 20 intruders offered one by one, as the node does, then step() once per
-cycle. Prints the per-cycle cost of offering the 20 states and of the cycle itself (p50, p99),
-then a cProfile of the cycles by cumulative time.
+cycle. Prints the per-cycle cost of offering the 20 states and of the cycle itself (p50, p99;
+timed without the profiler), then a cProfile of as many cycles again by cumulative time.
 
     .venv/bin/python docs/results/bench/tracks/profile_cycle.py [--cycles 2000]
 """
@@ -52,11 +52,15 @@ def main() -> None:
         one(100.0 + k)
     offer_s.clear()
     step_s.clear()
+    for k in range(args.cycles):  # timed, without the profiler
+        one(1000.0 + k)
+    timed = (list(offer_s), list(step_s))
     profiler = cProfile.Profile()
     profiler.enable()
     for k in range(args.cycles):
-        one(1000.0 + k)
+        one(1000.0 + args.cycles + k)
     profiler.disable()
+    offer_s[:], step_s[:] = timed
     for name, values in (("offer 1 ownship + %d intruders" % args.intruders, offer_s), ("cycle (step)", step_s)):
         v = np.array(values) * 1e3
         print(f"{name}: p50 {np.percentile(v, 50):.3f} ms, p99 {np.percentile(v, 99):.3f} ms")
