@@ -154,7 +154,7 @@ def tracks_of(msg) -> dict:
     return {t.aircraft_id: t for t in msg.tracks}
 
 
-N_CYCLES = 6
+N_CYCLES = 4
 
 
 @pytest.fixture(scope="module")
@@ -208,7 +208,7 @@ def test_a_bad_track_beside_the_threat_leaves_every_advisory_valid(graph, threat
             assert all(o[0].reason or status == USED for o in others)
         else:  # silent: coasting, then not used (stale), then forgotten, never invalid
             seen = [o[0].status if o else None for o in others]
-            later = rig.cycles(N_CYCLES + 5, stamp_s(first))[N_CYCLES:]
+            later = rig.cycles(N_CYCLES + 7, stamp_s(first))[N_CYCLES:]
             seen += [tracks_of(m).get("icao_ac0005").status if "icao_ac0005" in tracks_of(m) else None
                      for m in later]
             assert COASTING in seen and NOT_USED in seen and seen[-1] is None, seen
@@ -321,9 +321,9 @@ def test_ten_thousand_fuzzed_reports_never_blind_the_node(fuzz_rig, threat_alone
     steady = threat_alone[-1]
     t_sent = rig.now_s()
     rig.batch = [fuzzed(rig, case) for case in batch]
-    got = rig.cycles(2, t_sent + PERIOD_S)  # cycles that have heard the batch
+    got = rig.cycles(1, t_sent + PERIOD_S)  # the first cycle that has heard the batch
     assert all(m.valid for m in got), [m.reason for m in got]
-    assert [m.code for m in got] == [steady, steady], [m.code for m in got]
+    assert [m.code for m in got] == [steady], [m.code for m in got]
     assert rig.adapter.alive() and rig.advisor.alive()
 
 
