@@ -281,21 +281,16 @@ class AdvisoryCycle:
         """Tracks cycle _pending_t_c still waits for (so a message costs O(1), not O(tracks))."""
         self._awaited_any = False
 
-    @property
-    def intruders(self) -> dict[str, Kinematics]:
-        """The newest accepted state of every track that has one."""
-        return {who: t.kin for who, t in self.tracks.items() if t.kin is not None}
-
     # ------------------------------------------------------------------ input
     @property
     def accept_speed(self) -> tuple[float, float]:
         tol = self.limits.speed_tolerance_mps
         return max(0.0, self.model_speed[0] - tol), self.model_speed[1] + tol
 
-    def refuse(self, problem: str, kind: str = "unreadable message", ownship: bool = True) -> None:
+    def refuse(self, problem: str, ownship: bool = True) -> None:
         """A message that could not be read: an ownship one makes the next cycle invalid; an
         intruder one (it names no track) is counted only."""
-        self.counters.refused[kind] += 1
+        self.counters.refused["unreadable message"] += 1
         if ownship:
             self.refused.append(problem)
 
@@ -339,13 +334,13 @@ class AdvisoryCycle:
             track = self.tracks[who] = _Track(now_s)
         track.last_heard_s = max(track.last_heard_s, now_s)
         problems = self._check(report, who, now_s)
-        if math.isfinite(report.x_m) and math.isfinite(report.y_m):
-            if not (problems and problems[0][0] == "out-of-order stamp" and len(problems) == 1):
-                known = not report.altitude_unknown and math.isfinite(report.z_m)
-                track.position = (float(report.x_m), float(report.y_m), float(report.z_m) if known else 0.0, known)
+        only_old = [kind for kind, _ in problems] == ["out-of-order stamp"]  # an old report changes nothing
+        if not only_old and math.isfinite(report.x_m) and math.isfinite(report.y_m):
+            known = not report.altitude_unknown and math.isfinite(report.z_m)
+            track.position = (float(report.x_m), float(report.y_m), float(report.z_m) if known else 0.0, known)
         if problems:
             track.refused_since_cycle += 1
-            if any(kind != "out-of-order stamp" for kind, _ in problems):  # an old report changes nothing
+            if not only_old:
                 track.problem = bounded_reason([text for _, text in problems], 300)
                 track.envelope = any(kind in ENVELOPE_REFUSALS for kind, _ in problems)
             return False
@@ -411,9 +406,6 @@ class AdvisoryCycle:
         return result
 
     # ------------------------------------------------------------------ decision
-    def current_ids(self) -> list[str]:
-        return sorted(self.tracks)
-
     def track_statuses(self, t_c: float, own: Kinematics | None) -> list[TrackStatus]:
         """The status of every track at cycle t_c (own: the ownship at t_c, None: unknown)."""
         lim = self.limits
@@ -428,10 +420,7 @@ class AdvisoryCycle:
                 reason = "" if status == TRACK_USED else (
                     f"last report refused ({track.problem}); coasting {age:.1f} s" if track.problem else
                     f"no update for {age:.1f} s (coasting up to {lim.coast_limit_s:g} s)")
-                dt = t_c - kin.t_s  # dead-reckoned (Kinematics.at without its copy: this runs per track)
-                where = (kin.x_m + kin.speed_mps * math.cos(kin.heading_rad) * dt,
-                         kin.y_m + kin.speed_mps * math.sin(kin.heading_rad) * dt, kin.z_m + kin.vz_mps * dt,
-                         kin.altitude_known)
+                where = (*kin.position_at(t_c), kin.altitude_known)  # dead-reckoned to the cycle
             else:
                 status = TRACK_NOT_USED
                 if track.envelope:

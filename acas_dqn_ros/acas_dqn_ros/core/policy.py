@@ -16,7 +16,7 @@ from .actions import COC, NUM_ACTIONS, STATE_DIM
 from .advisor import OutputSpace, output_space, output_space_from_metadata
 from .weights_file import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
-from .network import QNetwork
+from .network import QNetwork, normalize_states, relu_mlp_forward
 from .vertical import policy_tau_s
 
 
@@ -65,21 +65,19 @@ class QNetworkPolicy:
             return self.network(torch.as_tensor(x)).numpy().astype(np.float64)
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
-        """The network's forward pass in numpy float32, for the few states of an advisory cycle:
-        torch's per-operator dispatch costs more than the arithmetic there (0.21 against 0.05 ms
-        for 20 states). Same weights, normalization and float32 arithmetic as the torch pass
-        (agreement to float32 rounding is tested)."""
+        """The network's forward pass in numpy (`network.relu_mlp_forward`, the pass the exports
+        and the verifier use), for the few states of an advisory cycle: torch's per-operator
+        dispatch costs more than the arithmetic there (20 states: 0.13 ms here against 0.35 ms). The
+        same values as the torch pass to float32 rounding (tested). The weights are read once."""
         if self._numpy_layers is None:
             with torch.no_grad():
-                self._numpy_layers = [(m.weight.numpy().T.copy(), m.bias.numpy().copy())
-                                      for m in self.network.linear_layers()]
-                self._numpy_norm = (self.network.state_mean.numpy().copy(), self.network.state_range.numpy().copy())
-        mean, scale = self._numpy_norm
-        h = (x - mean) / scale
-        *hidden, (w_out, b_out) = self._numpy_layers
-        for w, b in hidden:
-            h = np.maximum(h @ w + b, np.float32(0.0))
-        return (h @ w_out + b_out).astype(np.float64)
+                layers = self.network.linear_layers()
+                self._numpy_layers = ([m.weight.double().numpy() for m in layers],
+                                      [m.bias.double().numpy() for m in layers],
+                                      self.network.state_mean.double().numpy(),
+                                      self.network.state_range.double().numpy())
+        weights, biases, mean, scale = self._numpy_layers
+        return relu_mlp_forward(weights, biases, normalize_states(np.asarray(x, dtype=np.float64), mean, scale))
 
 
 class CocPolicy:

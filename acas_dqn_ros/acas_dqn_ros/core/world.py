@@ -39,10 +39,14 @@ class Kinematics:
 
     def at(self, t_s: float) -> "Kinematics":
         """Straight-line position at another time inside the same period."""
+        x, y, z = self.position_at(t_s)
+        return replace(self, t_s=t_s, x_m=x, y_m=y, z_m=z)
+
+    def position_at(self, t_s: float) -> tuple[float, float, float]:
+        """(x, y, z) of `at(t_s)` without building a new state (the advisory cycle asks it per track)."""
         dt = t_s - self.t_s
-        return replace(self, t_s=t_s, x_m=self.x_m + self.speed_mps * np.cos(self.heading_rad) * dt,
-                       y_m=self.y_m + self.speed_mps * np.sin(self.heading_rad) * dt,
-                       z_m=self.z_m + self.vz_mps * dt)
+        return (self.x_m + self.speed_mps * np.cos(self.heading_rad) * dt,
+                self.y_m + self.speed_mps * np.sin(self.heading_rad) * dt, self.z_m + self.vz_mps * dt)
 
 
 @dataclass(frozen=True)
