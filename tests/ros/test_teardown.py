@@ -68,11 +68,27 @@ def test_a_stopped_node_ends_cleanly_even_when_the_dds_teardown_hangs(mode):
         assert "DDS teardown still running" in err
 
 
-def _segments() -> set[str]:
-    """Fast DDS participant segments in /dev/shm (the per-participant ones; ports are reused)."""
+def _orphan_segments() -> set[str]:
+    """Fast DDS participant segments in /dev/shm that no live process owns (ports are reused;
+    a segment whose `_el` lock someone holds belongs to a running participant, such as another
+    suite's on this machine)."""
     from acas_dqn_ros.dds_shm import PREFIX, SHM_DIR
 
-    return {p.name for p in SHM_DIR.iterdir() if p.name.startswith(PREFIX) and not p.name.startswith(PREFIX + "port")}
+    held = set()
+    for line in open("/proc/locks").read().splitlines():
+        parts = line.split()
+        if len(parts) >= 6 and parts[1] == "FLOCK":
+            held.add(int(parts[5].split(":")[-1]))
+    out = set()
+    for p in SHM_DIR.iterdir():
+        if p.name.startswith(PREFIX) and not p.name.startswith(PREFIX + "port") and not p.name.endswith("_el"):
+            lock = p.with_name(p.name + "_el")
+            try:
+                if lock.stat().st_ino not in held:
+                    out.add(p.name)
+            except OSError:
+                out.add(p.name)
+    return out
 
 
 @pytest.mark.parametrize("mode", ["normal", "hang"])
@@ -94,13 +110,13 @@ def test_a_node_process_leaves_no_shared_memory_behind(mode):
 
 
 def test_twenty_node_runs_leave_no_new_segment():
-    before = _segments()
+    before = _orphan_segments()
     for _ in range(10):  # two at a time, as a supervisor restarting nodes would
         procs = [start("normal"), start("normal")]
         for proc in procs:
             proc.send_signal(signal.SIGINT)
         assert [proc.wait(timeout=10.0) for proc in procs] == [0, 0]
-    assert _segments() - before == set()
+    assert _orphan_segments() - before == set()
 
 
 def test_an_aircraft_node_on_wall_time_with_a_sim_time_start_stops_saying_why(start_node):
