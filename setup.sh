@@ -3,6 +3,7 @@
 # the main job: a closed-loop head-on encounter as a ROS graph on the shipped weights.
 #   ./setup.sh                 set up, then run the encounter
 #   ./setup.sh --install-only  set up only (CI, tests)
+#   --no-table                 do not make the coherent score table (policy_type table; ~90 s)
 #   --ros2-cli DIR             also install the test tools: the wheels in DIR (the upstream ros2
 #                              command line, launch, launch_ros, launch_testing; CI passes
 #                              ../shared/ros2-cli) and colcon from PyPI; the tests of
@@ -10,13 +11,15 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 install_only=0
+make_table=1
 ros2_cli_dir=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --install-only) install_only=1 ;;
+    --no-table) make_table=0 ;;
     --ros2-cli) shift; ros2_cli_dir="${1:?--ros2-cli needs a folder of wheels}" ;;
     --ros2-cli=*) ros2_cli_dir="${1#--ros2-cli=}" ;;
-    *) echo "setup: unknown option $1 (use --install-only, --ros2-cli DIR)" >&2; exit 2 ;;
+    *) echo "setup: unknown option $1 (use --install-only, --no-table, --ros2-cli DIR)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -54,6 +57,20 @@ if [ -n "$ros2_cli_dir" ]; then
     colcon-python-setup-py==0.2.9 colcon-library-path==0.2.1 colcon-package-information==0.4.1 \
     colcon-output==0.2.15 colcon-bash==0.5.0 colcon-test-result==0.3.8 colcon-recursive-crawl==0.2.3 \
     colcon-parallel-executor==0.4.0 colcon-defaults==0.2.9
+fi
+# The coherent score table is made here, not tracked (26 MB; docs/results.md "Score table").
+if [ "$make_table" = 1 ] && ! .venv/bin/python -c \
+    'import sys; from acas_dqn_ros.core.policy import default_table_path; sys.exit(not default_table_path("coherent").is_file())'; then
+  echo "setup: making the coherent score table (value iteration, about 90 s; --no-table skips it)"
+  mkdir -p runs
+  if [ -f runs/table_coherent/checkpoint.npz ]; then
+    solve_run=(--resume runs/table_coherent)
+  else
+    solve_run=(--config config/table/coherent.yaml --out runs/table_coherent)
+  fi
+  .venv/bin/acas-solve-table "${solve_run[@]}" --ship coherent > runs/table_coherent.out || {
+    echo "setup: acas-solve-table failed (runs/table_coherent.out)" >&2; exit 1; }
+  tail -n 2 runs/table_coherent.out
 fi
 touch .venv/COLCON_IGNORE  # a colcon workspace holding this repository skips the venv
 

@@ -4,13 +4,10 @@ import pytest
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC
 from acas_dqn_ros.core.advisor import Advisor, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
-from acas_dqn_ros.core.evaluate import (
-    EncounterSetConfig,
-    alert_statistics,
-    evaluate_policies,
-    make_encounter_set,
-    simulate,
-)
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, make_encounter_set
+from acas_dqn_ros.core.evaluate import evaluate_policies
+from acas_dqn_ros.core.rollouts import simulate
+from acas_dqn_ros.core.statistics import alert_statistics
 from acas_dqn_ros.core.world import world_tracks
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
@@ -87,7 +84,7 @@ def test_alert_statistics_on_known_sequences():
 
 
 def test_paired_nmac_test_counts_discordant_encounters():
-    from acas_dqn_ros.core.evaluate import paired_nmac_test
+    from acas_dqn_ros.core.statistics import paired_nmac_test
     a = np.array([100.0] * 30 + [1000.0] * 70)
     b = np.array([100.0] * 5 + [1000.0] * 95)
     t = paired_nmac_test(a, b, 152.4)
@@ -145,11 +142,12 @@ def _shipped_advisor():
 def test_the_world_frame_simulation_agrees_with_the_relative_one(intruder):
     """Unequipped intruders: the world-frame pair simulation and the relative-state one give
     the same states, advisories and separations on the same noise."""
-    from acas_dqn_ros.core.evaluate import IntruderModel, simulate_world
+    from acas_dqn_ros.core.intruders import IntruderModel
+    from acas_dqn_ros.core.rollouts import simulate_world
     model = EncounterModel()
     enc = make_encounter_set(EncounterSetConfig("c", 400, 8), model)
-    spec = IntruderModel(intruder, intruder, bank_noise_deg=0.0 if intruder == "straight" else 8.0,
-                         turn_start_prob=0.2)
+    spec = IntruderModel.of(intruder, intruder, bank_noise_deg=0.0 if intruder == "straight" else 8.0,
+                            **({"turn_start_prob": 0.2} if intruder == "manoeuvre" else {}))
     banks = enc.intruder_banks(spec)
     assert (np.abs(banks).max() > 5.0) == (intruder != "straight")
     advisor = _shipped_advisor()
@@ -172,7 +170,7 @@ def test_an_equipped_intruder_decides_from_its_own_view():
     """Each aircraft of an equipped pair advises on its own relative state: the intruder's
     advisories are the advisor's on the mirrored states, modes carried separately."""
     from acas_dqn_ros.core.advisor import INITIAL_MODE
-    from acas_dqn_ros.core.evaluate import intruder_view, simulate_world
+    from acas_dqn_ros.core.rollouts import intruder_view, simulate_world
     model = EncounterModel()
     enc = make_encounter_set(EncounterSetConfig("c", 300, 4), model)
     advisor = _shipped_advisor()
@@ -191,21 +189,21 @@ def test_an_equipped_intruder_decides_from_its_own_view():
 
 
 def test_manoeuvre_schedules_have_the_drawn_turns():
-    from acas_dqn_ros.core.evaluate import IntruderModel
+    from acas_dqn_ros.core.intruders import IntruderModel
     model = EncounterModel()
     enc = make_encounter_set(EncounterSetConfig("c", 20_000, 3, post_cpa_s=400.0), model)
-    spec = IntruderModel("m", "manoeuvre", bank_noise_deg=0.0, turn_start_prob=0.1, turn_bank_deg=15.0, turn_periods=3.0)
+    spec = IntruderModel.of("m", "manoeuvre", bank_noise_deg=0.0, turn_start_prob=0.1, turn_bank_deg=15.0, turn_periods=3.0)
     banks = enc.intruder_banks(spec)
     assert set(np.unique(banks)) == {-15.0, 0.0, 15.0}
     share = float(np.mean(banks[:, 20:] != 0.0))  # past the start-up, the long-run share
-    assert share == pytest.approx(EncounterModelConfig(intruder_turn_start_prob=0.1).intruder_turn_share, abs=0.01)
+    assert share == pytest.approx(EncounterModelConfig(intruder_turn_start_prob=0.1).intruder_turn_model.turn_share, abs=0.01)
     assert float(np.mean(banks[:, 20:] > 0)) == pytest.approx(float(np.mean(banks[:, 20:] < 0)), abs=0.01)
     starts = (banks[:, 1:] != 0) & (banks[:, :-1] == 0)
     assert float(starts.sum() / (banks[:, :-1] == 0).sum()) == pytest.approx(0.1, abs=0.005)
 
 
 def test_the_report_holds_every_intruder_model_on_the_same_encounters():
-    from acas_dqn_ros.core.evaluate import default_intruder_models
+    from acas_dqn_ros.core.intruders import default_intruder_models
     model = EncounterModel()
     sets = [EncounterSetConfig("conflict", 2000, 5), EncounterSetConfig("benign", 500, 6, miss_min_m=1500,
                                                                           miss_max_m=3000, start_inside_range=False)]

@@ -173,7 +173,7 @@ def test_the_intruder_bank_mixture_has_the_manoeuvre_models_moments():
                                intruder_turn_periods=3.0)
     model = EncounterModel(cfg)
     share = 0.2 * 3.0 / (0.2 * 3.0 + 1.0 - 0.2)
-    assert cfg.intruder_turn_share == pytest.approx(share)
+    assert cfg.intruder_turn_model.turn_share == pytest.approx(share)
     nodes, weights = model.intruder_bank_quadrature(3)
     assert len(nodes) == 9 and weights.sum() == pytest.approx(1.0)
     assert float(weights @ nodes) == pytest.approx(0.0, abs=1e-12)

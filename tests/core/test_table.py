@@ -126,3 +126,14 @@ def test_shipped_table_carries_the_config_that_made_it(variant):
     far = np.array([[2900.0, 0.0, 0.0, 15.0, 15.0]])  # ahead, same speed and heading: no threat
     assert advisor.decide(head_on_close, INITIAL_MODE)[0][0] != COC
     assert advisor.decide(far, INITIAL_MODE)[0][0] == COC
+
+
+def test_a_missing_table_made_on_demand_names_the_command_that_makes_it(tmp_path):
+    from acas_dqn_ros.core.policy import load_policy_file, table_make_command
+    with pytest.raises(TableFileError, match="not found") as err:
+        load_policy_file(tmp_path / "score_table_coherent.npz")
+    assert table_make_command("coherent") in str(err.value)
+    assert table_make_command("coherent").startswith("acas-solve-table --config config/table/coherent.yaml ")
+    with pytest.raises(TableFileError) as other:
+        load_policy_file(tmp_path / "score_table_paper.npz")  # tracked: no command to make it
+    assert "acas-solve-table" not in str(other.value)

@@ -10,8 +10,10 @@ from acas_dqn_ros.core.actions import COC, IS_ALERT
 from acas_dqn_ros.core.advisor import INITIAL_MODE, Advisor
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.cycle import AdvisoryCycle, StateReport
-from acas_dqn_ros.core.evaluate import (EncounterSetConfig, IntruderModel, make_encounter_set, simulate,
-                                        summarize)
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, make_encounter_set
+from acas_dqn_ros.core.intruders import IntruderModel
+from acas_dqn_ros.core.rollouts import simulate
+from acas_dqn_ros.core.statistics import summarize
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
 from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig

@@ -116,9 +116,10 @@ def test_vectorized_vertical_inputs_match_the_single_ones(own_known):
 def test_a_turning_world_intruder_moves_as_the_relative_model_says(kind):
     """The world-frame intruder of a scenario (intruder_sim's) banks by the evaluator's rule
     and turns at the period's end: each period equals model.transition with its bank."""
-    from acas_dqn_ros.core.evaluate import IntruderModel
+    from acas_dqn_ros.core.intruders import IntruderModel
     model = EncounterModel()
-    turns = IntruderModel(kind, kind, bank_noise_deg=6.0, turn_start_prob=0.4, turn_bank_deg=15.0)
+    turns = IntruderModel.of(kind, kind, bank_noise_deg=6.0, turn_bank_deg=15.0,
+                             **({"turn_start_prob": 0.4} if kind == "manoeuvre" else {}))
     rng = np.random.default_rng(4)
     own = Kinematics(0.0, 0.0, 0.0, 0.0, 15.0)
     flyer = StraightFlyer(model, Kinematics(0.0, 1500.0, 300.0, 2.5, 14.0), noise_stream(3, 1), turns)

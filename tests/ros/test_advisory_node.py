@@ -242,6 +242,17 @@ def test_missing_weights_stop_the_node(start_node, tmp_path):
     assert code != 0 and "weights file not found" in out
 
 
+def test_a_table_not_made_yet_stops_the_node_with_the_command_that_makes_it(start_node, tmp_path):
+    """The coherent score table is made on demand (not tracked): asked for and absent, the
+    node stops at start and says how to make it."""
+    proc = start_node("advisory_node", {"use_sim_time": False, "policy_type": "table",
+                                        "weights_path": str(tmp_path / "score_table_coherent.npz")})
+    proc.proc.wait(timeout=60)
+    out = proc.output()
+    assert proc.proc.returncode != 0 and "score-table file not found" in out
+    assert "acas-solve-table --config config/table/coherent.yaml --out runs/table_coherent --ship coherent" in out
+
+
 def test_truncated_weights_stop_the_node(start_node, tmp_path):
     data = default_weights_path().read_bytes()
     bad = tmp_path / "truncated.pt"

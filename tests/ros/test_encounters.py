@@ -15,7 +15,7 @@ import pytest
 from acas_dqn_ros.core.timing import DEFAULT_ENCOUNTER_START_S
 from acas_dqn_ros.core.actions import ACTION_NAMES
 from acas_dqn_ros.core.advisor import Advisor
-from acas_dqn_ros.core.evaluate import alert_statistics
+from acas_dqn_ros.core.statistics import alert_statistics
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario

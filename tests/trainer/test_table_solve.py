@@ -10,7 +10,8 @@ import pytest
 import torch
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, NUM_ACTIONS
 from acas_dqn_ros.core.advisor import MODE_ADVISORY, Advisor, CoherenceCosts
-from acas_dqn_ros.core.evaluate import EncounterSetConfig, evaluate_policies
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig
+from acas_dqn_ros.core.evaluate import evaluate_policies
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig, load_table
 from acas_trainer.table_solve import SolveConfig, TableSolver, noise_quadrature, solve, speed_transition
@@ -180,3 +181,28 @@ def test_sigkilled_solve_resumes_from_its_checkpoint(tmp_path):
     with open(killed / "solve_log.csv") as fh:
         sweeps = [int(line.split(",")[0]) for line in fh.read().splitlines()[1:]]
     assert sweeps == list(range(1, len(sweeps) + 1))  # no sweep logged twice
+
+
+def test_ship_puts_a_converged_table_where_the_node_looks_and_refuses_an_unconverged_one(tmp_path, monkeypatch):
+    """`acas-solve-table ... --ship VARIANT` (the command setup.sh runs and the node's error
+    names) copies the table to default_table_path(VARIANT) and the repository's weights
+    folder; a solve that did not converge is not shipped."""
+    import yaml
+    from acas_trainer import table_solve
+    installed = tmp_path / "site" / "score_table_coherent.npz"
+    installed.parent.mkdir()
+    monkeypatch.setattr(table_solve, "default_table_path", lambda variant: installed)
+    repo = tmp_path / "repo"
+    (repo / table_solve.REPOSITORY_WEIGHTS_DIR).mkdir(parents=True)
+    monkeypatch.chdir(repo)
+    config = tmp_path / "tiny.yaml"
+    config.write_text(yaml.safe_dump({"grid": {"n_xy": 7, "n_psi": 5, "n_v_own": 2, "n_v_int": 2},
+                                      "max_sweeps": 2}))
+    assert table_solve.main(["--config", str(config), "--out", "runs/t1", "--ship", "coherent", "--no-progress"]) == 2
+    assert not installed.exists()
+    config.write_text(config.read_text().replace("max_sweeps: 2", "max_sweeps: 2000"))
+    assert table_solve.main(["--config", str(config), "--out", "runs/t2", "--ship", "coherent", "--no-progress"]) == 0
+    in_repo = repo / table_solve.REPOSITORY_WEIGHTS_DIR / "score_table_coherent.npz"
+    made = load_table(repo / "runs" / "t2" / "table.npz").q_values
+    np.testing.assert_array_equal(load_table(installed).q_values, made)
+    np.testing.assert_array_equal(load_table(in_repo).q_values, made)

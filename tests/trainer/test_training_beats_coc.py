@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 from acas_dqn_ros.core.advisor import Advisor
-from acas_dqn_ros.core.evaluate import EncounterSetConfig, evaluate_policies
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig
+from acas_dqn_ros.core.evaluate import evaluate_policies
 from acas_dqn_ros.core.export import NNetModel
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import QNetworkPolicy

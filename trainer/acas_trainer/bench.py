@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import torch
 from acas_dqn_ros.core.advisor import Advisor
-from acas_dqn_ros.core.evaluate import EncounterSetConfig, make_encounter_set, simulate
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, make_encounter_set
+from acas_dqn_ros.core.rollouts import simulate
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import QNetworkPolicy
 
@@ -60,7 +61,7 @@ def bench_simulator(n_states: int = 100_000, k: int = 16, repeats: int = 5) -> f
 def bench_evaluator(weights: Path, n_encounters: int, vertical: bool = False) -> tuple[float, float]:
     """Encounters per second of one policy on one set; vertical: the vertically converging set
     in 3-D (the vertical profile drawn, tau read every period, the cylinder measured)."""
-    from acas_dqn_ros.core.evaluate import IntruderModel
+    from acas_dqn_ros.core.intruders import IntruderModel
 
     policy = QNetworkPolicy.from_file(weights)
     model = EncounterModel(policy.model_config)

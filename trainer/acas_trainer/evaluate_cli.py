@@ -9,14 +9,9 @@ from pathlib import Path
 
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
 from acas_dqn_ros.core.weights_file import WeightsFileError
-from acas_dqn_ros.core.evaluate import (
-    EncounterSetConfig,
-    IntruderModel,
-    default_intruder_models,
-    default_sets,
-    evaluate_policies,
-    format_report,
-)
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, default_sets
+from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
+from acas_dqn_ros.core.intruders import IntruderModel, default_intruder_models
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import load_policy_file
 
@@ -54,7 +49,7 @@ def intruder_models(names: list[str] | None, intruder_policy: Path | None = None
                 sd = float(name[len("random_turn_"):-3])
             except ValueError:
                 raise ValueError(f"intruder model {name!r}: random_turn_<SD>deg needs a number") from None
-            chosen.append(IntruderModel(name, "random_turn", bank_noise_deg=sd))
+            chosen.append(IntruderModel.of(name, "random_turn", bank_noise_deg=sd))
         else:
             raise ValueError(f"unknown intruder model {name!r}: one of {', '.join(defaults)}, or random_turn_<SD>deg")
     if "straight" not in [m.name for m in chosen]:

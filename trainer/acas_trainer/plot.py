@@ -17,7 +17,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from acas_dqn_ros.core.actions import ACTION_NAMES, ADVISORY_COLORS, COC, NUM_ACTIONS  # noqa: E402
 from acas_dqn_ros.core.advisor import INITIAL_MODE, MODE_NAMES, NUM_MODES, Advisor  # noqa: E402
-from acas_dqn_ros.core.evaluate import EncounterSetConfig, make_encounter_set, simulate  # noqa: E402
+from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, make_encounter_set  # noqa: E402
+from acas_dqn_ros.core.rollouts import simulate  # noqa: E402
 from acas_dqn_ros.core.world import world_tracks  # noqa: E402
 from acas_dqn_ros.core.model import EncounterModel  # noqa: E402
 from acas_dqn_ros.core.policy import CocPolicy  # noqa: E402

@@ -19,7 +19,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import resource
+import shutil
 import sys
 import time
 import warnings
@@ -32,6 +34,7 @@ from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE
 from acas_dqn_ros.core.advisor import MODE_ADVISORY, POLICY_KINDS, CoherenceCosts, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import POLICY_VARIANTS, SHIPPED_TABLES, default_table_path
 from acas_dqn_ros.core.table import (TableGridConfig, UniformGrid, grid_points_to_states, save_table,
                                      states_to_grid_points)
 from tqdm import tqdm
@@ -394,16 +397,47 @@ def build_config(argv: list[str] | None = None) -> tuple[SolveConfig, argparse.N
     parser.add_argument("--resume", type=Path, metavar="RUN",
                         help="continue the solve in this folder from its last checkpoint")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.add_argument("--ship", choices=sorted(POLICY_VARIANTS), metavar="VARIANT",
+                        help="also put the table where the node and the tools look for VARIANT's table "
+                             "(policy_type table, no weights_path): the installed acas_dqn_ros package "
+                             "and, run in the repository, its acas_dqn_ros/acas_dqn_ros/weights/ folder; "
+                             f"one of {', '.join(sorted(POLICY_VARIANTS))}")
     add_config_arguments(parser, SolveConfig)
     args = parser.parse_args(argv)
     args.out, config = resolve_run(parser, args, SolveConfig, checkpoint="checkpoint.npz")
     return config, args
 
 
+REPOSITORY_WEIGHTS_DIR = Path("acas_dqn_ros/acas_dqn_ros/weights")
+"""The source tree's weights folder (relative to the repository root): what a later
+`pip install ./acas_dqn_ros` or colcon build installs."""
+
+
+def ship_table(table: Path, variant: str) -> list[Path]:
+    """Copy a solved table to where default_table_path(variant) looks, and into the
+    repository's weights folder when run at the repository root; returns the paths written."""
+    targets = [default_table_path(variant)]
+    if REPOSITORY_WEIGHTS_DIR.is_dir():
+        targets.append(REPOSITORY_WEIGHTS_DIR / SHIPPED_TABLES[variant])
+    written = []
+    for target in targets:
+        if written and target.resolve() == written[0].resolve():
+            continue  # an editable install: one folder
+        tmp = target.with_name(target.name + ".tmp")
+        shutil.copyfile(table, tmp)
+        os.replace(tmp, target)
+        written.append(target)
+    return written
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         config, args = build_config(argv)
         summary = solve(config, args.out, resume=bool(args.resume), progress=not args.no_progress)
+        if args.ship and not summary["converged"]:
+            raise ValueError(f"the solve did not converge ({summary['sweeps']} sweeps, residual "
+                             f"{summary['final_residual']:.2e}): not shipped; resume with --resume {args.out}")
+        shipped = ship_table(args.out / "table.npz", args.ship) if args.ship else []
     except (ValueError, FileNotFoundError, OSError) as exc:
         print(f"acas-solve-table: error: {exc}", file=sys.stderr)
         return 2
@@ -416,6 +450,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{status}: {summary['sweeps']} sweeps, residual {summary['final_residual']:.2e}; "
           f"{summary['n_values']:,} Q-values; build {summary['build_s']} s + solve {summary['solve_s']} s; "
           f"peak RSS {summary['peak_rss_mb']} MB; table {args.out / 'table.npz'} ({summary['table_file_mb']} MB)")
+    for path in shipped:
+        print(f"shipped as the {args.ship} table: {path}")
     return 0
 
 

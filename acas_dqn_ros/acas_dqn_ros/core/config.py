@@ -8,6 +8,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from .intruders import TurnModel
+
 
 @dataclass(frozen=True)
 class EncounterModelConfig:
@@ -89,28 +91,21 @@ class EncounterModelConfig:
             problems.append("speed_max_mps must be greater than speed_min_mps")
         for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "r_min_m",
                      "bank_penalty_per_deg2", "alert_penalty", "separation_weight", "nmac_penalty",
-                     "intruder_bank_noise_deg", "intruder_turn_bank_deg", "tau_max_s"):
+                     "intruder_turn_bank_deg", "tau_max_s"):
             if getattr(self, name) < 0:
                 problems.append(f"{name} must be >= 0 (got {getattr(self, name)})")
-        if not 0.0 <= self.intruder_turn_start_prob <= 1.0:
-            problems.append(f"intruder_turn_start_prob must be in [0, 1] (got {self.intruder_turn_start_prob})")
-        if not self.intruder_turn_periods >= 1.0:
-            problems.append(f"intruder_turn_periods must be >= 1 (got {self.intruder_turn_periods})")
-        if not abs(self.intruder_turn_bank_deg) < 80.0 or not self.intruder_bank_noise_deg < 80.0:
-            problems.append("intruder banks must stay under 80 deg")
+        problems += [f"intruder_{problem}" for problem in self.intruder_turn_model.problems()]
         if self.vertical and abs(self.tau_max_s / self.dt_s - round(self.tau_max_s / self.dt_s)) > 1e-9:
             problems.append(f"tau_max_s must be a whole number of periods dt_s (got {self.tau_max_s})")
         if problems:
             raise ValueError("invalid encounter model config: " + "; ".join(problems))
 
     @property
-    def intruder_turn_share(self) -> float:
-        """Long-run share of periods an intruder of the manoeuvre model spends turning: a turn
-        starts in a period with probability p when none is under way and lasts D periods on
-        average, so (1 - p) / p straight periods separate turns and the share is
-        p D / (p D + 1 - p)."""
-        p, d = self.intruder_turn_start_prob, self.intruder_turn_periods
-        return p * d / (p * d + 1.0 - p) if p > 0.0 else 0.0
+    def intruder_turn_model(self) -> TurnModel:
+        """The intruder's banking the MDP believes in (its intruder_* fields), in the shape
+        the evaluator, the scenarios and the ROS intruder simulator fly."""
+        return TurnModel(self.intruder_bank_noise_deg, self.intruder_turn_start_prob, self.intruder_turn_bank_deg,
+                         self.intruder_turn_periods)
 
     @property
     def vertical(self) -> bool:
@@ -126,7 +121,7 @@ class EncounterModelConfig:
     @property
     def intruder_turns(self) -> bool:
         """The intruder is not the paper's straight flyer."""
-        return self.intruder_bank_noise_deg > 0.0 or self.intruder_turn_start_prob > 0.0
+        return self.intruder_turn_model.turns
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

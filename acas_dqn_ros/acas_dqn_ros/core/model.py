@@ -98,7 +98,7 @@ class EncounterModel:
         intruder is in a deliberate turn, so it sees the manoeuvre model's long-run share of
         turning periods, split over both senses (the evaluator flies the turns with memory)."""
         c = self.config
-        share = c.intruder_turn_share
+        share = c.intruder_turn_model.turn_share
         if share <= 0.0:
             return np.zeros(1), np.ones(1)
         b = c.intruder_turn_bank_deg

@@ -126,6 +126,30 @@ def default_table_path(variant: str = "coherent") -> Path:
     return _weights_dir() / SHIPPED_TABLES[variant]
 
 
+TABLES_MADE_ON_DEMAND = {"coherent": "config/table/coherent.yaml"}
+"""Score tables not in the repository (the coherent one is 26 MB, and a re-made one would
+add as much to the history each time): `./setup.sh` makes them (about 90 s here), or the
+command of table_make_command. The paper's table (3 MB) is tracked."""
+
+
+def table_make_command(variant: str = "coherent") -> str:
+    """The command, run in the repository, that solves a variant's table and puts it where
+    default_table_path looks (the installed package and the repository's weights folder)."""
+    return (f"acas-solve-table --config {TABLES_MADE_ON_DEMAND.get(variant, f'config/table/{variant}.yaml')} "
+            f"--out runs/table_{variant} --ship {variant}")
+
+
+def missing_table_hint(path: str | os.PathLike) -> str:
+    """What to tell a user whose table file is missing: for a variant's table made on
+    demand, the command that makes it; else nothing."""
+    name = Path(path).name
+    for variant, file_name in SHIPPED_TABLES.items():
+        if name == file_name and variant in TABLES_MADE_ON_DEMAND:
+            return (f"; the {variant} score table is made on demand, not shipped in the repository: run "
+                    f"`{table_make_command(variant)}` in the repository (about 90 s; ./setup.sh does it)")
+    return ""
+
+
 def default_policy_path(policy_type: str = "dqn", variant: str = "coherent") -> Path:
     if variant not in POLICY_VARIANTS:
         raise ValueError(f"unknown policy variant {variant!r}; expected one of {tuple(POLICY_VARIANTS)}")

@@ -17,11 +17,12 @@ import yaml
 from .actions import COC
 from .advisor import INITIAL_MODE, Advisor
 from .config import EncounterModelConfig
-from .evaluate import INTRUDER_KINDS, EncounterSetConfig, IntruderModel, make_encounter_set
+from .encounter_sets import EncounterSetConfig, make_encounter_set
+from .intruders import INTRUDER_KINDS, IntruderModel
 from .model import EncounterModel
 from .timing import PeriodClock
-from .world import (Kinematics, OwnshipPilot, StraightFlyer, VerticalPlan, noise_stream, period_cylinder_separation,
-                    period_min_separation, relative_to, vertical_at)
+from .world import (EncounterSeparation, Kinematics, OwnshipPilot, SeparationLimits, StraightFlyer, VerticalPlan,
+                    noise_stream, relative_to, vertical_at)
 
 
 @dataclass(frozen=True)
@@ -165,7 +166,7 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
         kind = str(raw_model.pop("kind", "straight"))
         if kind == "equipped":
             raise ValueError("an equipped intruder is equipped_intruders: true")
-        intruder_model = IntruderModel(kind, kind, **{k: float(v) for k, v in raw_model.items()})
+        intruder_model = IntruderModel.of(kind, kind, **{k: float(v) for k, v in raw_model.items()})
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{path}: intruder_model: {exc} (kind one of {', '.join(INTRUDER_KINDS[:3])}; fields "
                          "bank_noise_deg, turn_start_prob, turn_bank_deg, turn_periods, vertical_change_prob, "
@@ -191,27 +192,40 @@ class ScenarioResult:
         return min(self.min_separation_m.values())
 
 
+def _scenario_separation(scenario: Scenario, model: EncounterModel, start_time_s: float) -> EncounterSeparation:
+    clock = PeriodClock(model.config.dt_s)
+    clock.check_start(start_time_s)
+    return EncounterSeparation(clock, start_time_s, None, SeparationLimits.of_model(model.config))
+
+
+def _result(scenario: Scenario, sep: EncounterSeparation, advisories: list[int], modes: list[int],
+            intruder_advisories: dict[str, list[int]] | None = None) -> ScenarioResult:
+    figures = {spec.aircraft_id: sep.figures(spec.aircraft_id) for spec in scenario.intruders}
+    return ScenarioResult({k: float(f.range_m) for k, f in figures.items()}, advisories, modes,
+                          intruder_advisories or {}, {k: float(f.nmac_range_m) for k, f in figures.items()})
+
+
 def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | None = None,
                  fusion: str | None = None, start_time_s: float = 0.0, initial_mode: int = INITIAL_MODE) -> ScenarioResult:
     """Fly a scenario closed loop in the world frame; advisor None is unequipped (COC).
 
     Advisory k is chosen from the state at the start of period k and held for the period,
     as the ROS graph does; noise comes from the scenario seed's per-aircraft streams.
+    start_time_s is a period boundary (the clock the ROS graph's periods follow). The
+    separation is measured by core.world.EncounterSeparation, as the encounter monitor's.
     """
     c = model.config
+    sep = _scenario_separation(scenario, model, start_time_s)
     own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0),
                        scenario.ownship.vertical_plan())
     if scenario.equipped_intruders:
-        return _fly_equipped(scenario, model, advisor, fusion, start_time_s, own)
+        return _fly_equipped(scenario, model, advisor, fusion, start_time_s, own, sep)
     intruders = [StraightFlyer(model, spec.kinematics(start_time_s), noise_stream(scenario.seed, i + 1),
                                scenario.intruder_model, spec.vertical_plan()) for i, spec in enumerate(scenario.intruders)]
-    n_periods = PeriodClock(c.dt_s).n_periods(scenario.duration_s)
-    min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
-    cylinder = {spec.aircraft_id: np.inf for spec in scenario.intruders}
     advisories = []
     modes = []
     mode = int(initial_mode)
-    for k in range(n_periods):
+    for _ in range(PeriodClock(c.dt_s).n_periods(scenario.duration_s)):
         code = COC
         if advisor is not None:
             states = np.stack([relative_to(own.state, i.state) for i in intruders])
@@ -219,21 +233,18 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
             code, mode, _ = advisor.decide_fused(states, mode, fusion, tau)
         modes.append(mode)
         own.begin_period(code)
+        sep.offer_ownship(own.state)
         for spec, intr in zip(scenario.intruders, intruders):
-            sep = period_min_separation(own.state, intr.state, c.dt_s)
-            min_sep[spec.aircraft_id] = min(min_sep[spec.aircraft_id], sep)
-            cylinder[spec.aircraft_id] = min(cylinder[spec.aircraft_id], period_cylinder_separation(
-                own.state, intr.state, c.dt_s, c.nmac_vertical_m))
+            sep.offer_intruder(spec.aircraft_id, intr.state)
         advisories.append(code)
         own.end_period()
         for intr in intruders:
             intr.end_period()
-    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories, modes,
-                          cylinder_separation_m={k: float(v) for k, v in cylinder.items()})
+    return _result(scenario, sep, advisories, modes)
 
 
 def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | None, fusion: str | None,
-                  start_time_s: float, own: OwnshipPilot) -> ScenarioResult:
+                  start_time_s: float, own: OwnshipPilot, sep: EncounterSeparation) -> ScenarioResult:
     """Every aircraft a pilot following its own advisories (advisor None: all COC): each
     decides from its own view of all the others, with its own mode."""
     c = model.config
@@ -243,7 +254,6 @@ def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | 
     modes = [INITIAL_MODE] * len(pilots)
     advisories: dict[str, list[int]] = {i: [] for i in ids}
     own_modes = []
-    min_sep = {spec.aircraft_id: np.inf for spec in scenario.intruders}
     for _ in range(PeriodClock(c.dt_s).n_periods(scenario.duration_s)):
         codes = []
         for k, pilot in enumerate(pilots):
@@ -258,9 +268,9 @@ def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | 
         for pilot, code, aircraft_id in zip(pilots, codes, ids):
             pilot.begin_period(code)
             advisories[aircraft_id].append(code)
+        sep.offer_ownship(own.state)
         for spec, pilot in zip(scenario.intruders, pilots[1:]):
-            min_sep[spec.aircraft_id] = min(min_sep[spec.aircraft_id], period_min_separation(own.state, pilot.state, c.dt_s))
+            sep.offer_intruder(spec.aircraft_id, pilot.state)
         for pilot in pilots:
             pilot.end_period()
-    return ScenarioResult({k: float(v) for k, v in min_sep.items()}, advisories[ids[0]], own_modes,
-                          {i: advisories[i] for i in ids[1:]})
+    return _result(scenario, sep, advisories[ids[0]], own_modes, {i: advisories[i] for i in ids[1:]})

@@ -259,7 +259,8 @@ def load_table(path: str | os.PathLike) -> ScoreTable:
     """Read and validate a score-table file (no pickle)."""
     path = Path(path)
     if not path.exists():
-        raise TableFileError(f"score-table file not found: {path}")
+        from .policy import missing_table_hint  # policy loads tables through this module, lazily
+        raise TableFileError(f"score-table file not found: {path}{missing_table_hint(path)}")
     if not path.is_file():
         raise TableFileError(f"score-table path is not a file: {path}")
     try:

@@ -129,23 +129,23 @@ class OwnshipPilot:
 
 class StraightFlyer:
     """An unequipped intruder: one speed random-walk step per period, and straight flight,
-    or with `turns` (an evaluator IntruderModel that turns) its own bank each period, turning
-    at the period's end as the relative model does. Each period draws the speed's standard
+    or with an `intruder` model (core.intruders.IntruderModel) that banks its own bank each
+    period, turning at the period's end as the relative model does; its vertical manoeuvres
+    change the planned rate by the evaluator's rule. Each period draws the speed's standard
     normal first (the straight intruder draws nothing else), then the next period's bank
     noise: one standard normal and three uniforms."""
 
-    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator, turns=None,
+    def __init__(self, model: EncounterModel, start: Kinematics, rng: np.random.Generator, intruder=None,
                  vertical: VerticalPlan | None = None):
         self.model = model
         self.vertical = vertical or VerticalPlan()
-        # an intruder model with vertical manoeuvres changes the planned rate by the evaluator's rule
-        self.vertical_rule = (turns.vertical_manoeuvres(0.0)
-                              if turns is not None and getattr(turns, "vertical_change_prob", 0.0) > 0 else None)
+        self.vertical_rule = (intruder.vertical_manoeuvres(0.0)
+                              if intruder is not None and intruder.vertical_change_prob > 0 else None)
         self._vz_planned = np.array([self.vertical.rate_mps])
         self._vz_remaining = np.zeros(1, dtype=np.int64)
         self.rng = rng
         self.state = replace(start, vz_mps=self._next_vz(start.z_m))
-        self.turns = turns if turns is not None and turns.turns else None
+        self.turns = intruder.turns if intruder is not None and intruder.banks else None
         self.true_bank_deg = 0.0
         self._remaining = np.zeros(1, dtype=np.int64)
         self._sense = np.zeros(1)
@@ -260,6 +260,12 @@ class SeparationLimits:
     nmac_vertical_m: float
     los_vertical_m: float
 
+    @classmethod
+    def of_model(cls, config) -> "SeparationLimits":
+        """The encounter model's cylinders (an EncounterModelConfig): r_min_m is the loss of
+        separation's radius."""
+        return cls(config.r_min_m, config.nmac_vertical_m, config.los_vertical_m)
+
 
 def straight_figures(own: Kinematics, intruder: Kinematics, duration_s: float, limits: SeparationLimits
                      ) -> SeparationFigures:
@@ -279,8 +285,9 @@ class EncounterSeparation:
     """Exact separation figures of an encounter from aircraft states as they arrive, in any
     order and with any gaps inside a period: every aircraft flies straight through a period,
     so any one state of each aircraft in a period gives that period's whole path, and each
-    (intruder, period) is measured once, when the last of the two states arrives. The same
-    measure as `core.scenario.fly_scenario` (each period from its start, for dt)."""
+    (intruder, period) is measured once, when the last of the two states arrives. The one
+    measure of an encounter's separation: `core.scenario.fly_scenario` offers it the states
+    it flies, the encounter monitor the states it hears."""
 
     def __init__(self, clock: PeriodClock, start_s: float, end_s: float | None, limits: SeparationLimits):
         self.clock, self.limits = clock, limits

@@ -33,7 +33,7 @@ from ..common import (
 )
 from ..core.actions import COC, NUM_ACTIONS, advisory_label, advisory_rgb
 from ..core.config import EncounterModelConfig
-from ..core.evaluate import alert_statistics
+from ..core.statistics import alert_statistics
 from ..core.scenario import load_scenario
 from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
 from ..core.world import EncounterSeparation, Kinematics, SeparationFigures, SeparationLimits, closest_approach

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
-from acas_dqn_ros.core.evaluate import default_sets, evaluate_policies, format_report
+from acas_dqn_ros.core.encounter_sets import default_sets
+from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import (
     QNetworkPolicy,

@@ -1,0 +1,190 @@
+"""Encounter sets of the evaluator: drawn from a seed, straight-line geometry with a chosen
+time and distance of closest approach, a vertical profile, and the standard-normal noise of
+every step. Each policy compared flies the very same encounters with the very same noise.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .model import EncounterModel
+from .vertical import VerticalManoeuvres
+
+if TYPE_CHECKING:
+    from .intruders import IntruderModel
+
+
+SET_ROLES = ("conflict", "nuisance")
+SET_VERTICAL_KINDS = ("co_altitude", "converging", "separated")
+NUISANCE_SET_NAMES = ("benign", "vertically_separated")
+
+
+@dataclass(frozen=True)
+class EncounterSetConfig:
+    """A seeded set of encounters, straight-line closest approach as given."""
+
+    name: str = "conflict"
+    n_encounters: int = 100_000
+    seed: int = 12345
+    t_cpa_min_s: float = 40.0
+    """Earliest straight-line closest approach after the start (s)."""
+    t_cpa_max_s: float = 80.0
+    """Latest straight-line closest approach after the start (s)."""
+    miss_min_m: float = 0.0
+    """Smallest straight-line miss distance (m)."""
+    miss_max_m: float = 150.0
+    """Largest straight-line miss distance (m)."""
+    post_cpa_s: float = 40.0
+    """Time flown past the latest closest approach (s)."""
+    start_inside_range: bool = True
+    """Keep only encounters whose initial range is within the model's range_max_m."""
+    min_closing_mps: float = 5.0
+    """Smallest relative speed; slower pairs barely meet and are redrawn."""
+    role: str = ""
+    """conflict (NMAC and LoS risk ratios against COC) or nuisance (any alert is a false alert);
+    empty: nuisance for the sets named benign or vertically_separated, conflict otherwise."""
+    vertical: str = "co_altitude"
+    """co_altitude (both level at one altitude: the paper's flat encounter), converging (the
+    intruder climbs or descends so that it is within h_cpa_max_m vertically at the straight-line
+    horizontal closest approach) or separated (60-300 m apart vertically throughout)."""
+    vertical_rate_noise_mps: float = 0.25
+    """sd of each aircraft's vertical rate around its planned rate, each period (m/s)."""
+    h_cpa_max_m: float = 30.0
+    """converging: largest vertical separation at the horizontal closest approach (m)."""
+    vz_min_mps: float = 1.0
+    """converging: smallest vertical closing rate (m/s)."""
+    vz_max_mps: float = 4.0
+    """converging: largest vertical closing rate (m/s)."""
+    h_min_m: float = 60.0
+    """separated: smallest vertical separation (m)."""
+    h_max_m: float = 300.0
+    """separated: largest vertical separation (m)."""
+
+    def __post_init__(self) -> None:
+        if not self.role:
+            object.__setattr__(self, "role", "nuisance" if self.name in NUISANCE_SET_NAMES else "conflict")
+        if self.role not in SET_ROLES or self.vertical not in SET_VERTICAL_KINDS:
+            raise ValueError(f"encounter set {self.name}: role must be one of {SET_ROLES} and vertical one of "
+                             f"{SET_VERTICAL_KINDS} (got {self.role!r}, {self.vertical!r})")
+
+
+def default_sets(n_encounters: int = 100_000, seed: int = 12345) -> list[EncounterSetConfig]:
+    """The evaluator's default sets: co-altitude conflicts (miss under 150 m, closest approach
+    40-80 s ahead), vertically converging conflicts (the same horizontal draw, the intruder
+    climbing or descending through the ownship's altitude at closest approach), vertically
+    separated traffic (the same horizontal conflicts 60-300 m above or below: any alert is a
+    false alert) and benign encounters (miss 1500-3000 m, co-altitude)."""
+    return [
+        EncounterSetConfig("conflict", n_encounters, seed),
+        EncounterSetConfig("vertical_conflict", n_encounters, seed + 2, vertical="converging"),
+        EncounterSetConfig("vertically_separated", n_encounters, seed + 3, role="nuisance", vertical="separated"),
+        EncounterSetConfig("benign", n_encounters, seed + 1, miss_min_m=1500.0, miss_max_m=3000.0,
+                           start_inside_range=False, role="nuisance"),
+    ]
+
+
+@dataclass
+class EncounterSet:
+    config: EncounterSetConfig
+    initial_states: np.ndarray  # (N, 5)
+    noise: np.ndarray  # (3, N, T): bank, ownship speed, intruder speed
+    t_cpa_s: np.ndarray
+    miss_m: np.ndarray
+    intruder_normals: np.ndarray | None = None  # (N, T): the intruder's bank noise or pilot noise
+    intruder_uniforms: np.ndarray | None = None  # (3, N, T): manoeuvre start, sense, length
+    h0_m: np.ndarray | None = None  # (N,) intruder minus ownship altitude at the start
+    vz_plan_mps: np.ndarray | None = None  # (2, N) planned vertical rates: ownship, intruder
+    vertical_normals: np.ndarray | None = None  # (2, N, T) vertical-rate noise: ownship, intruder
+    vertical_uniforms: np.ndarray | None = None  # (3, N, T) the intruder's vertical manoeuvres
+
+    @property
+    def n_steps(self) -> int:
+        return self.noise.shape[2]
+
+    def vertical_profile(self, intruder: "IntruderModel", model: EncounterModel):
+        """(h (N, T + 1), vz_own (N, T), vz_int (N, T)): the relative altitude at every period
+        boundary and each aircraft's vertical rate in every period, the intruder manoeuvring as
+        its model says (not in a vertically separated set, which must stay separated). The
+        advisories are horizontal, so the vertical motion does not depend on the policy."""
+        noise = self.config.vertical_rate_noise_mps
+        cap = model.config.vertical_rate_max_mps
+        own = VerticalManoeuvres(noise).rate_schedule(self.vz_plan_mps[0], self.vertical_uniforms, self.vertical_normals[0])
+        manoeuvres = intruder.vertical_manoeuvres(noise) if self.config.vertical != "separated" else VerticalManoeuvres(noise)
+        intr = manoeuvres.rate_schedule(self.vz_plan_mps[1], self.vertical_uniforms, self.vertical_normals[1])
+        own, intr = np.clip(own, -cap, cap), np.clip(intr, -cap, cap)
+        h = np.empty((len(self.h0_m), self.n_steps + 1))
+        h[:, 0] = self.h0_m
+        h[:, 1:] = self.h0_m[:, None] + np.cumsum((intr - own) * model.config.dt_s, axis=1)
+        return h, own, intr
+
+    def intruder_banks(self, intruder: "IntruderModel") -> np.ndarray:
+        return intruder.bank_schedule(self.intruder_uniforms, self.intruder_normals)
+
+
+def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> EncounterSet:
+    mc = model.config
+    rng = np.random.default_rng(cfg.seed)
+    n = cfg.n_encounters
+    rows = []
+    have = 0
+    while have < n:
+        m = max(2 * (n - have), 1024)
+        v_own = rng.uniform(mc.speed_min_mps, mc.speed_max_mps, m)
+        v_int = rng.uniform(mc.speed_min_mps, mc.speed_max_mps, m)
+        psi = rng.uniform(-np.pi, np.pi, m)
+        t_cpa = rng.uniform(cfg.t_cpa_min_s, cfg.t_cpa_max_s, m)
+        miss = rng.uniform(cfg.miss_min_m, cfg.miss_max_m, m)
+        side = rng.choice([-1.0, 1.0], m)
+        vrel = np.stack([v_int * np.cos(psi) - v_own, v_int * np.sin(psi)], axis=1)
+        speed = np.linalg.norm(vrel, axis=1)
+        ok = speed >= cfg.min_closing_mps
+        normal = np.stack([-vrel[:, 1], vrel[:, 0]], axis=1) / np.maximum(speed, 1e-9)[:, None]
+        p0 = miss[:, None] * side[:, None] * normal - vrel * t_cpa[:, None]
+        r0 = np.linalg.norm(p0, axis=1)
+        if cfg.start_inside_range:
+            ok &= r0 <= mc.range_max_m
+        states = np.stack([r0, np.arctan2(p0[:, 1], p0[:, 0]), psi, v_own, v_int], axis=1)
+        rows.append((states[ok], t_cpa[ok], miss[ok]))
+        have += int(ok.sum())
+    states = np.concatenate([r[0] for r in rows])[:n]
+    t_cpa = np.concatenate([r[1] for r in rows])[:n]
+    miss = np.concatenate([r[2] for r in rows])[:n]
+    n_steps = int(math.ceil((cfg.t_cpa_max_s + cfg.post_cpa_s) / mc.dt_s))
+    noise = rng.standard_normal((3, n, n_steps))
+    # drawn after the paper's noise, so a set's straight-intruder rollouts stay as they were
+    intruder_normals = rng.standard_normal((n, n_steps))
+    intruder_uniforms = rng.random((3, n, n_steps))
+    h0, vz_plan = vertical_draw(cfg, mc, t_cpa, n_steps * mc.dt_s, np.random.default_rng([cfg.seed, 3]))
+    vrng = np.random.default_rng([cfg.seed, 4])
+    return EncounterSet(cfg, states, noise, t_cpa, miss, intruder_normals, intruder_uniforms, h0, vz_plan,
+                        vrng.standard_normal((2, n, n_steps)), vrng.random((3, n, n_steps)))
+
+
+def vertical_draw(cfg: EncounterSetConfig, mc, t_cpa_s: np.ndarray, duration_s: float, rng: np.random.Generator):
+    """Initial relative altitude (N,) and planned vertical rates (2, N) of a set (its own
+    generator, so the horizontal draws are those of the flat evaluator)."""
+    n = len(t_cpa_s)
+    h0, plan = np.zeros(n), np.zeros((2, n))
+    if cfg.vertical == "converging":
+        own = np.where(rng.random(n) < 0.5, 0.0, rng.uniform(-2.0, 2.0, n))
+        rel = rng.choice([-1.0, 1.0], n) * rng.uniform(cfg.vz_min_mps, cfg.vz_max_mps, n)
+        intr = np.clip(own + rel, -mc.vertical_rate_max_mps, mc.vertical_rate_max_mps)
+        h_cpa = rng.uniform(-cfg.h_cpa_max_m, cfg.h_cpa_max_m, n)
+        h0 = h_cpa - (intr - own) * t_cpa_s
+        plan = np.stack([own, intr])
+    elif cfg.vertical == "separated":
+        side = rng.choice([-1.0, 1.0], n)
+        away = np.where(rng.random(n) < 0.3, rng.uniform(0.5, 2.0, n), 0.0)  # 30 %: the intruder climbs or descends away
+        # 3 sd of the altitude's random walk (both rates noisy) kept from both bounds
+        margin = 3.0 * math.sqrt(2.0) * cfg.vertical_rate_noise_mps * mc.dt_s * math.sqrt(duration_s / mc.dt_s)
+        bottom = cfg.h_min_m + margin
+        away = np.minimum(away, max(cfg.h_max_m - margin - bottom - 1.0, 0.0) / duration_s)
+        top = np.maximum(bottom + 1.0, cfg.h_max_m - margin - away * duration_s)
+        h0 = side * rng.uniform(bottom, top)
+        plan = np.stack([np.zeros(n), side * away])
+    return h0, plan
+
+
