@@ -49,7 +49,7 @@ def test_conflict_geometry_matches_its_config():
     np.testing.assert_allclose(miss, enc.miss_m, atol=1e-6)
     assert t.min() >= 40 and t.max() <= 80 and miss.max() <= 150
     assert enc.initial_states[:, 0].max() <= 3000
-    assert enc.n_steps == 24  # (80 + 40) / 5
+    assert enc.n_steps == (80 + cfg.post_cpa_s) / 5
 
 
 def test_sets_are_reproducible_from_their_seed():
@@ -214,7 +214,8 @@ def test_the_report_holds_every_intruder_model_on_the_same_encounters():
     assert report["policies"] == report["intruder_models"]["straight"]["policies"]
     enc = make_encounter_set(sets[0], model)
     for spec in models[1:4]:
-        roll = simulate(advisor, model, enc.initial_states, enc.noise, intruder_bank_deg=enc.intruder_banks(spec))
+        roll = simulate(advisor, model, enc.initial_states, enc.noise, intruder_bank_deg=enc.intruder_banks(spec),
+                        vertical=enc.vertical_profile(spec, model))
         got = report["intruder_models"][spec.name]["policies"][advisor.name]["conflict"]
         assert got["p_nmac"] == pytest.approx(float(np.mean(roll.min_separation_m < model.config.nmac_m)))
     equipped = report["intruder_models"]["equipped"]["policies"]
@@ -228,3 +229,21 @@ def test_the_report_holds_every_intruder_model_on_the_same_encounters():
 def format_report_text(report):
     from acas_dqn_ros.core.evaluate import format_report
     return format_report(report)
+
+
+def test_encounters_within_nmac_before_the_first_advisory_are_redrawn_and_counted():
+    """Both aircraft fly straight through the first period whatever is advised, so an
+    encounter inside the NMAC radius then is no test of a policy: it is redrawn, counted."""
+    from acas_dqn_ros.core.model import segment_min_distance
+    model = EncounterModel()
+    dt = model.config.dt_s
+    slow = make_encounter_set(EncounterSetConfig("c", 5000, 21, min_closing_mps=1.0), model)
+    s = slow.initial_states
+    p = s[:, 0:1] * np.stack([np.cos(s[:, 1]), np.sin(s[:, 1])], axis=1)
+    v = np.stack([s[:, 4] * np.cos(s[:, 2]) - s[:, 3], s[:, 4] * np.sin(s[:, 2])], axis=1)
+    first_period = segment_min_distance(p[:, 0], p[:, 1], v[:, 0] * dt, v[:, 1] * dt)
+    assert first_period.min() >= model.config.nmac_m and len(s) == 5000
+    assert slow.excluded_nmac_at_start > 0
+    assert np.linalg.norm(v, axis=1).min() < 3.0  # slow closures are in the set
+    fast = make_encounter_set(EncounterSetConfig("c", 5000, 21, min_closing_mps=5.0), model)
+    assert fast.excluded_nmac_at_start == 0  # 5 m/s x 40 s: at least 175 m away through the first period

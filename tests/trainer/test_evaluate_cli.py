@@ -22,3 +22,24 @@ def test_named_intruder_models_a_custom_noise_and_the_plot(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
                           "--intruders", "spiral"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "unknown intruder model 'spiral'" in bad.stderr
+
+
+def test_the_closing_speed_floor_and_the_flight_length_are_flags_the_report_records(tmp_path):
+    """The defaults fly slow closures (1 m/s) for 160 s past the latest closest approach and
+    count the encounters redrawn as NMACs before the first advisory; the flags give back the
+    sets of before (5 m/s, 40 s), with none redrawn."""
+    runs = {}
+    for name, flags in (("defaults", []), ("before", ["--min-closing-mps", "5", "--post-cpa-s", "40"])):
+        out = tmp_path / f"{name}.json"
+        proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
+                               "--encounters", "3000", "--flat", "--intruders", "straight", "--json", str(out), *flags],
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        runs[name] = (json.loads(out.read_text()), proc.stdout)
+    report, printed = runs["defaults"]
+    assert report["sets"]["conflict"]["min_closing_mps"] == 1.0 and report["sets"]["conflict"]["post_cpa_s"] == 160.0
+    assert report["excluded_nmac_at_start"]["conflict"] > 0 and "overtaking NMAC RR" in printed
+    assert "closing speed >= 1 m/s, flown 160 s" in printed
+    before, _ = runs["before"]
+    assert before["sets"]["conflict"]["min_closing_mps"] == 5.0 and before["sets"]["conflict"]["post_cpa_s"] == 40.0
+    assert before["excluded_nmac_at_start"] == {"conflict": 0, "benign": 0}

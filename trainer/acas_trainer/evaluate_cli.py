@@ -9,7 +9,7 @@ from pathlib import Path
 
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
 from acas_dqn_ros.core.weights_file import WeightsFileError
-from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, default_sets
+from acas_dqn_ros.core.encounter_sets import DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S, default_sets
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
 from acas_dqn_ros.core.intruders import IntruderModel, default_intruder_models
 from acas_dqn_ros.core.model import EncounterModel
@@ -87,6 +87,12 @@ def main(argv: list[str] | None = None) -> int:
                              "no vertically separated traffic")
     parser.add_argument("--benign-miss", type=float, nargs=2, default=(1500.0, 3000.0), metavar=("MIN_M", "MAX_M"),
                         help="straight-line miss distance of benign encounters")
+    parser.add_argument("--min-closing-mps", type=float, default=DEFAULT_MIN_CLOSING_MPS, metavar="MPS",
+                        help="smallest closing speed of an encounter; slower draws are redrawn (default "
+                             f"{DEFAULT_MIN_CLOSING_MPS:g}; before issue 26 it was 5, which left slow overtakes out)")
+    parser.add_argument("--post-cpa-s", type=float, default=DEFAULT_POST_CPA_S, metavar="S",
+                        help="time flown past the latest straight-line closest approach (default "
+                             f"{DEFAULT_POST_CPA_S:g}; before issue 26 it was 40, which cut re-encounters off)")
     parser.add_argument("--coc-margin", type=float, nargs="+", default=None, metavar="Q",
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
                              "paper); default: the advisory node's default for the policy's kind "
@@ -124,17 +130,8 @@ def main(argv: list[str] | None = None) -> int:
                   f"({', '.join(differ)}); every one flies the same dynamics and intruder models, and "
                   "mean_total_reward is the first one's reward", file=sys.stderr)
     model = EncounterModel(policies[0].model_config)
-    t_lo, t_hi = args.t_cpa
-    sets = [
-        EncounterSetConfig("conflict", args.encounters, args.seed, t_lo, t_hi, *args.conflict_miss),
-        EncounterSetConfig("benign", args.encounters, args.seed + 1, t_lo, t_hi, *args.benign_miss,
-                           start_inside_range=False),
-    ]
-    if not args.flat:  # the 3-D sets: the conflicts' horizontal draw, climbing through or far above/below
-        sets[1:1] = [EncounterSetConfig("vertical_conflict", args.encounters, args.seed + 2, t_lo, t_hi,
-                                        *args.conflict_miss, vertical="converging"),
-                     EncounterSetConfig("vertically_separated", args.encounters, args.seed + 3, t_lo, t_hi,
-                                        *args.conflict_miss, vertical="separated")]
+    sets = default_sets(args.encounters, args.seed, tuple(args.t_cpa), tuple(args.conflict_miss), tuple(args.benign_miss),
+                        args.flat, args.min_closing_mps, args.post_cpa_s)
     names = [p.name for p in policies]
     if len(set(names)) != len(names):
         print(f"acas-eval: error: two policies share a name ({names}); put them in differently named files",

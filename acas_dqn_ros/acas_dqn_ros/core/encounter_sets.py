@@ -10,12 +10,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import EncounterModel
+from .model import EncounterModel, segment_min_distance
 from .vertical import VerticalManoeuvres
 
 if TYPE_CHECKING:
     from .intruders import IntruderModel
 
+
+DEFAULT_MIN_CLOSING_MPS = 1.0
+"""The evaluator's closing-speed floor: slow overtakes and slow same-direction encounters are
+in the sets (the floor was 5 m/s before issue 26, hiding most of the overtaking hole)."""
+DEFAULT_POST_CPA_S = 160.0
+"""Time flown past the latest closest approach (40 s before issue 26): chosen where the
+default's NMAC count stops growing with it (docs/results.md, "The evaluator's defaults")."""
 
 SET_ROLES = ("conflict", "nuisance")
 SET_VERTICAL_KINDS = ("co_altitude", "converging", "separated")
@@ -37,12 +44,13 @@ class EncounterSetConfig:
     """Smallest straight-line miss distance (m)."""
     miss_max_m: float = 150.0
     """Largest straight-line miss distance (m)."""
-    post_cpa_s: float = 40.0
-    """Time flown past the latest closest approach (s)."""
+    post_cpa_s: float = DEFAULT_POST_CPA_S
+    """Time flown past the latest closest approach (s): long enough that a re-encounter
+    after an alert ends counts (docs/results.md, "The evaluator's defaults")."""
     start_inside_range: bool = True
     """Keep only encounters whose initial range is within the model's range_max_m."""
-    min_closing_mps: float = 5.0
-    """Smallest relative speed; slower pairs barely meet and are redrawn."""
+    min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS
+    """Smallest relative speed; slower pairs are redrawn (1 m/s: slow overtakes are in)."""
     role: str = ""
     """conflict (NMAC and LoS risk ratios against COC) or nuisance (any alert is a false alert);
     empty: nuisance for the sets named benign or vertically_separated, conflict otherwise."""
@@ -71,19 +79,27 @@ class EncounterSetConfig:
                              f"{SET_VERTICAL_KINDS} (got {self.role!r}, {self.vertical!r})")
 
 
-def default_sets(n_encounters: int = 100_000, seed: int = 12345) -> list[EncounterSetConfig]:
+def default_sets(n_encounters: int = 100_000, seed: int = 12345, t_cpa_s: tuple[float, float] = (40.0, 80.0),
+                 conflict_miss_m: tuple[float, float] = (0.0, 150.0), benign_miss_m: tuple[float, float] = (1500.0, 3000.0),
+                 flat: bool = False, min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS,
+                 post_cpa_s: float = DEFAULT_POST_CPA_S) -> list[EncounterSetConfig]:
     """The evaluator's default sets: co-altitude conflicts (miss under 150 m, closest approach
     40-80 s ahead), vertically converging conflicts (the same horizontal draw, the intruder
     climbing or descending through the ownship's altitude at closest approach), vertically
     separated traffic (the same horizontal conflicts 60-300 m above or below: any alert is a
-    false alert) and benign encounters (miss 1500-3000 m, co-altitude)."""
-    return [
-        EncounterSetConfig("conflict", n_encounters, seed),
-        EncounterSetConfig("vertical_conflict", n_encounters, seed + 2, vertical="converging"),
-        EncounterSetConfig("vertically_separated", n_encounters, seed + 3, role="nuisance", vertical="separated"),
-        EncounterSetConfig("benign", n_encounters, seed + 1, miss_min_m=1500.0, miss_max_m=3000.0,
-                           start_inside_range=False, role="nuisance"),
-    ]
+    false alert) and benign encounters (miss 1500-3000 m, co-altitude); flat: the two
+    co-altitude sets only. acas-eval's flags set the arguments."""
+    common = {"n_encounters": n_encounters, "t_cpa_min_s": t_cpa_s[0], "t_cpa_max_s": t_cpa_s[1],
+              "min_closing_mps": min_closing_mps, "post_cpa_s": post_cpa_s}
+    conflict_miss = {"miss_min_m": conflict_miss_m[0], "miss_max_m": conflict_miss_m[1]}
+    sets = [EncounterSetConfig("conflict", seed=seed, **common, **conflict_miss)]
+    if not flat:
+        sets += [EncounterSetConfig("vertical_conflict", seed=seed + 2, vertical="converging", **common, **conflict_miss),
+                 EncounterSetConfig("vertically_separated", seed=seed + 3, role="nuisance", vertical="separated",
+                                    **common, **conflict_miss)]
+    sets.append(EncounterSetConfig("benign", seed=seed + 1, miss_min_m=benign_miss_m[0], miss_max_m=benign_miss_m[1],
+                                   start_inside_range=False, role="nuisance", **common))
+    return sets
 
 
 @dataclass
@@ -99,6 +115,9 @@ class EncounterSet:
     vz_plan_mps: np.ndarray | None = None  # (2, N) planned vertical rates: ownship, intruder
     vertical_normals: np.ndarray | None = None  # (2, N, T) vertical-rate noise: ownship, intruder
     vertical_uniforms: np.ndarray | None = None  # (3, N, T) the intruder's vertical manoeuvres
+    excluded_nmac_at_start: int = 0
+    """Drawn encounters redrawn because they were within the NMAC radius in the first period,
+    before any advisory can act (both aircraft fly straight through a period)."""
 
     @property
     def n_steps(self) -> int:
@@ -130,6 +149,7 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
     n = cfg.n_encounters
     rows = []
     have = 0
+    excluded = 0
     while have < n:
         m = max(2 * (n - have), 1024)
         v_own = rng.uniform(mc.speed_min_mps, mc.speed_max_mps, m)
@@ -146,6 +166,11 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
         r0 = np.linalg.norm(p0, axis=1)
         if cfg.start_inside_range:
             ok &= r0 <= mc.range_max_m
+        at_start = segment_min_distance(p0[:, 0], p0[:, 1], vrel[:, 0] * mc.dt_s, vrel[:, 1] * mc.dt_s) < mc.nmac_m
+        # counted until the set is full (the rest of the last batch is never looked at)
+        kept_so_far = np.cumsum(ok & ~at_start)
+        excluded += int((ok & at_start & (kept_so_far < n - have)).sum())
+        ok &= ~at_start
         states = np.stack([r0, np.arctan2(p0[:, 1], p0[:, 0]), psi, v_own, v_int], axis=1)
         rows.append((states[ok], t_cpa[ok], miss[ok]))
         have += int(ok.sum())
@@ -160,7 +185,7 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
     h0, vz_plan = vertical_draw(cfg, mc, t_cpa, n_steps * mc.dt_s, np.random.default_rng([cfg.seed, 3]))
     vrng = np.random.default_rng([cfg.seed, 4])
     return EncounterSet(cfg, states, noise, t_cpa, miss, intruder_normals, intruder_uniforms, h0, vz_plan,
-                        vrng.standard_normal((2, n, n_steps)), vrng.random((3, n, n_steps)))
+                        vrng.standard_normal((2, n, n_steps)), vrng.random((3, n, n_steps)), excluded)
 
 
 def vertical_draw(cfg: EncounterSetConfig, mc, t_cpa_s: np.ndarray, duration_s: float, rng: np.random.Generator):

@@ -15,7 +15,7 @@ from .encounter_sets import EncounterSetConfig, make_encounter_set
 from .intruders import IntruderModel
 from .model import EncounterModel
 from .rollouts import PairRollout, fly
-from .statistics import alert_statistics, by_geometry, paired_nmac_test, risk_ratio, summarize
+from .statistics import GEOMETRY_CLASSES, alert_statistics, by_geometry, paired_nmac_test, risk_ratio, summarize
 
 
 def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list[EncounterSetConfig],
@@ -37,6 +37,7 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
     report = {"model_config": model.config.to_dict(),
               "sets": {s.name: dataclasses.asdict(s) for s in sets}, "intruder_models": {}}
     encounter_sets = [make_encounter_set(set_cfg, model) for set_cfg in sets]
+    report["excluded_nmac_at_start"] = {e.config.name: e.excluded_nmac_at_start for e in encounter_sets}
     for intruder in intruders:
         per_model = {"intruder": intruder.to_dict(), "policies": {}, "paired_nmac": {}}
         for set_cfg, encounters in zip(sets, encounter_sets):
@@ -116,6 +117,12 @@ def format_report(report: dict) -> str:
             value = report["policies"][n].get(set_name, {}).get(key)
             cells.append(("n/a" if value is None else fmt.format(value)).rjust(width))
         lines.append(label.ljust(22) + " | " + " | ".join(cells))
+    for geometry in GEOMETRY_CLASSES:
+        cells = []
+        for n in names:
+            value = report["policies"][n].get("conflict", {}).get("by_geometry", {}).get(geometry, {}).get("nmac_risk_ratio")
+            cells.append(("n/a" if value is None else f"{value:.4f}").rjust(width))
+        lines.append(f"  {geometry} NMAC RR".ljust(22) + " | " + " | ".join(cells))
     models = report.get("intruder_models", {})
     if len(models) > 1:
         lines += ["", "against each intruder model (conflict set: NMAC risk ratio / reversal rate / alerts per "
@@ -134,4 +141,11 @@ def format_report(report: dict) -> str:
                               f"{conflict.get('alerts_per_encounter', 0):.2f} ; "
                               f"{benign.get('false_alert_rate', float('nan')):.3f}").rjust(width + 12))
             lines.append(model_name.ljust(22) + " | " + " | ".join(cells))
+    sets = report.get("sets", {})
+    if sets:
+        first = next(iter(sets.values()))
+        excluded = report.get("excluded_nmac_at_start", {})
+        lines += ["", f"sets: closing speed >= {first['min_closing_mps']:g} m/s, flown {first['post_cpa_s']:g} s past the "
+                  "latest closest approach; redrawn as NMACs before the first advisory can act: "
+                  + ", ".join(f"{name} {excluded.get(name, 0):,}" for name in sets)]
     return "\n".join(lines)

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import Point
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
@@ -38,6 +40,11 @@ from ..core.scenario import load_scenario
 from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
 from ..core.world import EncounterSeparation, Kinematics, SeparationFigures, SeparationLimits, closest_approach
 from ..qos import ADVISORY_SUB_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
+
+
+FALLBACK_QUIET_S = 2.0
+"""Wall time without any aircraft state after which an encounter past its end is ended
+anyway (a stream that stopped before its end)."""
 
 
 class EncounterMonitor(Node):
@@ -93,6 +100,7 @@ class EncounterMonitor(Node):
         self.tracks: dict[str, list[tuple[float, float, float]]] = {"ownship": []}
         self.advisories: list[dict] = []
         self.finished = False
+        self.last_state_monotonic_s = time.monotonic()
         self.done = False  # run_node stops spinning once set
         self.last_marker_s = -math.inf
         self.last_status: EncounterStatus | None = None
@@ -103,7 +111,8 @@ class EncounterMonitor(Node):
         self.create_subscription(AircraftStateArray, topics.INTRUDER_ARRAY,
                                  lambda arr: [self._on_intruder(m) for m in arr.states], STATE_QOS)
         self.create_subscription(Advisory, topics.ADVISORY, self._on_advisory, ADVISORY_SUB_QOS)
-        self.create_timer(0.1, self._on_timer)
+        # on the wall clock: a sim clock stopped at its end must not stop the fallback
+        self.create_timer(0.1, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     @staticmethod
     def _kin(msg: AircraftState) -> Kinematics | None:
@@ -115,6 +124,7 @@ class EncounterMonitor(Node):
                           msg.vertical_speed_mps if known else 0.0, known)
 
     def _on_intruder(self, msg: AircraftState) -> None:
+        self.last_state_monotonic_s = time.monotonic()
         kin = self._kin(msg)
         if kin is not None and msg.aircraft_id and not self.finished:
             self.intruders[msg.aircraft_id] = kin
@@ -149,6 +159,7 @@ class EncounterMonitor(Node):
             self.finish()
 
     def _on_own(self, msg: AircraftState) -> None:
+        self.last_state_monotonic_s = time.monotonic()
         own = self._kin(msg)
         if own is None or self.finished:
             return
@@ -233,8 +244,13 @@ class EncounterMonitor(Node):
         return arr
 
     def _on_timer(self) -> None:
-        # normally finished by the first ownship state past the end; this is the fallback
-        if not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s + 2.0:
+        """The fallback end, for a stream that never brings a state past the end: the clock is
+        past the end and no state has come for FALLBACK_QUIET_S of wall time. Not the clock
+        alone: a monitor behind on a loaded machine still has the last periods' states in its
+        queue when the clock passes the end (at 20x, 2 s of sim time are 0.1 s), and finishing
+        then left the closest approach of a head-on encounter unmeasured."""
+        if (not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s + 2.0
+                and time.monotonic() - self.last_state_monotonic_s >= FALLBACK_QUIET_S):
             self.finish()
 
     def _overall(self) -> SeparationFigures:
