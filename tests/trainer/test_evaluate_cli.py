@@ -17,7 +17,7 @@ def test_named_intruder_models_a_custom_noise_and_the_plot(tmp_path):
     report = json.loads(out.read_text())
     assert list(report["intruder_models"]) == ["straight", "random_turn_7deg", "equipped"]  # straight first, always
     assert report["intruder_models"]["random_turn_7deg"]["intruder"]["bank_noise_deg"] == 7.0
-    assert report["timing"]["encounters_flown"] == 2 * 600 * 2 * 3
+    assert report["timing"]["encounters_flown"] == 4 * 600 * 2 * 3  # four sets, COC and the policy, three models
     assert png.stat().st_size > 10_000 and "random_turn_7deg" in proc.stdout
     bad = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
                           "--intruders", "spiral"], capture_output=True, text=True, timeout=120)

@@ -140,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     report = evaluate_policies(policies, model, sets, intruders, intruder_advisors)
     elapsed = time.perf_counter() - start
-    n_flown = 2 * args.encounters * len(report["policies"]) * len(intruders)
+    n_flown = len(sets) * args.encounters * len(report["policies"]) * len(intruders)
     report["timing"] = {"wall_s": round(elapsed, 2), "encounters_flown": n_flown,
                         "encounters_per_s": round(n_flown / elapsed, 1)}
     print(format_report(report))
