@@ -155,13 +155,6 @@ class IntruderModel:
         """The intruder banks on its own (random turns or manoeuvres)."""
         return self.kind in ("random_turn", "manoeuvre")
 
-    def step_bank(self, remaining: np.ndarray, sense: np.ndarray, uniforms: np.ndarray, normals: np.ndarray):
-        """TurnModel.step_bank of this intruder (no bank of its own unless it turns)."""
-        if not self.banks:
-            n = np.shape(normals)
-            return np.zeros(n), remaining, sense
-        return self.turns.step_bank(remaining, sense, uniforms, normals)
-
     def bank_schedule(self, uniforms: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """The intruder's true bank (deg) in every period, (N, T); zeros when straight or
         equipped (an equipped intruder's bank comes from its advisories)."""
