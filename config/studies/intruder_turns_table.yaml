@@ -14,7 +14,7 @@ vary:
   model.intruder_bank_noise_deg: [0, 5, 10]
   model.nmac_penalty: [0, 2, 5, 10]
 seeds: [0]
-eval: {encounters: 20000, seed: 12345, intruders: [straight, random_turn_5deg, random_turn_10deg, manoeuvre, equipped]}
+eval: {encounters: 20000, seed: 12345, min_closing_mps: 5, post_cpa_s: 40, intruders: [straight, random_turn_5deg, random_turn_10deg, manoeuvre, equipped]}
 resources: {num_cpus: 1, memory_mb: 4500}
 retries: 1
 timeout_s: 1800

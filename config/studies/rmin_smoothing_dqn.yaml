@@ -11,7 +11,7 @@ vary:
   model.r_min_m: [300, 700]
   model.smoothing_c_m: [50, 200]
 seeds: [0, 1, 2]
-eval: {encounters: 20000, seed: 12345}
+eval: {encounters: 20000, seed: 12345, min_closing_mps: 5, post_cpa_s: 40}
 resources: {num_cpus: 1, memory_mb: 4000}
 retries: 1
 timeout_s: 3600

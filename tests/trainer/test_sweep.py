@@ -170,3 +170,22 @@ def test_a_study_flies_each_trial_against_the_intruder_models_it_names(tmp_path)
     assert float(row["random_turn_10deg.nmac_risk_ratio"]) == turning[name]["conflict"]["nmac_risk_ratio"]
     assert float(row["random_turn_10deg.nmac_risk_ratio"]) > float(row["nmac_risk_ratio"])
     assert "random_turn_10deg: NMAC RR / reversals / false alerts" in (out / "results.md").read_text()
+
+
+def test_the_eval_block_sets_the_evaluators_sets_and_the_trial_ids_follow(tmp_path):
+    """A study's eval block may name acas-eval's set choices: they reach the trial's acas-eval
+    command, and a trial flown on other sets has another id (no cached result is reused)."""
+    from acas_trainer.sweep.trial import trial_commands
+    flagged = TINY.read_text().replace("eval: {encounters: 2000, seed: 12345}",
+                                       "eval: {encounters: 2000, seed: 12345, min_closing_mps: 5, post_cpa_s: 40}")
+    flagged = flagged.replace("base_config: config/", f"base_config: {REPO}/config/")
+    before = tmp_path / "before.yaml"
+    before.write_text(flagged)
+    assert "min_closing_mps: 5" in before.read_text()
+    now, then = load_study(TINY).trials()[0], load_study(before).trials()[0]
+    assert now["eval"]["min_closing_mps"] == 1.0 and now["eval"]["post_cpa_s"] == 160.0
+    assert then["eval"]["min_closing_mps"] == 5.0 and then["eval"]["post_cpa_s"] == 40.0
+    assert now["id"] != then["id"] and now["label"] == then["label"]
+    evaluate = trial_commands(then, tmp_path / "run", resume=False)[1]
+    assert evaluate[evaluate.index("--min-closing-mps") + 1] == "5.0"
+    assert evaluate[evaluate.index("--post-cpa-s") + 1] == "40.0"

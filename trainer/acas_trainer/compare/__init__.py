@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
-from acas_dqn_ros.core.encounter_sets import default_sets
+from acas_dqn_ros.core.encounter_sets import DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S, default_sets
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import (
@@ -43,7 +43,8 @@ from .report import write_markdown
 
 
 def compare(weights: Path, table_path: Path, out: Path, n_encounters: int, n_states: int, seed: int,
-            margins: list[float], command: str = "") -> dict:
+            margins: list[float], command: str = "", min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS,
+            post_cpa_s: float = DEFAULT_POST_CPA_S) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     dqn = QNetworkPolicy.from_file(weights, name="dqn")
     table = ScoreTablePolicy.from_file(table_path, name="table")
@@ -67,7 +68,8 @@ def compare(weights: Path, table_path: Path, out: Path, n_encounters: int, n_sta
             if name not in {p.name for p in policies}:
                 policies.append(Advisor(policy, margin, name=name))
     t0 = time.perf_counter()
-    report = evaluate_policies(policies, model, default_sets(n_encounters, seed + 1))
+    report = evaluate_policies(policies, model, default_sets(n_encounters, seed + 1, min_closing_mps=min_closing_mps,
+                                                             post_cpa_s=post_cpa_s))
     eval_s = time.perf_counter() - t0
     pngs = {
         "agreement": plot_agreement(agree, out / "agreement.png"),
@@ -103,6 +105,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--encounters", type=int, default=100_000, help="encounters per closed-loop set")
     parser.add_argument("--states", type=int, default=200_000, help="states per agreement region")
     parser.add_argument("--seed", type=int, default=2024, help="seed of the agreement states and encounter sets")
+    parser.add_argument("--min-closing-mps", type=float, default=DEFAULT_MIN_CLOSING_MPS, metavar="MPS",
+                        help=f"closing-speed floor of the closed-loop sets, as acas-eval's (default {DEFAULT_MIN_CLOSING_MPS:g})")
+    parser.add_argument("--post-cpa-s", type=float, default=DEFAULT_POST_CPA_S, metavar="S",
+                        help=f"flight past the latest closest approach, as acas-eval's (default {DEFAULT_POST_CPA_S:g})")
     parser.add_argument("--coc-margin", type=float, nargs="+", default=[0.0], metavar="Q",
                         help="closed-loop runs of both policies with these online costs in favour of COC, "
                              "beside the advisory node's default for each policy's kind")
@@ -110,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     command = "acas-compare " + " ".join(argv if argv is not None else sys.argv[1:])
     try:
         figures = compare(args.weights, args.table, args.out, args.encounters, args.states, args.seed,
-                          [None] + args.coc_margin, command.strip())
+                          [None] + args.coc_margin, command.strip(), args.min_closing_mps, args.post_cpa_s)
     except (WeightsFileError, OSError, ValueError) as exc:
         print(f"acas-compare: error: {exc}", file=sys.stderr)
         return 2

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from acas_dqn_ros.core.encounter_sets import DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S
 
 KINDS = {"table": ("acas_trainer.table_solve", "table.npz"), "train": ("acas_trainer.train", "weights.pt")}
 RESULT_FILE = "result.json"
@@ -31,6 +32,8 @@ class Study:
     eval_seed: int = 12345
     eval_intruders: list[str] = field(default_factory=lambda: ["straight"])
     """Intruder models every trial's policy is flown against (acas-eval --intruders)."""
+    eval_flags: dict = field(default_factory=dict)
+    """More of acas-eval's set choices: min_closing_mps, post_cpa_s (default: acas-eval's)."""
     num_cpus: float = 1.0
     memory_mb: int = 2000
     retries: int = 1
@@ -61,6 +64,11 @@ class Study:
             out.append(point)
         return out
 
+    def eval_sets(self) -> dict:
+        """The set choices every trial is flown on: the study's, else acas-eval's defaults."""
+        defaults = {"min_closing_mps": DEFAULT_MIN_CLOSING_MPS, "post_cpa_s": DEFAULT_POST_CPA_S}
+        return {**defaults, **self.eval_flags}
+
     def trials(self) -> list[dict]:
         out = []
         for point in self.points():
@@ -70,16 +78,25 @@ class Study:
                 key = [self.kind, self.base_config.read_text(), params, seed, self.eval_encounters, self.eval_seed]
                 if self.eval_intruders != ["straight"]:  # the ids of earlier studies stay as they were
                     key.append(self.eval_intruders)
+                sets = self.eval_sets()
+                if sets != SETS_BEFORE_ISSUE_26:  # a trial flown on other sets is another trial
+                    key.append(sets)
                 digest = hashlib.sha1(json.dumps(key, sort_keys=True).encode()).hexdigest()[:8]
                 safe = "".join(c if c.isalnum() or c in "=.,-_" else "_" for c in label)
                 out.append({"id": f"{safe}__{digest}", "label": label, "point": point, "params": params, "seed": seed,
                             "kind": self.kind, "base_config": str(self.base_config),
                             "base_config_text": self.base_config.read_text(),  # the worker needs no copy of the repo
                             "eval": {"encounters": self.eval_encounters, "seed": self.eval_seed,
-                                     "intruders": list(self.eval_intruders)},
+                                     "intruders": list(self.eval_intruders), **self.eval_sets()},
                             "timeout_s": self.timeout_s})
         return out
 
+
+EVAL_SET_FLAGS = ("min_closing_mps", "post_cpa_s")
+"""A study's eval block may set these acas-eval flags."""
+SETS_BEFORE_ISSUE_26 = {"min_closing_mps": 5.0, "post_cpa_s": 40.0}
+"""The evaluator's sets when the studies in docs/results/studies/ were run: their eval blocks
+say so, and their trial ids stay as they were."""
 
 STUDY_FIELDS = {"name", "description", "kind", "base_config", "vary", "seeds", "search", "overrides", "eval",
                 "resources", "retries", "timeout_s"}
@@ -122,6 +139,7 @@ def load_study(path: Path) -> Study:
                   random_points=random_points, random_seed=random_seed, overrides=dict(data.get("overrides") or {}),
                   eval_encounters=int(ev.get("encounters", 20000)), eval_seed=int(ev.get("seed", 12345)),
                   eval_intruders=[str(m) for m in ev.get("intruders", ["straight"])],
+                  eval_flags={k: float(ev[k]) for k in EVAL_SET_FLAGS if k in ev},
                   num_cpus=float(resources.get("num_cpus", 1)), memory_mb=int(resources.get("memory_mb", 2000)),
                   retries=int(data.get("retries", 1)), timeout_s=float(data.get("timeout_s", 3600)),
                   description=str(data.get("description", "")).strip())

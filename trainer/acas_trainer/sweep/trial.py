@@ -37,6 +37,9 @@ def trial_commands(trial: dict, run_dir: Path, resume: bool) -> list[list[str]]:
     evaluate = [sys.executable, "-m", "acas_trainer.evaluate_cli", str(run_dir / policy_file), "--encounters",
                 str(ev["encounters"]), "--seed", str(ev["seed"]), "--json", str(run_dir.parent / "eval.json")]
     evaluate += ["--intruders", *ev.get("intruders", ["straight"])]
+    for flag in ("min_closing_mps", "post_cpa_s"):
+        if flag in ev:
+            evaluate += [f"--{flag.replace('_', '-')}", str(ev[flag])]
     return [cmd, evaluate]
 
 
