@@ -45,8 +45,8 @@ class EncounterSetConfig:
     miss_max_m: float = 150.0
     """Largest straight-line miss distance (m)."""
     post_cpa_s: float = DEFAULT_POST_CPA_S
-    """Time flown past the latest closest approach (s): long enough that a re-encounter
-    after an alert ends counts (docs/results.md, "The evaluator's defaults")."""
+    """Time flown past the latest closest approach (s): long enough that slow overtakes and
+    any re-encounter after an alert are flown to their end (DEFAULT_POST_CPA_S)."""
     start_inside_range: bool = True
     """Keep only encounters whose initial range is within the model's range_max_m."""
     min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS

@@ -129,9 +129,9 @@ class OwnshipPilot:
 
 class StraightFlyer:
     """An unequipped intruder: one speed random-walk step per period, and straight flight,
-    or with an `intruder` model (core.intruders.IntruderModel) that banks its own bank each
-    period, turning at the period's end as the relative model does; its vertical manoeuvres
-    change the planned rate by the evaluator's rule. Each period draws the speed's standard
+    or, given an `intruder` model (core.intruders.IntruderModel) that banks, its own bank each
+    period (TurnModel.step_bank), turning at the period's end as the relative model does; the
+    model's vertical manoeuvres change the planned rate by the evaluator's rule. Each period draws the speed's standard
     normal first (the straight intruder draws nothing else), then the next period's bank
     noise: one standard normal and three uniforms."""
 
