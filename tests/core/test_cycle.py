@@ -163,9 +163,10 @@ def test_stamps_out_of_order_or_from_the_future_are_refused(advisor):
 
 def test_speeds_slightly_outside_the_model_are_clipped_beyond_refused(advisor):
     cy = make_cycle(advisor, speed_tolerance_mps=2.0)
-    lo, hi = cy.model_speed
+    lo, hi = cy.model_config.own_speed_range_mps
     assert cy.offer_ownship(own(10.0, speed=hi + 1.5), 10.0) and cy.ownship.speed_mps == hi
     assert not cy.offer_ownship(own(10.1, speed=hi + 2.5), 10.1)
+    assert cy.offer_ownship(own(10.2, speed=lo - 1.5), 10.2) and cy.ownship.speed_mps == lo
 
 
 def test_an_intruder_unheard_for_its_timeout_leaves(advisor):

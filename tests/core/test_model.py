@@ -148,8 +148,26 @@ def test_normalization_mean_zero_range_one():
 
 
 def test_bad_model_config_is_rejected():
-    with pytest.raises(ValueError, match="speed_max_mps"):
-        EncounterModelConfig(speed_min_mps=20.0, speed_max_mps=10.0)
+    with pytest.raises(ValueError, match="own_speed_max_mps"):
+        EncounterModelConfig(own_speed_min_mps=20.0, own_speed_max_mps=10.0)
+    with pytest.raises(ValueError, match="intruder_speed_min_mps"):
+        EncounterModelConfig(intruder_speed_min_mps=-1.0)
+    with pytest.raises(ValueError, match="legacy name"):
+        EncounterModelConfig.from_dict({"speed_min_mps": 5.0, "own_speed_min_mps": 5.0})
+
+
+def test_policy_files_of_one_speed_range_load_into_separate_limits():
+    legacy = EncounterModelConfig.from_dict({"speed_min_mps": 12.0, "speed_max_mps": 25.0, "vertical_rate_max_mps": 4.0})
+    assert legacy.own_speed_range_mps == legacy.intruder_speed_range_mps == (12.0, 25.0)
+    assert legacy.own_vertical_rate_max_mps == legacy.intruder_vertical_rate_max_mps == 4.0
+    wide = EncounterModelConfig(intruder_speed_min_mps=0.0, intruder_speed_max_mps=80.0, range_max_m=6600.0)
+    assert wide.accepted_speed_range("intruder", 2.0) == (0.0, 82.0)
+    assert wide.accepted_speed_range("ownship", 2.0) == (8.0, 22.0)
+    assert wide.look_ahead_s == pytest.approx(66.0)
+    model = EncounterModel(wide)
+    hover = np.array([[1000.0, 0.0, np.pi, 15.0, 0.0]])
+    nxt, _, _, _ = model.transition(hover, np.array([0]), 0.0, 0.0, -3.0, intruder_bank_deg=20.0)
+    assert np.all(np.isfinite(nxt)) and nxt[0, 4] == 0.0  # a hovering intruder turns without a singularity
     with pytest.raises(ValueError, match="unknown"):
         EncounterModelConfig.from_dict({"r_min": 3})
 

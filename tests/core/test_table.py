@@ -55,6 +55,32 @@ def test_interpolation_clamps_points_outside_the_box():
     np.testing.assert_allclose(got, [1.0, 4.0, 1.0])
 
 
+def test_a_warped_grid_is_fine_near_the_ownship_and_reads_back_what_it_stores(tmp_path):
+    wide = EncounterModelConfig(intruder_speed_min_mps=0.0, intruder_speed_max_mps=80.0, range_max_m=9000.0)
+    config = TableGridConfig(n_xy=41, xy_extent_m=9000.0, n_psi=5, n_v_own=2, xy_core_m=400.0,
+                             v_int_nodes_mps=[0.0, 10.0, 20.0, 40.0, 80.0])
+    assert config.n_v_int == 5
+    grid = config.grid(wide)
+    x = grid.axes()[0]
+    assert x[0] == pytest.approx(-9000.0) and x[-1] == pytest.approx(9000.0) and x[20] == pytest.approx(0.0, abs=1e-9)
+    steps = np.diff(x)
+    assert steps[20] < 100.0 < 1000.0 < steps[0]  # under 100 m at the ownship, over 1 km at the edge
+    values = np.random.default_rng(3).normal(size=(grid.size, NUM_ACTIONS))
+    np.testing.assert_allclose(grid.interpolate(values, grid.points()), values, atol=1e-9)
+    # between two speed nodes the read is linear in the speed
+    v = np.array([[500.0, 0.0, 0.0, 10.0, 20.0], [500.0, 0.0, 0.0, 10.0, 40.0], [500.0, 0.0, 0.0, 10.0, 25.0]])
+    a, b, mid = grid.interpolate(values, v)
+    np.testing.assert_allclose(mid, 0.75 * a + 0.25 * b, atol=1e-9)
+    q = np.random.default_rng(4).uniform(-1, 0, size=grid.shape + (NUM_ACTIONS,)).astype(np.float32)
+    path = save_table(tmp_path / "wide.npz", q, config, wide, quantize=False)
+    table = load_table(path)
+    assert table.grid_config == config and table.model_config.intruder_speed_range_mps == (0.0, 80.0)
+    np.testing.assert_allclose(table.lookup(grid_points_to_states(grid.points()[:50])), q.reshape(-1, NUM_ACTIONS)[:50],
+                               atol=1e-5)
+    with pytest.raises(ValueError, match="must run from the model's intruder envelope"):
+        TableGridConfig(v_int_nodes_mps=[5.0, 80.0]).grid(wide)
+
+
 def test_grid_and_state_coordinates_round_trip():
     states = np.array([[1000.0, 0.5, -2.0, 12.0, 18.0], [10.0, -3.0, 3.0, 10.0, 20.0]])
     np.testing.assert_allclose(grid_points_to_states(states_to_grid_points(states)), states, atol=1e-9)

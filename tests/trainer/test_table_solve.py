@@ -13,7 +13,8 @@ from acas_dqn_ros.core.advisor import MODE_ADVISORY, Advisor, CoherenceCosts
 from acas_dqn_ros.core.encounter_sets import EncounterSetConfig
 from acas_dqn_ros.core.evaluate import evaluate_policies
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig, load_table
+from acas_dqn_ros.core.config import EncounterModelConfig
+from acas_dqn_ros.core.table import NodesWarp, ScoreTablePolicy, TableGridConfig, UniformGrid, load_table
 from acas_trainer.table_solve import SolveConfig, TableSolver, noise_quadrature, solve, speed_transition
 
 TINY = TableGridConfig(n_xy=7, n_psi=5, n_v_own=2, n_v_int=2)  # x, y every 1000 m; psi every 90 deg
@@ -91,10 +92,18 @@ def test_speed_transition_is_a_probability_and_keeps_the_mean_inside():
     model = EncounterModel()
     speeds = np.linspace(10.0, 20.0, 5)
     z, w = noise_quadrature("sigma", 3, None)
-    t = speed_transition(model, speeds, z, w)
+    t = speed_transition(model.clip_own_speed, model.config.speed_noise_mps, UniformGrid([10.0], [20.0], [5]), z, w)
     np.testing.assert_allclose(t.sum(axis=1), 1.0)
     assert (t >= 0).all()
     assert t[2] @ speeds == pytest.approx(15.0)  # middle speed: symmetric noise, no clipping
+    # uneven nodes (a wide intruder envelope): still a probability, and the mean kept where no clip
+    nodes = (0.0, 5.0, 10.0, 20.0, 40.0, 80.0)
+    wide = EncounterModel(EncounterModelConfig(intruder_speed_min_mps=0.0, intruder_speed_max_mps=80.0))
+    axis = UniformGrid([0.0], [80.0], [len(nodes)], [NodesWarp(nodes)])
+    np.testing.assert_allclose(axis.axes()[0], nodes)
+    t = speed_transition(wide.clip_intruder_speed, 2.0, axis, z, w)
+    np.testing.assert_allclose(t.sum(axis=1), 1.0)
+    assert (t >= 0).all() and t[3] @ np.array(nodes) == pytest.approx(20.0)
 
 
 def test_killed_solve_resumes_to_the_same_table(tmp_path):

@@ -162,6 +162,13 @@ def _parse_int_list(text: str) -> list[int]:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from exc
 
 
+def _parse_float_list(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(v) for v in text.replace("[", "").replace("]", "").split(",") if v.strip())
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
+
+
 def _type_of(cls, name: str):
     hints = typing.get_type_hints(cls)
     t = hints[name]
@@ -171,6 +178,8 @@ def _type_of(cls, name: str):
         return t
     if t is list:
         return _parse_int_list
+    if t == tuple[float, ...]:
+        return _parse_float_list
     raise TypeError(f"no command-line parser for {cls.__name__}.{name}: {t}")
 
 

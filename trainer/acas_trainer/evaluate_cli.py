@@ -9,8 +9,9 @@ from pathlib import Path
 
 from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
 from acas_dqn_ros.core.weights_file import WeightsFileError
-from acas_dqn_ros.core.encounter_sets import DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S, default_sets
-from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
+from acas_dqn_ros.core.encounter_sets import (DEFAULT_INTRUDER_CLASS, DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S,
+                                              INTRUDER_CLASSES, default_sets)
+from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary, format_report
 from acas_dqn_ros.core.intruders import IntruderModel, default_intruder_models
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import load_policy_file
@@ -93,6 +94,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--post-cpa-s", type=float, default=DEFAULT_POST_CPA_S, metavar="S",
                         help="time flown past the latest straight-line closest approach (default "
                              f"{DEFAULT_POST_CPA_S:g}; before issue 26 it was 40, which cut re-encounters off)")
+    parser.add_argument("--traffic", nargs="+", default=[DEFAULT_INTRUDER_CLASS], metavar="CLASS",
+                        choices=list(INTRUDER_CLASSES) + ["all"],
+                        help="the intruder classes to fly, each on its own sets, reported side by side: "
+                             + "; ".join(f"{name} {c.intruder_speed_mps[0]:g}-{c.intruder_speed_mps[1]:g} m/s "
+                                         f"({c.description})" for name, c in INTRUDER_CLASSES.items())
+                             + f"; all: every one (default {DEFAULT_INTRUDER_CLASS}; ownship 10-20 m/s in each)")
     parser.add_argument("--coc-margin", type=float, nargs="+", default=None, metavar="Q",
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
                              "paper); default: the advisory node's default for the policy's kind "
@@ -130,20 +137,32 @@ def main(argv: list[str] | None = None) -> int:
                   f"({', '.join(differ)}); every one flies the same dynamics and intruder models, and "
                   "mean_total_reward is the first one's reward", file=sys.stderr)
     model = EncounterModel(policies[0].model_config)
-    sets = default_sets(args.encounters, args.seed, tuple(args.t_cpa), tuple(args.conflict_miss), tuple(args.benign_miss),
-                        args.flat, args.min_closing_mps, args.post_cpa_s)
+    classes = list(INTRUDER_CLASSES) if "all" in args.traffic else list(dict.fromkeys(args.traffic))
     names = [p.name for p in policies]
     if len(set(names)) != len(names):
         print(f"acas-eval: error: two policies share a name ({names}); put them in differently named files",
               file=sys.stderr)
         return 2
     start = time.perf_counter()
-    report = evaluate_policies(policies, model, sets, intruders, intruder_advisors)
+    reports = {}
+    for traffic in classes:
+        sets = default_sets(args.encounters, args.seed, tuple(args.t_cpa), tuple(args.conflict_miss),
+                            tuple(args.benign_miss), args.flat, args.min_closing_mps, args.post_cpa_s, traffic)
+        reports[traffic] = evaluate_policies(policies, model, sets, intruders, intruder_advisors)
+        if len(classes) > 1:
+            print(f"\n== traffic {traffic} ==")
+            print(format_report(reports[traffic]))
     elapsed = time.perf_counter() - start
-    n_flown = len(sets) * args.encounters * len(report["policies"]) * len(intruders)
-    report["timing"] = {"wall_s": round(elapsed, 2), "encounters_flown": n_flown,
-                        "encounters_per_s": round(n_flown / elapsed, 1)}
-    print(format_report(report))
+    n_flown = sum(len(r["sets"]) * args.encounters * len(r["policies"]) * len(intruders) for r in reports.values())
+    timing = {"wall_s": round(elapsed, 2), "encounters_flown": n_flown, "encounters_per_s": round(n_flown / elapsed, 1)}
+    if len(classes) == 1:
+        report = reports[classes[0]]
+        report["timing"] = timing
+        print(format_report(report))
+    else:
+        report = {"traffic_classes": reports, "timing": timing}
+        print("\n== every class side by side (straight intruder) ==")
+        print(format_class_summary(reports))
     print(f"\n{n_flown:,} encounters flown in {elapsed:.1f} s ({n_flown / elapsed:,.0f}/s)")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
@@ -151,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"report: {args.json}")
     if args.plot:
         from .plot import plot_intruder_models
-        print(f"plot: {plot_intruder_models(report, args.plot)}")
+        print(f"plot: {plot_intruder_models(reports[classes[0]], args.plot)}")
     return 0
 
 

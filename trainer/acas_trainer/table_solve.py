@@ -121,12 +121,14 @@ def noise_quadrature(kind: str, n_points: int, rng: np.random.Generator) -> tupl
     return rng.standard_normal(n_points), np.full(n_points, 1.0 / n_points)
 
 
-def speed_transition(model: EncounterModel, speeds_mps: np.ndarray, nodes: np.ndarray,
+def speed_transition(clip, speed_noise_mps: float, axis: UniformGrid, nodes: np.ndarray,
                      weights: np.ndarray) -> np.ndarray:
-    """T[i, j]: weight of grid speed j in the interpolated expectation from grid speed i."""
+    """T[i, j]: weight of grid speed j in the interpolated expectation from grid speed i of the
+    1-D grid axis, the speed's random walk clipped by clip (the ownship's or the intruder's
+    envelope)."""
+    speeds_mps = axis.axes()[0]
     n, k = len(speeds_mps), len(nodes)
-    axis = UniformGrid([speeds_mps[0]], [speeds_mps[-1]], [n])
-    nxt = model.clip_speed(speeds_mps[:, None] + model.config.speed_noise_mps * nodes[None, :])  # (n, k)
+    nxt = clip(speeds_mps[:, None] + speed_noise_mps * nodes[None, :])  # (n, k)
     index, w = axis.weights(nxt.reshape(-1, 1))  # (n * k, 2)
     w = w * np.tile(weights, n)[:, None]
     t = np.zeros((n, n))
@@ -148,7 +150,7 @@ class TableSolver:
         self.model = EncounterModel(config.model)
         self.space = output_space(config.policy_kind, config.costs)
         self.grid = config.grid.grid(config.model)
-        self.grid_xy_psi = UniformGrid(self.grid.lows[:3], self.grid.highs[:3], self.grid.counts[:3])
+        self.grid_xy_psi = self.grid.sub_grid(3)
         self.n_speed_cells = int(self.grid.counts[3] * self.grid.counts[4])
         rng = np.random.default_rng(config.seed)
         own_nodes, own_weights = noise_quadrature(config.noise_quadrature, config.bank_points, rng)
@@ -158,9 +160,10 @@ class TableSolver:
         self.intruder_banks_deg = np.tile(int_banks, len(own_nodes))
         self.bank_weights = np.outer(own_weights, int_weights).ravel()
         speed_nodes, speed_weights = noise_quadrature(config.noise_quadrature, config.speed_points, rng)
-        axes = self.grid.axes()
-        self.t_own = speed_transition(self.model, axes[3], speed_nodes, speed_weights)
-        self.t_int = speed_transition(self.model, axes[4], speed_nodes, speed_weights)
+        noise = config.model.speed_noise_mps
+        self.t_own = speed_transition(self.model.clip_own_speed, noise, self.grid.axis(3), speed_nodes, speed_weights)
+        self.t_int = speed_transition(self.model.clip_intruder_speed, noise, self.grid.axis(4), speed_nodes,
+                                      speed_weights)
         states = grid_points_to_states(self.grid.points())
         # Grid nodes beyond range_max_m (the square's corners) are terminal: utility 0.
         self.active = states[:, RANGE] <= config.model.range_max_m

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, RANGE, STATE_DIM, STRAIGHT, TURN_SENSE
+from .actions import ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, RANGE, STATE_DIM, STRAIGHT, TURN_SENSE, V_INT, V_OWN
 
 SENSE_NONE, SENSE_LEFT, SENSE_RIGHT = 0, 1, -1
 SENSE_NAMES = {SENSE_NONE: "none", SENSE_LEFT: "left", SENSE_RIGHT: "right"}
@@ -239,7 +239,11 @@ class Advisor:
         self.policy = policy
         self.name = name or policy.name
         self.space: OutputSpace = policy.output_space
-        self.range_max_m = float(policy.model_config.range_max_m)
+        mc = policy.model_config
+        self.range_max_m = float(mc.range_max_m)
+        self.own_speed_mps = mc.own_speed_range_mps
+        self.intruder_speed_mps = mc.intruder_speed_range_mps
+        self.accepted_intruder_speed_mps = mc.accepted_speed_range("intruder")
         self.coc_margin = DEFAULT_COC_MARGIN[self.space.kind] if coc_margin is None else float(coc_margin)
         if not self.coc_margin >= 0:
             raise ValueError(f"coc_margin must be >= 0 (got {coc_margin})")
@@ -275,9 +279,13 @@ class Advisor:
         return vertical_tau_s(h_m, vz_own_mps, vz_int_mps, self.model_config.vertical_threshold_m)
 
     def threat(self, states: np.ndarray, tau_s=None) -> np.ndarray:
-        """Which intruders the policy answers: inside the modelled range, and for a 3-D policy
-        within its vertical horizon (tau None: co-altitude, every intruder)."""
-        inside = np.asarray(states)[:, RANGE] <= self.range_max_m
+        """Which intruders the policy answers: inside the modelled range, at a speed it accepts
+        (its envelope and the node's default tolerance: a faster or slower track is one the node
+        does not use), and for a 3-D policy within its vertical horizon (tau None: co-altitude,
+        every intruder)."""
+        states = np.asarray(states)
+        lo, hi = self.accepted_intruder_speed_mps
+        inside = (states[:, RANGE] <= self.range_max_m) & (states[:, V_INT] >= lo) & (states[:, V_INT] <= hi)
         if self.vertical and tau_s is not None:
             inside = inside & (np.broadcast_to(np.nan_to_num(np.asarray(tau_s, dtype=np.float64), nan=0.0),
                                                inside.shape) <= self.model_config.tau_max_s)
@@ -288,6 +296,13 @@ class Advisor:
         return self.space.q_from_values(self._values(states, tau_s), modes) + self._margin
 
     def _values(self, states: np.ndarray, tau_s) -> np.ndarray:
+        # speeds just outside the envelope are answered as its edge (as the node clamps them)
+        lo, hi = self.own_speed_mps
+        if np.any(states[:, V_OWN] < lo) or np.any(states[:, V_OWN] > hi) or np.any(
+                states[:, V_INT] < self.intruder_speed_mps[0]) or np.any(states[:, V_INT] > self.intruder_speed_mps[1]):
+            states = states.copy()
+            states[:, V_OWN] = np.clip(states[:, V_OWN], lo, hi)
+            states[:, V_INT] = np.clip(states[:, V_INT], *self.intruder_speed_mps)
         # a 2-D policy (any object with values(states)) is asked about the horizontal state only
         return self.policy.values(states, tau_s) if self.vertical else self.policy.values(states)
 

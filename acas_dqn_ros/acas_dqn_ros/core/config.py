@@ -11,6 +11,10 @@ from dataclasses import dataclass
 from .intruders import TurnModel
 
 
+DEFAULT_SPEED_TOLERANCE_MPS = 2.0
+"""Speeds this far outside a policy's envelope are clamped onto it, not refused (m/s)."""
+
+
 @dataclass(frozen=True)
 class EncounterModelConfig:
     """The MDP of section II: states, reward and stochastic dynamics."""
@@ -21,10 +25,17 @@ class EncounterModelConfig:
     """Gravitational acceleration used by the coordinated-turn equation (5) (m/s^2)."""
     range_max_m: float = 3000.0
     """Largest range of the state space; an intruder past it ends the encounter (m)."""
-    speed_min_mps: float = 10.0
-    """Lowest ownship and intruder ground speed; the speed random walk is clipped here (m/s)."""
-    speed_max_mps: float = 20.0
-    """Highest ownship and intruder ground speed (m/s)."""
+    own_speed_min_mps: float = 10.0
+    """Lowest ownship ground speed of the envelope; the ownship's speed random walk is clipped
+    here, and the node refuses a slower ownship report (its advisory is invalid) (m/s)."""
+    own_speed_max_mps: float = 20.0
+    """Highest ownship ground speed of the envelope (m/s)."""
+    intruder_speed_min_mps: float = 10.0
+    """Lowest intruder ground speed of the envelope (0: hovering); the node lists a slower track
+    as not used, outside the envelope (m/s)."""
+    intruder_speed_max_mps: float = 20.0
+    """Highest intruder ground speed of the envelope; a faster track is not used, outside the
+    envelope (m/s)."""
     bank_noise_deg: float = 4.0
     """Standard deviation of the true bank around an advised bank (deg)."""
     coc_bank_noise_deg: float = 10.0
@@ -76,19 +87,25 @@ class EncounterModelConfig:
     """Vertical limit of a loss of separation (horizontal under r_min_m and vertical under this
     at the same time): 250 ft, the vertical size of the small-UAS well-clear volume of ASTM
     F3442/F3442M (its horizontal 2000 ft is close to r_min_m) (m)."""
-    vertical_rate_max_mps: float = 5.0
-    """Largest vertical rate modelled for either aircraft: small multirotors and small fixed-wing
-    UAS climb and descend a few m/s (m/s)."""
+    own_vertical_rate_max_mps: float = 5.0
+    """Largest ownship vertical rate modelled: small multirotors and small fixed-wing UAS climb
+    and descend a few m/s (m/s)."""
+    intruder_vertical_rate_max_mps: float = 5.0
+    """Largest intruder vertical rate modelled (m/s); manned light aircraft climb and descend
+    at up to about 10 m/s."""
 
     def __post_init__(self) -> None:
         problems = []
-        for name in ("dt_s", "gravity_mps2", "range_max_m", "speed_min_mps", "smoothing_c_m", "nmac_m",
+        for name in ("dt_s", "gravity_mps2", "range_max_m", "own_speed_min_mps", "smoothing_c_m", "nmac_m",
                      "nmac_smoothing_m", "vertical_threshold_m", "nmac_vertical_m", "los_vertical_m",
-                     "vertical_rate_max_mps"):
+                     "own_vertical_rate_max_mps", "intruder_vertical_rate_max_mps"):
             if not getattr(self, name) > 0:
                 problems.append(f"{name} must be > 0 (got {getattr(self, name)})")
-        if not self.speed_max_mps > self.speed_min_mps:
-            problems.append("speed_max_mps must be greater than speed_min_mps")
+        if not self.intruder_speed_min_mps >= 0:
+            problems.append(f"intruder_speed_min_mps must be >= 0 (got {self.intruder_speed_min_mps})")
+        for who in ("own", "intruder"):
+            if not getattr(self, f"{who}_speed_max_mps") > getattr(self, f"{who}_speed_min_mps"):
+                problems.append(f"{who}_speed_max_mps must be greater than {who}_speed_min_mps")
         for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "r_min_m",
                      "bank_penalty_per_deg2", "alert_penalty", "separation_weight", "nmac_penalty",
                      "intruder_turn_bank_deg", "tau_max_s"):
@@ -123,13 +140,80 @@ class EncounterModelConfig:
         """The intruder is not the paper's straight flyer."""
         return self.intruder_turn_model.turns
 
+    @property
+    def own_speed_range_mps(self) -> tuple[float, float]:
+        return self.own_speed_min_mps, self.own_speed_max_mps
+
+    @property
+    def intruder_speed_range_mps(self) -> tuple[float, float]:
+        return self.intruder_speed_min_mps, self.intruder_speed_max_mps
+
+    def speed_range_mps(self, who: str) -> tuple[float, float]:
+        """The envelope's ground speeds of the ownship or of an intruder (who)."""
+        if who not in ("ownship", "intruder"):
+            raise ValueError(f"who must be ownship or intruder (got {who!r})")
+        return self.own_speed_range_mps if who == "ownship" else self.intruder_speed_range_mps
+
+    def accepted_speed_range(self, who: str, tolerance_mps: float = DEFAULT_SPEED_TOLERANCE_MPS) -> tuple[float, float]:
+        """Ground speeds a policy answers (who: ownship or intruder): its envelope widened by
+        tolerance_mps, the speeds in the widening clamped onto the envelope; beyond it the node
+        lists the track as not used (an ownship: the advisory is invalid) and the evaluator
+        gives the intruder COC."""
+        lo, hi = self.speed_range_mps(who)
+        return max(0.0, lo - tolerance_mps), hi + tolerance_mps
+
+    @property
+    def largest_closing_mps(self) -> float:
+        """The fastest closure in the envelope: head-on at both top speeds."""
+        return self.own_speed_max_mps + self.intruder_speed_max_mps
+
+    @property
+    def look_ahead_s(self) -> float:
+        """Time from range_max_m to contact at the largest closing speed: the shortest warning
+        the state space holds (s)."""
+        return self.range_max_m / self.largest_closing_mps
+
+    def envelope(self) -> dict:
+        """The envelope in one record (docs, diagnostics, policy metadata readers)."""
+        return {"own_speed_mps": list(self.own_speed_range_mps),
+                "intruder_speed_mps": list(self.intruder_speed_range_mps),
+                "own_vertical_rate_max_mps": self.own_vertical_rate_max_mps,
+                "intruder_vertical_rate_max_mps": self.intruder_vertical_rate_max_mps,
+                "range_max_m": self.range_max_m, "look_ahead_s": round(self.look_ahead_s, 3)}
+
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, values: dict) -> "EncounterModelConfig":
+        values = upgrade_legacy_fields(values)
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(values) - known)
         if unknown:
             raise ValueError(f"unknown encounter model field(s): {', '.join(unknown)}")
         return cls(**{k: float(v) for k, v in values.items()})
+
+
+LEGACY_FIELDS: dict[str, tuple[str, ...]] = {
+    "speed_min_mps": ("own_speed_min_mps", "intruder_speed_min_mps"),
+    "speed_max_mps": ("own_speed_max_mps", "intruder_speed_max_mps"),
+    "vertical_rate_max_mps": ("own_vertical_rate_max_mps", "intruder_vertical_rate_max_mps"),
+}
+"""Fields of policy files and configs made before the ownship and intruder limits were
+separate (issue 26): each one set both."""
+
+
+def upgrade_legacy_fields(values: dict) -> dict:
+    """A config record with its legacy fields (LEGACY_FIELDS) replaced by the fields they set;
+    a record that gives both a legacy field and one of its replacements is refused."""
+    values = dict(values)
+    for old, new in LEGACY_FIELDS.items():
+        if old in values:
+            clash = [name for name in new if name in values]
+            if clash:
+                raise ValueError(f"encounter model field {old} is the legacy name of {', '.join(new)}; "
+                                 f"give one or the other, not both")
+            value = values.pop(old)
+            for name in new:
+                values[name] = value
+    return values

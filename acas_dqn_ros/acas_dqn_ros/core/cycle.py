@@ -40,6 +40,7 @@ import numpy as np
 
 from .actions import COC, INVALID_CODE, NUM_ACTIONS
 from .advisor import INITIAL_MODE, Advisor
+from .config import DEFAULT_SPEED_TOLERANCE_MPS
 from .timing import PeriodClock
 from .world import Kinematics, relative_states_at, vertical_at
 
@@ -116,7 +117,8 @@ class CycleLimits:
     for at least one 5-s period, so the advisory says which track it lost."""
     max_future_s: float = 0.5
     max_position_m: float = 1.0e6
-    speed_tolerance_mps: float = 2.0
+    speed_tolerance_mps: float = DEFAULT_SPEED_TOLERANCE_MPS
+    """Speeds this far outside the policy's envelope are clamped onto it; beyond, refused (m/s)."""
     proximity_range_m: float = 5000.0
     """Horizontal size of the proximity volume: a track inside it that cannot be used makes the
     advisory degraded (m). 5 km is the policy's 3 km range plus 25 s at 80 m/s, the fastest
@@ -193,8 +195,8 @@ class CycleResult:
         return tuple(t.aircraft_id for t in self.tracks if t.status == TRACK_COASTING)
 
 
-def check_report(report: StateReport, limits: CycleLimits,
-                 speed_range: tuple[float, float]) -> list[tuple[str, str]]:
+def check_report(report: StateReport, limits: CycleLimits, speed_range: tuple[float, float],
+                 who: str = "intruder") -> list[tuple[str, str]]:
     """Every reason a state cannot be used, whatever the history, as (kind, text) pairs with
     kind one of REFUSAL_KINDS (empty: usable)."""
     lo, hi = speed_range
@@ -220,7 +222,7 @@ def check_report(report: StateReport, limits: CycleLimits,
                              f"{name} {values[name]:.6g} m beyond +-{limits.max_position_m:.0f} m"))
     if math.isfinite(report.speed_mps) and not lo <= report.speed_mps <= hi:
         problems.append(("outside the speed envelope",
-                         f"ground speed {report.speed_mps:.6g} m/s outside {lo:.1f}..{hi:.1f} m/s"))
+                         f"ground speed {report.speed_mps:.6g} m/s outside the {who} envelope {lo:.1f}..{hi:.1f} m/s"))
     return problems
 
 
@@ -265,8 +267,7 @@ class AdvisoryCycle:
         self.advisor = advisor
         self.clock = clock
         self.limits = limits or CycleLimits()
-        mc = advisor.model_config
-        self.model_speed = (mc.speed_min_mps, mc.speed_max_mps)
+        self.model_config = advisor.model_config
         self.mode = int(initial_mode) if advisor.space.kind == "coherent" else INITIAL_MODE
         self.ownship: Kinematics | None = None
         self.tracks: dict[str, _Track] = {}
@@ -282,10 +283,10 @@ class AdvisoryCycle:
         self._awaited_any = False
 
     # ------------------------------------------------------------------ input
-    @property
-    def accept_speed(self) -> tuple[float, float]:
-        tol = self.limits.speed_tolerance_mps
-        return max(0.0, self.model_speed[0] - tol), self.model_speed[1] + tol
+    def accept_speed(self, who: str) -> tuple[float, float]:
+        """Speeds taken from the ownship or an intruder: the policy's envelope widened by the
+        tolerance (core.config.EncounterModelConfig.accepted_speed_range)."""
+        return self.model_config.accepted_speed_range(who, self.limits.speed_tolerance_mps)
 
     def refuse(self, problem: str, ownship: bool = True) -> None:
         """A message that could not be read: an ownship one makes the next cycle invalid; an
@@ -295,7 +296,8 @@ class AdvisoryCycle:
             self.refused.append(problem)
 
     def _check(self, report: StateReport, who: str, now_s: float) -> list[tuple[str, str]]:
-        problems = check_report(report, self.limits, self.accept_speed)
+        kind = "ownship" if who == "ownship" else "intruder"
+        problems = check_report(report, self.limits, self.accept_speed(kind), kind)
         last = self.last_stamp.get(who)
         if last is not None and report.t_s < last:
             problems.append(("out-of-order stamp", f"out-of-order stamp {report.t_s:.3f} s (latest {last:.3f} s)"))
@@ -305,8 +307,9 @@ class AdvisoryCycle:
             self.counters.refused[kind] += 1
         return problems
 
-    def _kinematics(self, report: StateReport) -> Kinematics:
-        speed = min(max(float(report.speed_mps), self.model_speed[0]), self.model_speed[1])
+    def _kinematics(self, report: StateReport, who: str) -> Kinematics:
+        lo, hi = self.model_config.speed_range_mps(who)
+        speed = min(max(float(report.speed_mps), lo), hi)
         known = not report.altitude_unknown
         return Kinematics(report.t_s, report.x_m, report.y_m, report.heading_rad, speed,
                           float(report.z_m) if known else 0.0, float(report.vz_mps) if known else 0.0, known)
@@ -318,7 +321,7 @@ class AdvisoryCycle:
             self.refused.extend(f"ownship: {text}" for _, text in problems)
             return False
         self.last_stamp["ownship"] = report.t_s
-        self.ownship = self._kinematics(report)
+        self.ownship = self._kinematics(report, "ownship")
         return True
 
     def offer_intruder(self, report: StateReport, now_s: float) -> bool:
@@ -345,7 +348,7 @@ class AdvisoryCycle:
                 track.envelope = any(kind in ENVELOPE_REFUSALS for kind, _ in problems)
             return False
         self.last_stamp[who] = report.t_s
-        track.kin = self._kinematics(report)
+        track.kin = self._kinematics(report, "intruder")
         if self._pending and report.t_s >= self._pending_t_c - STAMP_TOL_S:
             self._pending.discard(who)
         track.problem, track.envelope = "", False

@@ -4,6 +4,7 @@ every step. Each policy compared flies the very same encounters with the very sa
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -23,6 +24,39 @@ in the sets (the floor was 5 m/s before issue 26, hiding most of the overtaking 
 DEFAULT_POST_CPA_S = 160.0
 """Time flown past the latest closest approach (40 s before issue 26): chosen where the
 default's NMAC count stops growing with it (docs/results.md, "The evaluator's defaults")."""
+
+@dataclass(frozen=True)
+class IntruderClass:
+    """The traffic of one evaluation: the intruder's and the ownship's ground speeds, the
+    intruder's largest vertical rate, and the range the encounters start within."""
+
+    intruder_speed_mps: tuple[float, float]
+    own_speed_mps: tuple[float, float] = (10.0, 20.0)
+    intruder_vertical_rate_max_mps: float = 5.0
+    start_range_m: float = 3000.0
+    """Conflicts start within this range (the closest approach 40-80 s ahead at the fastest
+    closure needs 80 s x the largest closing speed)."""
+    description: str = ""
+
+    def world(self, config):
+        """The encounter model the aircraft fly in (speed random walks clipped to this class),
+        from the policy's config (dynamics, noise and NMAC definition unchanged)."""
+        return dataclasses.replace(
+            config, own_speed_min_mps=self.own_speed_mps[0], own_speed_max_mps=self.own_speed_mps[1],
+            intruder_speed_min_mps=self.intruder_speed_mps[0], intruder_speed_max_mps=self.intruder_speed_mps[1],
+            intruder_vertical_rate_max_mps=self.intruder_vertical_rate_max_mps, range_max_m=self.start_range_m)
+
+
+INTRUDER_CLASSES: dict[str, IntruderClass] = {
+    "slow": IntruderClass((0.0, 10.0), description="hovering and slow multirotors, paragliders, paramotors"),
+    "drone": IntruderClass((10.0, 20.0), description="small UAS at cruise (the paper's traffic, and the sets before "
+                                                      "issue 26)"),
+    "manned": IntruderClass((30.0, 80.0), intruder_vertical_rate_max_mps=10.0, start_range_m=8800.0,
+                            description="light aircraft and helicopters"),
+}
+"""The evaluator's traffic classes (issue 26); ownship 10-20 m/s in each, so a class changes
+the intruder only. drone is the evaluator's traffic before the classes."""
+DEFAULT_INTRUDER_CLASS = "drone"
 
 SET_ROLES = ("conflict", "nuisance")
 SET_VERTICAL_KINDS = ("co_altitude", "converging", "separated")
@@ -70,8 +104,17 @@ class EncounterSetConfig:
     """separated: smallest vertical separation (m)."""
     h_max_m: float = 300.0
     """separated: largest vertical separation (m)."""
+    intruder_class: str = DEFAULT_INTRUDER_CLASS
+    """The traffic (INTRUDER_CLASSES): speeds drawn and flown, and the start range."""
+
+    @property
+    def traffic(self) -> IntruderClass:
+        return INTRUDER_CLASSES[self.intruder_class]
 
     def __post_init__(self) -> None:
+        if self.intruder_class not in INTRUDER_CLASSES:
+            raise ValueError(f"encounter set {self.name}: intruder_class must be one of {sorted(INTRUDER_CLASSES)} "
+                             f"(got {self.intruder_class!r})")
         if not self.role:
             object.__setattr__(self, "role", "nuisance" if self.name in NUISANCE_SET_NAMES else "conflict")
         if self.role not in SET_ROLES or self.vertical not in SET_VERTICAL_KINDS:
@@ -82,15 +125,17 @@ class EncounterSetConfig:
 def default_sets(n_encounters: int = 100_000, seed: int = 12345, t_cpa_s: tuple[float, float] = (40.0, 80.0),
                  conflict_miss_m: tuple[float, float] = (0.0, 150.0), benign_miss_m: tuple[float, float] = (1500.0, 3000.0),
                  flat: bool = False, min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS,
-                 post_cpa_s: float = DEFAULT_POST_CPA_S) -> list[EncounterSetConfig]:
+                 post_cpa_s: float = DEFAULT_POST_CPA_S,
+                 intruder_class: str = DEFAULT_INTRUDER_CLASS) -> list[EncounterSetConfig]:
     """The evaluator's default sets: co-altitude conflicts (miss under 150 m, closest approach
     40-80 s ahead), vertically converging conflicts (the same horizontal draw, the intruder
     climbing or descending through the ownship's altitude at closest approach), vertically
     separated traffic (the same horizontal conflicts 60-300 m above or below: any alert is a
     false alert) and benign encounters (miss 1500-3000 m, co-altitude); flat: the two
-    co-altitude sets only. acas-eval's flags set the arguments."""
+    co-altitude sets only; intruder_class: the traffic (INTRUDER_CLASSES). acas-eval's flags set
+    the arguments."""
     common = {"n_encounters": n_encounters, "t_cpa_min_s": t_cpa_s[0], "t_cpa_max_s": t_cpa_s[1],
-              "min_closing_mps": min_closing_mps, "post_cpa_s": post_cpa_s}
+              "min_closing_mps": min_closing_mps, "post_cpa_s": post_cpa_s, "intruder_class": intruder_class}
     conflict_miss = {"miss_min_m": conflict_miss_m[0], "miss_max_m": conflict_miss_m[1]}
     sets = [EncounterSetConfig("conflict", seed=seed, **common, **conflict_miss)]
     if not flat:
@@ -129,11 +174,11 @@ class EncounterSet:
         its model says (not in a vertically separated set, which must stay separated). The
         advisories are horizontal, so the vertical motion does not depend on the policy."""
         noise = self.config.vertical_rate_noise_mps
-        cap = model.config.vertical_rate_max_mps
+        own_cap, int_cap = model.config.own_vertical_rate_max_mps, model.config.intruder_vertical_rate_max_mps
         own = VerticalManoeuvres(noise).rate_schedule(self.vz_plan_mps[0], self.vertical_uniforms, self.vertical_normals[0])
         manoeuvres = intruder.vertical_manoeuvres(noise) if self.config.vertical != "separated" else VerticalManoeuvres(noise)
         intr = manoeuvres.rate_schedule(self.vz_plan_mps[1], self.vertical_uniforms, self.vertical_normals[1])
-        own, intr = np.clip(own, -cap, cap), np.clip(intr, -cap, cap)
+        own, intr = np.clip(own, -own_cap, own_cap), np.clip(intr, -int_cap, int_cap)
         h = np.empty((len(self.h0_m), self.n_steps + 1))
         h[:, 0] = self.h0_m
         h[:, 1:] = self.h0_m[:, None] + np.cumsum((intr - own) * model.config.dt_s, axis=1)
@@ -143,7 +188,13 @@ class EncounterSet:
         return intruder.bank_schedule(self.intruder_uniforms, self.intruder_normals)
 
 
+def world_model(cfg: EncounterSetConfig, model: EncounterModel) -> EncounterModel:
+    """The model a set's aircraft fly in: the policy's, with the set's traffic class."""
+    return EncounterModel(cfg.traffic.world(model.config))
+
+
 def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> EncounterSet:
+    """The set's encounters in model, which is the set's world (world_model)."""
     mc = model.config
     rng = np.random.default_rng(cfg.seed)
     n = cfg.n_encounters
@@ -152,8 +203,8 @@ def make_encounter_set(cfg: EncounterSetConfig, model: EncounterModel) -> Encoun
     excluded = 0
     while have < n:
         m = max(2 * (n - have), 1024)
-        v_own = rng.uniform(mc.speed_min_mps, mc.speed_max_mps, m)
-        v_int = rng.uniform(mc.speed_min_mps, mc.speed_max_mps, m)
+        v_own = rng.uniform(mc.own_speed_min_mps, mc.own_speed_max_mps, m)
+        v_int = rng.uniform(mc.intruder_speed_min_mps, mc.intruder_speed_max_mps, m)
         psi = rng.uniform(-np.pi, np.pi, m)
         t_cpa = rng.uniform(cfg.t_cpa_min_s, cfg.t_cpa_max_s, m)
         miss = rng.uniform(cfg.miss_min_m, cfg.miss_max_m, m)
@@ -196,7 +247,7 @@ def vertical_draw(cfg: EncounterSetConfig, mc, t_cpa_s: np.ndarray, duration_s: 
     if cfg.vertical == "converging":
         own = np.where(rng.random(n) < 0.5, 0.0, rng.uniform(-2.0, 2.0, n))
         rel = rng.choice([-1.0, 1.0], n) * rng.uniform(cfg.vz_min_mps, cfg.vz_max_mps, n)
-        intr = np.clip(own + rel, -mc.vertical_rate_max_mps, mc.vertical_rate_max_mps)
+        intr = np.clip(own + rel, -mc.intruder_vertical_rate_max_mps, mc.intruder_vertical_rate_max_mps)
         h_cpa = rng.uniform(-cfg.h_cpa_max_m, cfg.h_cpa_max_m, n)
         h0 = h_cpa - (intr - own) * t_cpa_s
         plan = np.stack([own, intr])

@@ -11,7 +11,7 @@ import dataclasses
 import numpy as np
 
 from .advisor import Advisor
-from .encounter_sets import EncounterSetConfig, make_encounter_set
+from .encounter_sets import EncounterSetConfig, make_encounter_set, world_model
 from .intruders import IntruderModel
 from .model import EncounterModel
 from .rollouts import PairRollout, fly
@@ -36,11 +36,14 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
         policies = [coc] + policies
     report = {"model_config": model.config.to_dict(),
               "sets": {s.name: dataclasses.asdict(s) for s in sets}, "intruder_models": {}}
-    encounter_sets = [make_encounter_set(set_cfg, model) for set_cfg in sets]
+    worlds = {s.name: world_model(s, model) for s in sets}
+    report["traffic"] = {s.name: worlds[s.name].config.envelope() for s in sets}
+    encounter_sets = [make_encounter_set(set_cfg, worlds[set_cfg.name]) for set_cfg in sets]
     report["excluded_nmac_at_start"] = {e.config.name: e.excluded_nmac_at_start for e in encounter_sets}
     for intruder in intruders:
         per_model = {"intruder": intruder.to_dict(), "policies": {}, "paired_nmac": {}}
         for set_cfg, encounters in zip(sets, encounter_sets):
+            world = worlds[set_cfg.name]
             separations = {}
             for policy in policies:
                 other = None
@@ -51,9 +54,9 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                         other = (intruder_advisors or {}).get(intruder.policy)
                         if other is None:
                             raise ValueError(f"no advisor given for the equipped intruder's policy {intruder.policy}")
-                rollout = fly(policy, model, encounters, intruder, other)
+                rollout = fly(policy, world, encounters, intruder, other)
                 separations[policy.name] = rollout.min_separation_m
-                summary = summarize(rollout, model)
+                summary = summarize(rollout, world)
                 summary["coherent"] = policy.space.kind == "coherent"
                 summary["coc_margin"] = policy.coc_margin
                 if set_cfg.role == "conflict":
@@ -148,4 +151,47 @@ def format_report(report: dict) -> str:
         lines += ["", f"sets: closing speed >= {first['min_closing_mps']:g} m/s, flown {first['post_cpa_s']:g} s past the "
                   "latest closest approach; redrawn as NMACs before the first advisory can act: "
                   + ", ".join(f"{name} {excluded.get(name, 0):,}" for name in sets)]
+    return "\n".join(lines)
+
+
+CLASS_SUMMARY_ROWS = (("NMAC risk ratio", "conflict", "nmac_risk_ratio", "{:.4f}"),
+                      ("LoS risk ratio", "conflict", "los_risk_ratio", "{:.4f}"),
+                      ("reversal rate", "conflict", "reversal_rate", "{:.3f}"),
+                      ("alerts / conflict", "conflict", "alerts_per_encounter", "{:.2f}"),
+                      ("vertical conflict NMAC RR", "vertical_conflict", "nmac_risk_ratio", "{:.4f}"),
+                      ("false-alert rate", "benign", "false_alert_rate", "{:.3f}"),
+                      ("vert. separated alerts", "vertically_separated", "false_alert_rate", "{:.3f}"))
+
+
+def worst_geometry(figures: dict) -> tuple[str, float] | None:
+    """The geometry class with the highest NMAC risk ratio in a conflict set's figures."""
+    rated = [(g, by["nmac_risk_ratio"]) for g, by in figures.get("by_geometry", {}).items()
+             if by.get("nmac_risk_ratio") is not None]
+    return max(rated, key=lambda item: item[1]) if rated else None
+
+
+def format_class_summary(reports: dict[str, dict]) -> str:
+    """The reports of several traffic classes side by side (straight intruder): one block of
+    rows per class, one column per policy."""
+    names = [n for n in next(iter(reports.values()))["policies"] if n != "COC"]
+    width = max(12, *(len(n) for n in names))
+    lines = ["traffic / metric".ljust(30) + " | " + " | ".join(n.rjust(width) for n in names)]
+    lines.append("-" * len(lines[0]))
+    for traffic, report in reports.items():
+        envelope = next(iter(report.get("traffic", {}).values()), {})
+        speeds = envelope.get("intruder_speed_mps")
+        lines.append(f"{traffic} (intruder {speeds[0]:g}-{speeds[1]:g} m/s)" if speeds else traffic)
+        for label, set_name, key, fmt in CLASS_SUMMARY_ROWS:
+            if not any(set_name in report["policies"][n] for n in names):
+                continue
+            cells = []
+            for n in names:
+                value = report["policies"][n].get(set_name, {}).get(key)
+                cells.append(("n/a" if value is None else fmt.format(value)).rjust(width))
+            lines.append(("  " + label).ljust(30) + " | " + " | ".join(cells))
+        cells = []
+        for n in names:
+            worst = worst_geometry(report["policies"][n].get("conflict", {}))
+            cells.append(("n/a" if worst is None else f"{worst[0]} {worst[1]:.4f}").rjust(width))
+        lines.append("  worst geometry NMAC RR".ljust(30) + " | " + " | ".join(cells))
     return "\n".join(lines)

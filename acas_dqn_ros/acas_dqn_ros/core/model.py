@@ -12,6 +12,11 @@ from .actions import BANK_MEAN_DEG, IS_ALERT, PSI, RANGE, STATE_DIM, THETA, V_IN
 from .config import EncounterModelConfig
 
 
+MIN_TURN_SPEED_MPS = 1.0
+"""Turn rates are computed at no less than this speed: a hovering aircraft's heading does not
+move it, and the coordinated-turn rate g tan(bank) / v has no limit at 0."""
+
+
 def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:
     """Wrap angles into [-pi, pi)."""
     return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi
@@ -32,8 +37,8 @@ class EncounterModel:
     def __init__(self, config: EncounterModelConfig | None = None):
         self.config = config or EncounterModelConfig()
         c = self.config
-        lo = np.array([0.0, -np.pi, -np.pi, c.speed_min_mps, c.speed_min_mps])
-        hi = np.array([c.range_max_m, np.pi, np.pi, c.speed_max_mps, c.speed_max_mps])
+        lo = np.array([0.0, -np.pi, -np.pi, c.own_speed_min_mps, c.intruder_speed_min_mps])
+        hi = np.array([c.range_max_m, np.pi, np.pi, c.own_speed_max_mps, c.intruder_speed_max_mps])
         self.state_low = lo
         self.state_high = hi
         # Section III: inputs normalized to mean 0 and range 1.
@@ -85,7 +90,7 @@ class EncounterModel:
         is applied at its end (equations 3-8); the ownship node moves the same way.
         """
         c = self.config
-        return c.gravity_mps2 * np.tan(np.deg2rad(bank_deg)) / speed_mps * c.dt_s
+        return c.gravity_mps2 * np.tan(np.deg2rad(bank_deg)) / np.maximum(speed_mps, MIN_TURN_SPEED_MPS) * c.dt_s
 
     def intruder_turn_rad(self, intruder_bank_deg, speed_mps) -> np.ndarray:
         """The intruder's heading change over one period at its true bank (left positive):
@@ -125,8 +130,11 @@ class EncounterModel:
         bank = means[rng.choice(len(means), size=shape, p=weights)] if len(means) > 1 else np.zeros(shape)
         return bank + sd * rng.standard_normal(shape) if sd > 0.0 else bank
 
-    def clip_speed(self, speed_mps: np.ndarray) -> np.ndarray:
-        return np.clip(speed_mps, self.config.speed_min_mps, self.config.speed_max_mps)
+    def clip_own_speed(self, speed_mps: np.ndarray) -> np.ndarray:
+        return np.clip(speed_mps, self.config.own_speed_min_mps, self.config.own_speed_max_mps)
+
+    def clip_intruder_speed(self, speed_mps: np.ndarray) -> np.ndarray:
+        return np.clip(speed_mps, self.config.intruder_speed_min_mps, self.config.intruder_speed_max_mps)
 
     def relative_segment(self, states: np.ndarray):
         """The intruder's straight relative path over one period: start (x0, y0) and step
@@ -167,8 +175,8 @@ class EncounterModel:
         nxt[..., THETA] = wrap_angle(np.arctan2(y1, x1) + dpsi)  # (7)
         dpsi_int = self.intruder_turn_rad(intruder_bank_deg, v_int) if np.any(intruder_bank_deg) else 0.0
         nxt[..., PSI] = wrap_angle(psi + dpsi + dpsi_int)  # (8), and the intruder's own turn
-        nxt[..., V_OWN] = self.clip_speed(v_own + c.speed_noise_mps * z_v_own)
-        nxt[..., V_INT] = self.clip_speed(v_int + c.speed_noise_mps * z_v_int)
+        nxt[..., V_OWN] = self.clip_own_speed(v_own + c.speed_noise_mps * z_v_own)
+        nxt[..., V_INT] = self.clip_intruder_speed(v_int + c.speed_noise_mps * z_v_int)
         r_sep = np.broadcast_to(r_sep, shape)
         rewards = self.reward(r_sep, np.broadcast_to(actions, shape))
         terminal = nxt[..., RANGE] > c.range_max_m

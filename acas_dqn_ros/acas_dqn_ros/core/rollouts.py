@@ -179,8 +179,8 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
         intr = intr + int_v * c.dt_s
         own_heading = wrap_angle(own_heading + model.heading_change_rad(model.true_bank_deg(a, noise[0, :, t]), own_speed))
         int_heading = wrap_angle(int_heading + model.intruder_turn_rad(int_bank, int_speed))
-        own_speed = model.clip_speed(own_speed + c.speed_noise_mps * noise[1, :, t])
-        int_speed = model.clip_speed(int_speed + c.speed_noise_mps * noise[2, :, t])
+        own_speed = model.clip_own_speed(own_speed + c.speed_noise_mps * noise[1, :, t])
+        int_speed = model.clip_intruder_speed(int_speed + c.speed_noise_mps * noise[2, :, t])
     return PairRollout(sep, actions, total_reward, history, mode_history, los if vertical is not None else sep,
                        horizontal, int_actions, own_xy, int_xy)
 

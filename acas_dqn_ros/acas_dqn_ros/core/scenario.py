@@ -102,7 +102,7 @@ def scenario_names() -> list[str]:
 
 
 def _aircraft(spec: dict, where: str,
-              max_rate_mps: float = EncounterModelConfig().vertical_rate_max_mps) -> AircraftSpec:
+              max_rate_mps: float = EncounterModelConfig().own_vertical_rate_max_mps) -> AircraftSpec:
     try:
         level_off = spec.get("level_off_m")
         out = AircraftSpec(str(spec["id"]), float(spec["x_m"]), float(spec["y_m"]), float(spec["heading_deg"]),
@@ -151,7 +151,8 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
         raw = data.get("intruders") or []
         if not raw:
             raise ValueError(f"{path}: a scenario needs at least one intruder")
-        intruders = tuple(_aircraft(s, f"{path}: intruder {i}") for i, s in enumerate(raw))
+        intruders = tuple(_aircraft(s, f"{path}: intruder {i}", EncounterModelConfig().intruder_vertical_rate_max_mps)
+                          for i, s in enumerate(raw))
         duration = float(data.get("duration_s", 120.0))
     ids = [own.aircraft_id] + [i.aircraft_id for i in intruders]
     if len(set(ids)) != len(ids):

@@ -47,12 +47,22 @@ class TableGridConfig:
     n_psi: int = 25
     """Relative headings over [-180, 180] deg, both ends included (they are the same heading)."""
     n_v_own: int = 3
-    """Ownship speeds over the model's [speed_min_mps, speed_max_mps]."""
+    """Ownship speeds over the model's [own_speed_min_mps, own_speed_max_mps]."""
     n_v_int: int = 3
-    """Intruder speeds over the model's [speed_min_mps, speed_max_mps]."""
+    """Intruder speeds over the model's [intruder_speed_min_mps, intruder_speed_max_mps]."""
     tau_step_s: float = 10.0
     """Altitude-aware models: tau between stored layers, over [0, tau_max_s] (s, a whole number
     of periods; the solver backs up every period and keeps these)."""
+    xy_core_m: float = 0.0
+    """0: x and y nodes evenly spaced. > 0: nodes at xy_core_m * sinh(u), u evenly spaced:
+    spacing about xy_extent_m / n_xy * asinh(extent / core) near the ownship's axes and growing
+    with the distance, so a grid that reaches a fast intruder's 60 s of look-ahead keeps the
+    near field fine (m)."""
+    v_own_nodes_mps: tuple[float, ...] = ()
+    """Ownship speed nodes, increasing, from the envelope's lowest to its highest (empty:
+    n_v_own evenly spaced); given, n_v_own is their number (m/s)."""
+    v_int_nodes_mps: tuple[float, ...] = ()
+    """Intruder speed nodes, as v_own_nodes_mps (m/s)."""
 
     def tau_layers_s(self, model_config: EncounterModelConfig) -> list[float]:
         """The tau of every stored layer: [0] for a 2-D model."""
@@ -62,6 +72,15 @@ class TableGridConfig:
         return [k * self.tau_step_s for k in range(n + 1)]
 
     def __post_init__(self) -> None:
+        for name, count in (("v_own_nodes_mps", "n_v_own"), ("v_int_nodes_mps", "n_v_int")):
+            nodes = tuple(float(v) for v in getattr(self, name))
+            object.__setattr__(self, name, nodes)
+            if nodes:
+                if len(nodes) < 2 or any(b <= a for a, b in zip(nodes, nodes[1:])):
+                    raise ValueError(f"grid {name} must be at least two increasing speeds (got {list(nodes)})")
+                object.__setattr__(self, count, len(nodes))
+        if self.xy_core_m < 0:
+            raise ValueError(f"grid xy_core_m must be >= 0 (got {self.xy_core_m})")
         for name in ("n_xy", "n_psi", "n_v_own", "n_v_int"):
             if int(getattr(self, name)) < 2:
                 raise ValueError(f"grid {name} must be >= 2 (got {getattr(self, name)})")
@@ -72,16 +91,60 @@ class TableGridConfig:
 
     def grid(self, model_config: EncounterModelConfig) -> "UniformGrid":
         c = model_config
-        return UniformGrid(
-            lows=(-self.xy_extent_m, -self.xy_extent_m, -np.pi, c.speed_min_mps, c.speed_min_mps),
-            highs=(self.xy_extent_m, self.xy_extent_m, np.pi, c.speed_max_mps, c.speed_max_mps),
-            counts=(self.n_xy, self.n_xy, self.n_psi, self.n_v_own, self.n_v_int))
+        lows = [-self.xy_extent_m, -self.xy_extent_m, -np.pi, c.own_speed_min_mps, c.intruder_speed_min_mps]
+        highs = [self.xy_extent_m, self.xy_extent_m, np.pi, c.own_speed_max_mps, c.intruder_speed_max_mps]
+        warps: list = [None] * 5
+        if self.xy_core_m > 0:
+            warps[0] = warps[1] = AsinhWarp(self.xy_core_m)
+        for axis, nodes, who in ((3, self.v_own_nodes_mps, "own"), (4, self.v_int_nodes_mps, "intruder")):
+            if nodes:
+                if abs(nodes[0] - lows[axis]) > 1e-9 or abs(nodes[-1] - highs[axis]) > 1e-9:
+                    raise ValueError(f"grid speed nodes {list(nodes)} must run from the model's {who} envelope "
+                                     f"{lows[axis]:g} to {highs[axis]:g} m/s")
+                warps[axis] = NodesWarp(nodes)
+        counts = (self.n_xy, self.n_xy, self.n_psi, self.n_v_own, self.n_v_int)
+        return UniformGrid(lows, highs, counts, warps)
+
+
+@dataclass(frozen=True)
+class AsinhWarp:
+    """Grid coordinate u = asinh(x / core): nodes evenly spaced in u are fine near 0."""
+
+    core: float
+
+    def forward(self, x):
+        return np.arcsinh(np.asarray(x, dtype=np.float64) / self.core)
+
+    def inverse(self, u):
+        return self.core * np.sinh(u)
+
+
+@dataclass(frozen=True)
+class NodesWarp:
+    """Grid coordinate u = the fractional index of x among given nodes (piecewise linear)."""
+
+    nodes: tuple[float, ...]
+
+    def forward(self, x):
+        return np.interp(np.asarray(x, dtype=np.float64), self.nodes, np.arange(len(self.nodes), dtype=np.float64))
+
+    def inverse(self, u):
+        return np.interp(u, np.arange(len(self.nodes), dtype=np.float64), self.nodes)
 
 
 class UniformGrid:
-    """A regular grid over a box, C-ordered, with multilinear interpolation weights."""
+    """A regular grid over a box, C-ordered, with multilinear interpolation weights; an axis
+    with a warp (AsinhWarp, NodesWarp) is regular in the warp's coordinate, and lows and highs
+    stay in the axis's own units."""
 
-    def __init__(self, lows, highs, counts):
+    def __init__(self, lows, highs, counts, warps=None):
+        self.warps = list(warps) if warps is not None else [None] * len(counts)
+        if len(self.warps) != len(counts):
+            raise ValueError("one warp (or None) per grid axis")
+        self.lows_physical = np.asarray(lows, dtype=np.float64)
+        self.highs_physical = np.asarray(highs, dtype=np.float64)
+        lows = [lo if w is None else float(w.forward(lo)) for lo, w in zip(lows, self.warps)]
+        highs = [hi if w is None else float(w.forward(hi)) for hi, w in zip(highs, self.warps)]
         self.lows = np.asarray(lows, dtype=np.float64)
         self.highs = np.asarray(highs, dtype=np.float64)
         self.counts = np.asarray(counts, dtype=np.int64)
@@ -108,7 +171,20 @@ class UniformGrid:
         return int(np.prod(self.counts))
 
     def axes(self) -> list[np.ndarray]:
-        return [np.linspace(lo, hi, int(n)) for lo, hi, n in zip(self.lows, self.highs, self.counts)]
+        """Node coordinates of every axis, in the axis's own units."""
+        out = []
+        for lo, hi, n, warp in zip(self.lows, self.highs, self.counts, self.warps):
+            u = np.linspace(lo, hi, int(n))
+            out.append(u if warp is None else warp.inverse(u))
+        return out
+
+    def axis(self, d: int) -> "UniformGrid":
+        """Axis d alone, as a 1-D grid."""
+        return UniformGrid([self.lows_physical[d]], [self.highs_physical[d]], [self.counts[d]], [self.warps[d]])
+
+    def sub_grid(self, dims: int) -> "UniformGrid":
+        """The first dims axes alone."""
+        return UniformGrid(self.lows_physical[:dims], self.highs_physical[:dims], self.counts[:dims], self.warps[:dims])
 
     def points(self) -> np.ndarray:
         """Every grid point, (size, D), in storage order."""
@@ -122,6 +198,9 @@ class UniformGrid:
         box's low corner (callers flag such states themselves).
         """
         points = np.asarray(points, dtype=np.float64).reshape(-1, self.ndim)
+        if any(w is not None for w in self.warps):
+            points = np.stack([points[:, d] if w is None else w.forward(points[:, d])
+                               for d, w in enumerate(self.warps)], axis=1)
         u = np.nan_to_num((points - self.lows) / self.steps, nan=0.0, posinf=0.0, neginf=0.0)
         u = np.clip(u, 0.0, (self.counts - 1).astype(np.float64))
         lower = np.minimum(np.floor(u).astype(np.int64), self.counts - 2)
@@ -221,7 +300,8 @@ class ScoreTable:
 def table_metadata(grid_config: TableGridConfig, model_config: EncounterModelConfig, **extra: Any) -> dict:
     meta = layout_metadata(TABLE_FORMAT_NAME, TABLE_FORMAT_VERSION, model_config)
     meta["grid_axes"] = list(GRID_AXIS_NAMES)
-    meta["grid"] = {k: (int(v) if k.startswith("n_") else float(v)) for k, v in vars(grid_config).items()}
+    meta["grid"] = {k: (int(v) if k.startswith("n_") else [float(x) for x in v] if isinstance(v, tuple) else float(v))
+                    for k, v in vars(grid_config).items()}
     meta["tau_layers_s"] = grid_config.tau_layers_s(model_config)
     meta.update(extra)
     return meta

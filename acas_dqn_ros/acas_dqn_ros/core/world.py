@@ -121,7 +121,7 @@ class OwnshipPilot:
         c = self.model.config
         s = self.state.at(self.state.t_s + c.dt_s)
         turn = float(self.model.heading_change_rad(self.true_bank_deg, s.speed_mps))
-        speed = float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * self._z_speed))
+        speed = float(self.model.clip_own_speed(s.speed_mps + c.speed_noise_mps * self._z_speed))
         self.state = replace(s, heading_rad=float(wrap_angle(s.heading_rad + turn)), speed_mps=speed,
                              vz_mps=self.vertical.rate_for_period(s.z_m, c.dt_s))
         return self.state
@@ -166,7 +166,7 @@ class StraightFlyer:
         if self.turns is not None:
             heading = float(wrap_angle(heading + self.model.intruder_turn_rad(self.true_bank_deg, s.speed_mps)))
         self.state = replace(s, heading_rad=heading,
-                             speed_mps=float(self.model.clip_speed(s.speed_mps + c.speed_noise_mps * z)))
+                             speed_mps=float(self.model.clip_intruder_speed(s.speed_mps + c.speed_noise_mps * z)))
         if self.turns is not None:
             self._draw_bank()
         self.state = replace(self.state, vz_mps=self._next_vz(s.z_m))
@@ -180,7 +180,8 @@ class StraightFlyer:
         u = self.rng.random((3, 1))
         rate, self._vz_planned, self._vz_remaining = self.vertical_rule.step_rate(
             self._vz_planned, self._vz_remaining, u, np.zeros(1))
-        return float(np.clip(rate[0], -self.model.config.vertical_rate_max_mps, self.model.config.vertical_rate_max_mps))
+        cap = self.model.config.intruder_vertical_rate_max_mps
+        return float(np.clip(rate[0], -cap, cap))
 
 
 def relative_to(own: Kinematics, intruder: Kinematics) -> np.ndarray:
