@@ -3,7 +3,8 @@
 # the main job: a closed-loop head-on encounter as a ROS graph on the shipped weights.
 #   ./setup.sh                 set up, then run the encounter
 #   ./setup.sh --install-only  set up only (CI, tests)
-#   --no-table                 do not make the coherent score table (policy_type table; ~90 s)
+#   --no-table                 do not make the coherent score table (policy_type table; ~2 min);
+#                              the envelope band tables the default node needs are always made
 #   --ros2-cli DIR             also install the test tools: the wheels in DIR (the upstream ros2
 #                              command line, launch, launch_ros, launch_testing; CI passes
 #                              ../shared/ros2-cli) and colcon from PyPI; the tests of
@@ -58,20 +59,28 @@ if [ -n "$ros2_cli_dir" ]; then
     colcon-output==0.2.15 colcon-bash==0.5.0 colcon-test-result==0.3.8 colcon-recursive-crawl==0.2.3 \
     colcon-parallel-executor==0.4.0 colcon-defaults==0.2.9
 fi
-# The coherent score table is made here, not tracked (26 MB; docs/results.md "Score table").
-if [ "$make_table" = 1 ] && ! .venv/bin/python -c \
-    'import sys; from acas_dqn_ros.core.policy import default_table_path; sys.exit(not default_table_path("coherent").is_file())'; then
-  echo "setup: making the coherent score table (value iteration, about 90 s; --no-table skips it)"
-  mkdir -p runs
-  if [ -f runs/table_coherent/checkpoint.npz ]; then
-    solve_run=(--resume runs/table_coherent)
-  else
-    solve_run=(--config config/table/coherent.yaml --out runs/table_coherent)
+# Score tables are made here, not tracked (docs/results.md "Score table"): the default node's
+# envelope bands (slow 0-10 and fast 20-80 m/s traffic; issue 26) always, and the coherent table
+# (policy_type table; 26 MB) unless --no-table.
+tables=(coherent_slow coherent_fast)
+if [ "$make_table" = 1 ]; then tables+=(coherent); fi
+for table in "${tables[@]}"; do
+  if .venv/bin/python -c 'import sys; from acas_dqn_ros.core.policy import default_table_path
+sys.exit(not default_table_path(sys.argv[1]).is_file())' "$table"; then
+    continue
   fi
-  .venv/bin/acas-solve-table "${solve_run[@]}" --ship coherent > runs/table_coherent.out || {
-    echo "setup: acas-solve-table failed (runs/table_coherent.out)" >&2; exit 1; }
-  tail -n 2 runs/table_coherent.out
-fi
+  echo "setup: making the $table score table (value iteration, 2-8 min here)"
+  mkdir -p runs
+  if [ -f "runs/table_$table/checkpoint.npz" ]; then
+    solve_run=(--resume "runs/table_$table")
+  else
+    rm -rf "runs/table_$table"
+    solve_run=(--config "config/table/$table.yaml" --out "runs/table_$table")
+  fi
+  .venv/bin/acas-solve-table "${solve_run[@]}" --ship "$table" > "runs/table_$table.out" || {
+    echo "setup: acas-solve-table failed (runs/table_$table.out)" >&2; exit 1; }
+  tail -n 2 "runs/table_$table.out"
+done
 touch .venv/COLCON_IGNORE  # a colcon workspace holding this repository skips the venv
 
 if [ "$install_only" = 1 ]; then

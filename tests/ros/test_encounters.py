@@ -17,7 +17,7 @@ from acas_dqn_ros.core.actions import ACTION_NAMES
 from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.statistics import alert_statistics
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
+from acas_dqn_ros.core.policy import BandedPolicy, default_policy_path, envelope_band_paths, load_policy_file
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
 
 from .conftest import ros_env
@@ -38,6 +38,9 @@ def acas_sim(tmp_path, scenario, *extra):
 
 def reference(scenario, fusion="max_sum", equipped=True, policy_type="dqn", variant="coherent"):
     policy = load_policy_file(default_policy_path(policy_type, variant), policy_type)
+    bands = envelope_band_paths(variant)  # the node's envelope_bands: auto
+    if bands:
+        policy = BandedPolicy([policy] + [load_policy_file(b) for b in bands], name=policy.name)
     advisor = Advisor(policy, fusion=fusion)  # the node's defaults
     return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), advisor if equipped else None,
                         start_time_s=START_S)
@@ -92,6 +95,26 @@ def test_other_scenarios_run_and_match_the_core_model(tmp_path, scenario):
     assert summary["clean_exit"] and summary["invalid_advisories"] == 0
     assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
     assert [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)] == [ACTION_NAMES[c] for c in ref.advisories]
+
+
+@pytest.mark.parametrize("scenario, band", [("manned_crossing", "fast"), ("hover_in_path", "slow"),
+                                            ("overtaken", None)])
+def test_traffic_of_the_whole_envelope_in_the_graph_matches_the_core_model(tmp_path, scenario, band):
+    """A light aircraft at 60 m/s, a hovering drone and a drone overtaking from behind: the node
+    takes each (the band tables answer the first two), the graph flies what the core flies, and
+    the advisories keep more separation than unequipped flight."""
+    summary, printed = acas_sim(tmp_path, scenario)
+    unequipped, _ = acas_sim(tmp_path, scenario, "--unequipped")
+    assert summary["clean_exit"] and summary["invalid_advisories"] == 0, printed[-2000:]
+    assert summary["alert_onsets"] >= 1
+    if band:
+        assert f"score_table_coherent_{band}.npz" in printed
+    ref = reference(scenario)
+    assert abs(summary["overall_min_separation_m"] - ref.overall_min_separation_m) <= TOLERANCE_M
+    assert [a["advisory"] for a in summary["advisories"]][: len(ref.advisories)] == [ACTION_NAMES[c] for c in ref.advisories]
+    ref_coc = reference(scenario, equipped=False)
+    assert abs(unequipped["overall_min_separation_m"] - ref_coc.overall_min_separation_m) <= TOLERANCE_M
+    assert summary["overall_min_separation_m"] > unequipped["overall_min_separation_m"]
 
 
 @pytest.mark.parametrize("variant, file_name", [("coherent", "score_table_coherent.npz"),

@@ -14,14 +14,20 @@ from acas_dqn_ros.core.encounter_sets import (DEFAULT_INTRUDER_CLASS, DEFAULT_MI
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary, format_report
 from acas_dqn_ros.core.intruders import IntruderModel, default_intruder_models
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import load_policy_file
+from acas_dqn_ros.core.policy import BandedPolicy, load_policy_file
 
 
 def load_advisor(path: Path, coc_margin: float | None = None) -> Advisor:
-    """A DQN weights file (.pt) or a score table (.npz) with the decision rule; coc_margin
+    """A DQN weights file (.pt) or a score table (.npz) with the decision rule, or several
+    joined by + (a BandedPolicy: each answers the intruders of its speed band); coc_margin
     None is the advisory node's default for the policy's kind. Named after its run folder
     or file, plus the margin when it is not the default."""
-    policy = load_policy_file(path, name=_policy_name(path))
+    parts = [Path(p) for p in str(path).split("+")]
+    if len(parts) > 1:
+        policy = BandedPolicy([load_policy_file(p, name=_policy_name(p)) for p in parts],
+                              name=_policy_name(parts[0]) + "+bands")
+    else:
+        policy = load_policy_file(path, name=_policy_name(path))
     advisor = Advisor(policy, coc_margin)
     if coc_margin is not None and coc_margin != DEFAULT_COC_MARGIN[policy.output_space.kind]:
         advisor.name = f"{advisor.name}+coc{coc_margin:g}"
@@ -76,7 +82,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="acas-eval", description="Closed-loop Monte Carlo evaluation of policies in the core encounter "
         "model. Every policy flies the same encounters with the same noise; COC (unequipped) is the reference.")
-    parser.add_argument("weights", nargs="+", type=Path, help="policy files: DQN weights (.pt) and score tables (.npz)")
+    parser.add_argument("weights", nargs="+", type=Path,
+                        help="policy files: DQN weights (.pt) and score tables (.npz); A+B+C flies files side by side, "
+                             "each answering the intruders of its own speed band (the node's envelope_bands)")
     parser.add_argument("--encounters", type=int, default=100_000, help="encounters per set")
     parser.add_argument("--seed", type=int, default=12345, help="seed of the encounter sets and their noise")
     parser.add_argument("--t-cpa", type=float, nargs=2, default=(40.0, 80.0), metavar=("MIN_S", "MAX_S"),

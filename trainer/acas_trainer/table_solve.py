@@ -34,7 +34,7 @@ from acas_dqn_ros.core.actions import NUM_ACTIONS, RANGE
 from acas_dqn_ros.core.advisor import MODE_ADVISORY, POLICY_KINDS, CoherenceCosts, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import POLICY_VARIANTS, SHIPPED_TABLES, default_table_path
+from acas_dqn_ros.core.policy import SHIPPED_TABLES, default_table_path
 from acas_dqn_ros.core.table import (TableGridConfig, UniformGrid, grid_points_to_states, save_table,
                                      states_to_grid_points)
 from tqdm import tqdm
@@ -400,11 +400,11 @@ def build_config(argv: list[str] | None = None) -> tuple[SolveConfig, argparse.N
     parser.add_argument("--resume", type=Path, metavar="RUN",
                         help="continue the solve in this folder from its last checkpoint")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
-    parser.add_argument("--ship", choices=sorted(POLICY_VARIANTS), metavar="VARIANT",
+    parser.add_argument("--ship", choices=sorted(SHIPPED_TABLES), metavar="VARIANT",
                         help="also put the table where the node and the tools look for VARIANT's table "
                              "(policy_type table, no weights_path): the installed acas_dqn_ros package "
                              "and, run in the repository, its acas_dqn_ros/acas_dqn_ros/weights/ folder; "
-                             f"one of {', '.join(sorted(POLICY_VARIANTS))}")
+                             f"one of {', '.join(sorted(SHIPPED_TABLES))} (the variants and their envelope bands)")
     add_config_arguments(parser, SolveConfig)
     args = parser.parse_args(argv)
     args.out, config = resolve_run(parser, args, SolveConfig, checkpoint="checkpoint.npz")

@@ -244,6 +244,8 @@ class Advisor:
         self.own_speed_mps = mc.own_speed_range_mps
         self.intruder_speed_mps = mc.intruder_speed_range_mps
         self.accepted_intruder_speed_mps = mc.accepted_speed_range("intruder")
+        self._range_of = getattr(policy, "range_max_m_of", None)
+        """A banded policy's modelled range per intruder (its band's)."""
         self.coc_margin = DEFAULT_COC_MARGIN[self.space.kind] if coc_margin is None else float(coc_margin)
         if not self.coc_margin >= 0:
             raise ValueError(f"coc_margin must be >= 0 (got {coc_margin})")
@@ -285,7 +287,8 @@ class Advisor:
         every intruder)."""
         states = np.asarray(states)
         lo, hi = self.accepted_intruder_speed_mps
-        inside = (states[:, RANGE] <= self.range_max_m) & (states[:, V_INT] >= lo) & (states[:, V_INT] <= hi)
+        range_max = self._range_of(states) if self._range_of is not None else self.range_max_m
+        inside = (states[:, RANGE] <= range_max) & (states[:, V_INT] >= lo) & (states[:, V_INT] <= hi)
         if self.vertical and tau_s is not None:
             inside = inside & (np.broadcast_to(np.nan_to_num(np.asarray(tau_s, dtype=np.float64), nan=0.0),
                                                inside.shape) <= self.model_config.tau_max_s)

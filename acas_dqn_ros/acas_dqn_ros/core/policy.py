@@ -6,6 +6,7 @@ Every policy maps states (N, 5) in raw SI units to its outputs (`values`), descr
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
@@ -97,6 +98,88 @@ class CocPolicy:
         return q
 
 
+BAND_SHARED_FIELDS = ("dt_s", "gravity_mps2", "own_speed_min_mps", "own_speed_max_mps", "tau_max_s",
+                      "vertical_threshold_m", "nmac_m", "nmac_vertical_m", "r_min_m")
+"""Fields every band of a BandedPolicy must share: one ownship, one period, one NMAC."""
+
+
+class BandedPolicy:
+    """Policies side by side, each answering the intruders in its own speed band (its model's
+    intruder_speed_min_mps..intruder_speed_max_mps), as ACAS Xu indexes its logic by discrete
+    inputs: an intruder goes to the band whose range holds its ground speed (a speed on a
+    boundary to the main policy, the first given, else to the slower band), and its values
+    are that band's. The bands share the output
+    space, the costs and the ownship, so the Advisor fuses values of intruders of different
+    bands as it fuses those of one policy. The envelope (model_config) is the bands' union."""
+
+    def __init__(self, bands: list, name: str | None = None):
+        if not bands:
+            raise WeightsFileError("a banded policy needs at least one band")
+        main = bands[0]
+        bands = sorted(bands, key=lambda p: p.model_config.intruder_speed_min_mps)
+        self._main = bands.index(main)
+        self._main_range = main.model_config.intruder_speed_range_mps
+        first = bands[0]
+        problems = []
+        for band in bands[1:]:
+            if band.output_space.metadata() != first.output_space.metadata():
+                problems.append(f"{band.name}: outputs or costs differ from {first.name}'s")
+            if bool(getattr(band, "vertical", False)) != bool(getattr(first, "vertical", False)):
+                problems.append(f"{band.name}: altitude-aware and 2-D bands cannot be mixed")
+            for field in BAND_SHARED_FIELDS:
+                if getattr(band.model_config, field) != getattr(first.model_config, field):
+                    problems.append(f"{band.name}: {field} {getattr(band.model_config, field)} differs from "
+                                    f"{first.name}'s {getattr(first.model_config, field)}")
+        for lower, upper in zip(bands, bands[1:]):
+            if upper.model_config.intruder_speed_min_mps != lower.model_config.intruder_speed_max_mps:
+                problems.append(f"intruder speed bands must meet: {lower.name} ends at "
+                                f"{lower.model_config.intruder_speed_max_mps:g} m/s, {upper.name} starts at "
+                                f"{upper.model_config.intruder_speed_min_mps:g} m/s")
+        if problems:
+            raise WeightsFileError("policy bands do not fit together: " + "; ".join(problems))
+        self.bands = bands
+        self.name = name or "+".join(p.name for p in bands)
+        self.output_space = first.output_space
+        self.model_config = dataclasses.replace(
+            first.model_config, intruder_speed_min_mps=first.model_config.intruder_speed_min_mps,
+            intruder_speed_max_mps=bands[-1].model_config.intruder_speed_max_mps,
+            intruder_vertical_rate_max_mps=max(p.model_config.intruder_vertical_rate_max_mps for p in bands),
+            range_max_m=max(p.model_config.range_max_m for p in bands))
+        self._upper_mps = np.array([p.model_config.intruder_speed_max_mps for p in bands])
+        self._range_max_m = np.array([p.model_config.range_max_m for p in bands])
+        self.metadata = {"bands": [{"name": p.name, "intruder_speed_mps": list(p.model_config.intruder_speed_range_mps),
+                                    "range_max_m": p.model_config.range_max_m} for p in bands]}
+
+    @property
+    def vertical(self) -> bool:
+        return bool(getattr(self.bands[0], "vertical", False))
+
+    def band_index(self, v_int_mps: np.ndarray) -> np.ndarray:
+        """The band of each intruder speed (beyond the envelope: the nearest band)."""
+        v = np.nan_to_num(np.asarray(v_int_mps, dtype=np.float64), nan=0.0)
+        index = np.minimum(np.searchsorted(self._upper_mps, v, side="left"), len(self.bands) - 1)
+        lo, hi = self._main_range
+        return np.where((v >= lo) & (v <= hi), self._main, index)
+
+    def range_max_m_of(self, states: np.ndarray) -> np.ndarray:
+        """The modelled range of each intruder's band: beyond it the intruder is no threat."""
+        return self._range_max_m[self.band_index(np.asarray(states)[:, 4])]
+
+    def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+        states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
+        band = self.band_index(states[:, 4])
+        out = np.empty((len(states), self.output_space.n_outputs))
+        tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), band.shape)
+        for i, policy in enumerate(self.bands):
+            rows = np.flatnonzero(band == i)
+            if len(rows) == 0:
+                continue
+            s = states[rows].copy()
+            s[:, 4] = np.clip(s[:, 4], *policy.model_config.intruder_speed_range_mps)
+            out[rows] = policy.values(s, None if tau is None else tau[rows]) if self.vertical else policy.values(s)
+        return out
+
+
 SMALL_BATCH = 256
 """Up to this many states a QNetworkPolicy evaluates in numpy (an advisory cycle), beyond in torch."""
 
@@ -106,7 +189,13 @@ is part of the state) and paper (the paper's MDP, whose policy has no memory: th
 policy files record is "memoryless"). Files, presets, flags and result folders are named by
 the variant: acas_dqn_<variant>.pt, score_table_<variant>.npz, config/train/<variant>.yaml."""
 SHIPPED_WEIGHTS = {variant: f"acas_dqn_{variant}.pt" for variant in POLICY_VARIANTS}
-SHIPPED_TABLES = {variant: f"score_table_{variant}.npz" for variant in POLICY_VARIANTS}
+ENVELOPE_BANDS = {"coherent": ("coherent_slow", "coherent_fast")}
+"""The band tables that widen a variant's envelope (issue 26): each answers the intruders of its
+speed band beside the variant's own policy (BandedPolicy): slow (0-10 m/s) and fast (20-80 m/s)
+traffic around the coherent policy's 10-20 m/s."""
+SHIPPED_TABLES = {name: f"score_table_{name}.npz"
+                  for name in list(POLICY_VARIANTS) + [b for bands in ENVELOPE_BANDS.values() for b in bands]}
+"""Score-table files by name: each variant's, and each envelope band's."""
 
 
 def _weights_dir() -> Path:
@@ -126,7 +215,8 @@ def default_table_path(variant: str = "coherent") -> Path:
     return _weights_dir() / SHIPPED_TABLES[variant]
 
 
-TABLES_MADE_ON_DEMAND = {"coherent": "config/table/coherent.yaml"}
+TABLES_MADE_ON_DEMAND = {"coherent": "config/table/coherent.yaml", "coherent_slow": "config/table/coherent_slow.yaml",
+                         "coherent_fast": "config/table/coherent_fast.yaml"}
 """Score tables not in the repository (the coherent one is 26 MB, and a re-made one would
 add as much to the history each time): `./setup.sh` makes them (about 90 s here), or the
 command of table_make_command. The paper's table (3 MB) is tracked."""
@@ -150,6 +240,11 @@ def missing_table_hint(path: str | os.PathLike) -> str:
     return ""
 
 
+def envelope_band_paths(variant: str = "coherent") -> list[Path]:
+    """The band tables that widen a variant's envelope (ENVELOPE_BANDS), where they are shipped."""
+    return [default_table_path(band) for band in ENVELOPE_BANDS.get(variant, ())]
+
+
 def default_policy_path(policy_type: str = "dqn", variant: str = "coherent") -> Path:
     if variant not in POLICY_VARIANTS:
         raise ValueError(f"unknown policy variant {variant!r}; expected one of {tuple(POLICY_VARIANTS)}")
@@ -159,6 +254,13 @@ def default_policy_path(policy_type: str = "dqn", variant: str = "coherent") -> 
 def policy_type_of(path: str | os.PathLike) -> str:
     """'table' for a score-table file (.npz), 'dqn' for network weights (anything else)."""
     return "table" if Path(path).suffix == ".npz" else "dqn"
+
+
+def load_banded_policy(paths, name: str | None = None):
+    """Policy files side by side, each answering its intruder speed band (BandedPolicy); one
+    path is that file's policy alone."""
+    policies = [load_policy_file(p) for p in paths]
+    return policies[0] if len(policies) == 1 else BandedPolicy(policies, name)
 
 
 def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None):

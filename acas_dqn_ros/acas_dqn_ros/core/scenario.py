@@ -6,6 +6,7 @@ dynamics and the same seeded noise streams, which is what the graph is checked a
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from dataclasses import dataclass, field
@@ -66,6 +67,17 @@ class Scenario:
     """How the unequipped intruders fly (YAML `intruder_model:` with the evaluator's
     IntruderModel fields: kind random_turn or manoeuvre, bank_noise_deg, ...): straight by
     default."""
+
+    world: dict = field(default_factory=dict)
+    """Encounter-model fields of the world the aircraft fly in, over the policy's (YAML
+    `world:`), for traffic outside the policy's own envelope: a 60 m/s intruder's speed walk is
+    clipped to the world's intruder speeds, not to the main policy's."""
+
+    def world_model(self, model: EncounterModel) -> EncounterModel:
+        """model with this scenario's world fields (model itself when it has none)."""
+        if not self.world:
+            return model
+        return EncounterModel(dataclasses.replace(model.config, **self.world))
 
     @property
     def aircraft_ids(self) -> list[str]:
@@ -151,8 +163,9 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
         raw = data.get("intruders") or []
         if not raw:
             raise ValueError(f"{path}: a scenario needs at least one intruder")
-        intruders = tuple(_aircraft(s, f"{path}: intruder {i}", EncounterModelConfig().intruder_vertical_rate_max_mps)
-                          for i, s in enumerate(raw))
+        rate_cap = float((data.get("world") or {}).get("intruder_vertical_rate_max_mps",
+                                                       EncounterModelConfig().intruder_vertical_rate_max_mps))
+        intruders = tuple(_aircraft(s, f"{path}: intruder {i}", rate_cap) for i, s in enumerate(raw))
         duration = float(data.get("duration_s", 120.0))
     ids = [own.aircraft_id] + [i.aircraft_id for i in intruders]
     if len(set(ids)) != len(ids):
@@ -172,8 +185,13 @@ def load_scenario(name_or_path: str, model: EncounterModel | None = None) -> Sce
         raise ValueError(f"{path}: intruder_model: {exc} (kind one of {', '.join(INTRUDER_KINDS[:3])}; fields "
                          "bank_noise_deg, turn_start_prob, turn_bank_deg, turn_periods, vertical_change_prob, "
                          "vertical_rate_mps, vertical_periods)") from None
+    world = {str(k): float(v) for k, v in (data.get("world") or {}).items()}
+    try:
+        EncounterModelConfig(**world)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: world: {exc}") from None
     return Scenario(name, own, intruders, duration, int(data.get("seed", 0)), str(data.get("description", "")),
-                    str(path), equipped, intruder_model)
+                    str(path), equipped, intruder_model, world)
 
 
 @dataclass
@@ -215,6 +233,7 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     start_time_s is a period boundary (the clock the ROS graph's periods follow). The
     separation is measured by core.world.EncounterSeparation, as the encounter monitor's.
     """
+    model = scenario.world_model(model)
     c = model.config
     sep = _scenario_separation(scenario, model, start_time_s)
     own = OwnshipPilot(model, scenario.ownship.kinematics(start_time_s), noise_stream(scenario.seed, 0),

@@ -244,6 +244,19 @@ def grid_points_to_states(points: np.ndarray) -> np.ndarray:
     return np.stack([np.hypot(x, y), np.arctan2(y, x), points[:, 2], points[:, 3], points[:, 4]], axis=-1)
 
 
+@dataclass(frozen=True)
+class QuantizedCodes:
+    """uint16 codes of a quantized table file and their dequantization (offset + scale * code,
+    in float64, rounded to float32: the values the file stands for)."""
+
+    codes: np.ndarray
+    offset: float
+    scale: float
+
+    def values(self, codes: np.ndarray) -> np.ndarray:
+        return (self.offset + self.scale * codes.astype(np.float64)).astype(np.float32)
+
+
 @dataclass
 class ScoreTable:
     """Policy values on a grid, with what made them: a Q-value per advisory (memoryless) or
@@ -253,8 +266,18 @@ class ScoreTable:
 
     grid_config: TableGridConfig
     model_config: EncounterModelConfig
-    q_values: np.ndarray
+    stored: np.ndarray
+    """The values as stored: float32 Q-values, or uint16 codes (QuantizedCodes) of a quantized
+    file, dequantized only where a lookup reads them (a fast-traffic table is 72 million
+    values: read as codes it loads in a second and holds half the memory)."""
     metadata: dict
+
+    @property
+    def q_values(self) -> np.ndarray:
+        """Every value, float32 (dequantized on each call for a quantized table)."""
+        if isinstance(self.stored, QuantizedCodes):
+            return self.stored.values(self.stored.codes)
+        return self.stored
 
     def __post_init__(self) -> None:
         self.grid = self.grid_config.grid(self.model_config)
@@ -266,19 +289,29 @@ class ScoreTable:
         self.tau_layers_s = np.asarray(self.grid_config.tau_layers_s(self.model_config), dtype=np.float64)
         layers = (len(self.tau_layers_s),) if self.model_config.vertical else ()
         expected = layers + self.grid.shape + (n_out,)
-        if tuple(self.q_values.shape) != expected:
-            raise TableFileError(f"score table has shape {tuple(self.q_values.shape)}, its grid, tau layers and "
+        array = self.stored.codes if isinstance(self.stored, QuantizedCodes) else self.stored
+        if tuple(array.shape) != expected:
+            raise TableFileError(f"score table has shape {tuple(array.shape)}, its grid, tau layers and "
                                  f"{self.output_space.kind} outputs need {expected}")
-        self._flat = np.ascontiguousarray(self.q_values.reshape(len(self.tau_layers_s), self.grid.size, n_out),
-                                          dtype=np.float32)
+        shape = (len(self.tau_layers_s), self.grid.size, n_out)
+        if isinstance(self.stored, QuantizedCodes):
+            self._flat = np.ascontiguousarray(array.reshape(shape))
+            self._read = self.stored.values
+        else:
+            self._flat = np.ascontiguousarray(array.reshape(shape), dtype=np.float32)
+            self._read = None
+
+    def _gather(self, layers, index) -> np.ndarray:
+        values = self._flat[layers, index]
+        return values if self._read is None else self._read(values)
 
     @property
     def n_values(self) -> int:
-        return int(self.q_values.size)
+        return int(self._flat.size)
 
     @property
     def nbytes(self) -> int:
-        """Memory of the Q-values as held for lookup (float32)."""
+        """Memory of the values as held for lookup (uint16 codes or float32)."""
         return int(self._flat.nbytes)
 
     def lookup(self, states: np.ndarray, tau_s=None) -> np.ndarray:
@@ -286,14 +319,14 @@ class ScoreTable:
         (N,) or a scalar (s; None: 0, co-altitude), linear between the two nearest layers."""
         index, weight = self.grid.weights(states_to_grid_points(states))
         if len(self.tau_layers_s) == 1:
-            return (self._flat[0][index] * weight[..., None]).sum(axis=1).astype(np.float64)
+            return (self._gather(0, index) * weight[..., None]).sum(axis=1).astype(np.float64)
         tau = policy_tau_s(0.0 if tau_s is None else tau_s, float(self.tau_layers_s[-1]))
         tau = np.broadcast_to(tau, index.shape[:1])
         step = self.tau_layers_s[1] - self.tau_layers_s[0]
         lower = np.minimum((tau / step).astype(np.int64), len(self.tau_layers_s) - 2)
         frac = (tau - self.tau_layers_s[lower]) / step
-        lo = (self._flat[lower[:, None], index] * weight[..., None]).sum(axis=1)
-        hi = (self._flat[lower[:, None] + 1, index] * weight[..., None]).sum(axis=1)
+        lo = (self._gather(lower[:, None], index) * weight[..., None]).sum(axis=1)
+        hi = (self._gather(lower[:, None] + 1, index) * weight[..., None]).sum(axis=1)
         return (lo + frac[:, None] * (hi - lo)).astype(np.float64)
 
 
@@ -373,14 +406,16 @@ def load_table(path: str | os.PathLike) -> ScoreTable:
     except (KeyError, TypeError, ValueError) as exc:
         raise TableFileError(f"{source}: bad grid record: {exc}") from exc
     storage = meta.get("storage", {})
-    if storage.get("dtype") == "uint16" and "q_codes" in arrays:
-        q = (storage["offset"] + storage["scale"] * arrays["q_codes"].astype(np.float64)).astype(np.float32)
+    if storage.get("dtype") == "uint16" and "q_codes" in arrays and arrays["q_codes"].dtype == np.uint16:
+        if not (np.isfinite(storage.get("offset", np.nan)) and np.isfinite(storage.get("scale", np.nan))):
+            raise TableFileError(f"{source}: non-finite quantization {storage}")
+        q = QuantizedCodes(arrays["q_codes"], float(storage["offset"]), float(storage["scale"]))
     elif storage.get("dtype") == "float32" and "q_values" in arrays:
         q = arrays["q_values"].astype(np.float32)
+        if not np.all(np.isfinite(q)):
+            raise TableFileError(f"{source}: the table holds non-finite Q-values")
     else:
         raise TableFileError(f"{source}: storage {storage} does not match the arrays {sorted(arrays)}")
-    if not np.all(np.isfinite(q)):
-        raise TableFileError(f"{source}: the table holds non-finite Q-values")
     return ScoreTable(grid_config, EncounterModelConfig.from_dict(meta["model_config"]), q, meta)
 
 

@@ -31,6 +31,7 @@ def declare_flight(node, noise: str):
     sets node.rate_hz, node.frame_id, node.start_s and node.periods (the PeriodClock)."""
     model = EncounterModel(declare_model(node))
     scenario = declare_scenario(node, model)
+    model = scenario.world_model(model)
     node.rate_hz = declare(node, "publish_rate_hz", 10.0, "state publication rate (ROS clock), Hz",
                            read_only=True, min_value=0.1, max_value=1000.0)
     node.frame_id = declare(node, "frame_id", "map", "local ENU frame of the published states", read_only=True)

@@ -56,7 +56,9 @@ def diagnostic_status(name: str, policy_name: str, cycle: AdvisoryCycle, rate: C
               "fusion": cycle.advisor.fusion, "degraded_cycles": str(c.degraded_cycles),
               "degraded_by": ", ".join(c.last_degraded_by)[:500],
               "tracks_used": str(c.tracks_by_status[0]), "tracks_coasting": str(c.tracks_by_status[1]),
-              "tracks_not_used": str(c.tracks_by_status[2]), "traffic_heard": str(cycle.traffic_heard).lower()}
+              "tracks_not_used": str(c.tracks_by_status[2]), "traffic_heard": str(cycle.traffic_heard).lower(),
+              "envelope.own_speed_mps": "%g..%g" % cycle.accept_speed("ownship"),
+              "envelope.intruder_speed_mps": "%g..%g" % cycle.accept_speed("intruder")}
     values.update({f"refused.{kind}": str(c.refused.get(kind, 0)) for kind in REFUSAL_KINDS})
     values.update({f"input_age_s.{who}": f"{age:.3f}" for who, age in sorted(cycle.input_ages_s(now_s).items())})
     status.values = [KeyValue(key=k, value=v) for k, v in values.items()]

@@ -19,7 +19,7 @@ from ..common import StartupError, now_s, run_node
 from ..core.actions import ACTION_NAMES, advisory_label
 from ..core.advisor import MODE_NAMES, Advisor
 from ..core.cycle import AdvisoryCycle, CycleResult
-from ..core.policy import default_policy_path, load_policy_file
+from ..core.policy import BandedPolicy, default_policy_path, envelope_band_paths, load_policy_file
 from ..core.timing import PeriodClock
 from ..core.weights_file import WeightsFileError
 from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
@@ -35,6 +35,17 @@ from .advisory_params import (
 LAST_MESSAGE_ACK_TIMEOUT_S = 2.0
 """How long shutdown waits for the subscribers to acknowledge the last advisory."""
 
+
+
+def band_paths(setting: str, weights_path: str, variant: str) -> list[str]:
+    """The envelope_bands parameter as files: auto is the variant's shipped band tables for the
+    shipped policy (weights_path empty) and none for a policy file given; none is none."""
+    setting = setting.strip()
+    if setting == "none" or (setting == "auto" and weights_path):
+        return []
+    if setting == "auto":
+        return [str(b) for b in envelope_band_paths(variant)]
+    return [b.strip() for b in setting.split(",") if b.strip()]
 
 class AdvisoryAdapter:
     """What the plain node and the managed one share: configure, inputs, cycles, teardown."""
@@ -60,16 +71,23 @@ class AdvisoryAdapter:
         path = p.weights_path or str(default_policy_path(p.policy_type, p.policy_variant))
         try:
             policy = load_policy_file(path, p.policy_type)
-            advisor = Advisor(policy, declare_coc_margin(self, policy.output_space.kind), p.fusion)
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use {p.policy_type} weights_path {path!r}: {exc}") from exc
+        bands = band_paths(p.envelope_bands, p.weights_path, p.policy_variant)
+        try:
+            if bands:
+                policy = BandedPolicy([policy] + [load_policy_file(b) for b in bands], name=policy.name)
+            advisor = Advisor(policy, declare_coc_margin(self, policy.output_space.kind), p.fusion)
+        except (WeightsFileError, OSError, ValueError, KeyError) as exc:
+            raise StartupError(f"advisory_node: cannot use envelope_bands {', '.join(bands)}: {exc}") from exc
         dt_s = policy.model_config.dt_s
         clock = PeriodClock.for_policy(p.advisory_period_s, dt_s)
         if abs(clock.period_s - dt_s) > 1e-9:
             self.get_logger().warn(f"advisory_period_s {clock.period_s} s differs from the policy's dt {dt_s} s: "
                                    f"the policy was trained for {dt_s} s periods")
         self.cycle = AdvisoryCycle(advisor, clock, p.limits, p.initial_mode)
-        self.policy_name = f"{p.policy_type}:{path.rsplit('/', 1)[-1]}"
+        self.policy_name = f"{p.policy_type}:{path.rsplit('/', 1)[-1]}" + "".join(
+            f"+{b.rsplit('/', 1)[-1]}" for b in bands)
         self.pub = create_publisher(Advisory, topics.ADVISORY, ADVISORY_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._subscriptions_and_timers = [

@@ -29,6 +29,7 @@ class AdvisoryParams:
     weights_path: str
     policy_type: str
     policy_variant: str
+    envelope_bands: str
     initial_mode: int
     fusion: str
     advisory_period_s: float
@@ -54,6 +55,10 @@ def _declare(node) -> AdvisoryParams:
     variant = declare(node, "policy_variant", "coherent", "shipped policy used when weights_path is empty: "
                       "coherent (advisory mode in the state) or paper (the paper's memoryless MDP)",
                       read_only=True, choices=tuple(POLICY_VARIANTS))
+    bands = declare(node, "envelope_bands", "auto", "policy files that answer intruders outside the main policy's "
+                    "speed band, each in its own band (comma-separated paths); auto: the shipped variant's band "
+                    "tables (slow 0-10 and fast 20-80 m/s traffic) when weights_path is empty, none when it is "
+                    "given; none: the main policy alone", read_only=True)
     initial = declare(node, "initial_mode", MODE_NAMES[INITIAL_MODE], "mode a (re)started node assumes in force "
                       "until its first advisory: " + ", ".join(MODE_NAMES), read_only=True, choices=MODE_NAMES)
     fusion = declare(node, "fusion_mode", "max_sum", "multi-intruder fusion of pairwise Q-values",
@@ -87,7 +92,7 @@ def _declare(node) -> AdvisoryParams:
                    read_only=True, min_value=0.01, max_value=100.0)
     executor = declare(node, "executor", "events", "rclpy executor: events (C++, lowest latency) or "
                        "single_threaded", read_only=True, choices=EXECUTOR_KINDS)
-    return AdvisoryParams(weights_path, policy_type, variant, mode_by_name(initial), fusion, period_s, rate,
+    return AdvisoryParams(weights_path, policy_type, variant, bands, mode_by_name(initial), fusion, period_s, rate,
                           executor, limits)
 
 

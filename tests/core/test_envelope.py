@@ -1,0 +1,107 @@
+"""The envelope (issue 26): per-aircraft limits, policies side by side by intruder speed band,
+and the evaluator's traffic classes."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from acas_dqn_ros.core.actions import ACTION_NAMES, COC
+from acas_dqn_ros.core.advisor import Advisor, output_space
+from acas_dqn_ros.core.config import EncounterModelConfig
+from acas_dqn_ros.core.encounter_sets import INTRUDER_CLASSES, default_sets, make_encounter_set, world_model
+from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary
+from acas_dqn_ros.core.model import EncounterModel
+from acas_dqn_ros.core.policy import BandedPolicy
+from acas_dqn_ros.core.weights_file import WeightsFileError
+
+A = {n: i for i, n in enumerate(ACTION_NAMES)}
+
+
+class BandPolicy:
+    """Always the same advisory, over a given intruder speed band and range."""
+
+    output_space = output_space("memoryless")
+    vertical = False
+
+    def __init__(self, action, name, v_int=(10.0, 20.0), range_max_m=3000.0, **model):
+        self.action, self.name = action, name
+        self.model_config = EncounterModelConfig(intruder_speed_min_mps=v_int[0], intruder_speed_max_mps=v_int[1],
+                                                 range_max_m=range_max_m, **model)
+        self.seen = []
+
+    def values(self, states):
+        self.seen.append(np.array(states))
+        q = np.zeros((len(states), 6))
+        q[:, self.action] = 1.0
+        return q
+
+
+def test_each_intruder_is_answered_by_its_speed_band():
+    main = BandPolicy(A["LEFT_10"], "drone")
+    slow = BandPolicy(A["RIGHT_10"], "slow", (0.0, 10.0))
+    fast = BandPolicy(A["LEFT_20"], "fast", (20.0, 80.0), range_max_m=6500.0)
+    banded = BandedPolicy([main, slow, fast])
+    assert banded.model_config.intruder_speed_range_mps == (0.0, 80.0) and banded.model_config.range_max_m == 6500.0
+    assert banded.model_config.own_speed_range_mps == (10.0, 20.0)
+    v = np.array([0.0, 5.0, 10.0, 15.0, 20.0, 20.5, 60.0, 80.0, 81.5])
+    states = np.stack([np.full(len(v), 1000.0), np.zeros(len(v)), np.full(len(v), np.pi), np.full(len(v), 15.0), v], 1)
+    got = banded.values(states).argmax(axis=1)
+    # the boundaries 10 and 20 m/s go to the main policy; beyond 80, the fast band (its edge)
+    assert [ACTION_NAMES[c] for c in got] == ["RIGHT_10", "RIGHT_10", "LEFT_10", "LEFT_10", "LEFT_10", "LEFT_20",
+                                             "LEFT_20", "LEFT_20", "LEFT_20"]
+    assert fast.seen[-1][:, 4].max() == 80.0  # a band sees speeds inside its own envelope
+    advisor = Advisor(banded, coc_margin=0.0)
+    # the range gate is each band's: a drone at 4 km is beyond its band, a light aircraft is not
+    far = np.array([[4000.0, 0.0, np.pi, 15.0, 15.0], [4000.0, 0.0, np.pi, 15.0, 60.0],
+                    [4000.0, 0.0, np.pi, 15.0, 250.0]])
+    codes, _, _ = advisor.decide(far, 7)
+    assert [ACTION_NAMES[c] for c in codes] == ["COC", "LEFT_20", "COC"]  # a 250 m/s jet is beyond the envelope
+
+
+def test_bands_that_do_not_fit_together_are_refused():
+    main = BandPolicy(A["LEFT_10"], "drone")
+    with pytest.raises(WeightsFileError, match="must meet"):
+        BandedPolicy([main, BandPolicy(A["LEFT_20"], "fast", (30.0, 80.0))])
+    with pytest.raises(WeightsFileError, match="dt_s"):
+        BandedPolicy([main, BandPolicy(A["LEFT_20"], "fast", (20.0, 80.0), dt_s=1.0)])
+
+
+def test_an_intruder_outside_a_policys_envelope_gets_coc_inside_its_tolerance_the_edge():
+    main = BandPolicy(A["LEFT_10"], "drone")
+    advisor = Advisor(main, coc_margin=0.0)
+    states = np.array([[1000.0, 0.0, np.pi, 15.0, v] for v in (7.9, 8.5, 21.5, 22.5)])
+    codes, _, _ = advisor.decide(states, 7)
+    assert [ACTION_NAMES[c] for c in codes] == ["COC", "LEFT_10", "LEFT_10", "COC"]
+    assert main.seen[-1][:, 4].tolist() == [10.0, 10.0, 20.0, 20.0]  # clamped onto the envelope, as the node does
+
+
+def test_traffic_classes_fly_their_speeds_in_their_own_world():
+    model = EncounterModel()
+    for name, traffic in INTRUDER_CLASSES.items():
+        cfg = default_sets(2000, 5, flat=True, intruder_class=name)[0]
+        world = world_model(cfg, model)
+        assert world.config.intruder_speed_range_mps == traffic.intruder_speed_mps
+        assert world.config.dt_s == model.config.dt_s and world.config.nmac_m == model.config.nmac_m
+        enc = make_encounter_set(cfg, world)
+        v = enc.initial_states[:, 4]
+        assert traffic.intruder_speed_mps[0] <= v.min() and v.max() <= traffic.intruder_speed_mps[1]
+        assert enc.initial_states[:, 0].max() <= traffic.start_range_m
+
+
+def test_the_policy_of_today_gives_no_protection_against_manned_traffic_a_band_does():
+    drone = BandPolicy(A["LEFT_20"], "drone")
+    banded = BandedPolicy([BandPolicy(A["LEFT_20"], "drone2"), BandPolicy(A["LEFT_20"], "fast", (20.0, 80.0),
+                                                                          range_max_m=9000.0)], name="banded")
+    reports = {}
+    for traffic in ("drone", "manned"):
+        sets = default_sets(3000, 7, flat=True, intruder_class=traffic)
+        reports[traffic] = evaluate_policies([Advisor(drone, coc_margin=0.0), Advisor(banded, coc_margin=0.0)],
+                                             EncounterModel(), sets)
+    manned = reports["manned"]["policies"]
+    assert manned["drone"]["conflict"]["alert_rate"] == 0.0 and manned["drone"]["conflict"]["nmac_risk_ratio"] == 1.0
+    assert manned["banded"]["conflict"]["alert_rate"] == 1.0
+    drone_figures = reports["drone"]["policies"]
+    assert drone_figures["drone"]["conflict"] == drone_figures["banded"]["conflict"]  # same answers in the band
+    text = format_class_summary(reports)
+    assert "manned (intruder 30-80 m/s)" in text and "worst geometry NMAC RR" in text
