@@ -2,11 +2,10 @@
 and the evaluator's traffic classes."""
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
-from acas_dqn_ros.core.actions import ACTION_NAMES, COC
+from acas_dqn_ros.core.actions import ACTION_NAMES
 from acas_dqn_ros.core.advisor import Advisor, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.encounter_sets import INTRUDER_CLASSES, default_sets, make_encounter_set, world_model

@@ -253,6 +253,17 @@ def test_a_table_not_made_yet_stops_the_node_with_the_command_that_makes_it(star
     assert "acas-solve-table --config config/table/coherent.yaml --out runs/table_coherent --ship coherent" in out
 
 
+def test_a_band_table_not_made_yet_stops_the_node_with_the_command_that_makes_it(start_node, tmp_path):
+    """The envelope bands are policy files too: one missing stops the node at start, naming
+    the band and the command that makes it."""
+    proc = start_node("advisory_node", {"use_sim_time": False,
+                                        "envelope_bands": str(tmp_path / "score_table_coherent_fast.npz")})
+    proc.proc.wait(timeout=60)
+    out = proc.output()
+    assert proc.proc.returncode != 0 and "cannot use envelope_bands" in out and "score-table file not found" in out
+    assert "acas-solve-table --config config/table/coherent_fast.yaml --out runs/table_coherent_fast --ship coherent_fast" in out
+
+
 def test_truncated_weights_stop_the_node(start_node, tmp_path):
     data = default_weights_path().read_bytes()
     bad = tmp_path / "truncated.pt"

@@ -206,13 +206,52 @@ def test_the_cli_on_the_shipped_network_with_the_quick_set(tmp_path):
     assert 0.5 < report["symmetry"]["agreement"] <= 1.0
 
 
-def test_the_cli_refuses_a_table_and_a_missing_file(tmp_path):
+def test_the_cli_refuses_a_missing_file_and_a_table_export(tmp_path):
     from acas_dqn_ros.core.policy import default_table_path
-    for path, message in ((default_table_path("coherent"), "only network policies"),
-                          (tmp_path / "missing.pt", "")):
-        proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", str(path), "--properties", str(QUICK)],
-                              capture_output=True, text=True, timeout=120)
+    for path, extra, message in ((tmp_path / "missing.pt", [], ""),
+                                 (default_table_path("paper"), ["--vnnlib", str(tmp_path / "v")], "no ONNX")):
+        proc = subprocess.run([sys.executable, "-m", "acas_trainer.verify_cli", str(path), "--properties", str(QUICK),
+                               "--only", "quick_far_diverging_ahead", *extra], capture_output=True, text=True, timeout=300)
         assert proc.returncode == 1 and "acas-verify: error:" in proc.stderr and message in proc.stderr, proc.stderr
+
+
+def _half_plane_table(tmp_path):
+    """By hand: a memoryless table whose Q(COC) is x / 3000 (x ahead of the ownship), Q(STRAIGHT)
+    0 and every turn -1: COC exactly ahead (x > 0), STRAIGHT behind."""
+    from acas_dqn_ros.core.table import TableGridConfig, load_table, save_table
+
+    grid_config = TableGridConfig(n_xy=9, n_psi=5, n_v_own=2, n_v_int=2)
+    model_config = EncounterModelConfig()
+    grid = grid_config.grid(model_config)
+    x = grid.points()[:, 0].reshape(grid.shape)
+    q = np.full(grid.shape + (6,), -1.0, dtype=np.float32)
+    q[..., COC] = x / 3000.0
+    q[..., STRAIGHT] = 0.0
+    path = save_table(tmp_path / "half.npz", q, grid_config, model_config, quantize=False)
+    return load_table(path)
+
+
+def test_a_score_table_is_proven_cell_by_cell_and_its_counterexamples_are_real(tmp_path):
+    from acas_dqn_ros.core.table import ScoreTablePolicy
+    from acas_trainer.verify_table import VerifiableTable
+
+    table = _half_plane_table(tmp_path)
+    policy = VerifiableTable(Advisor(ScoreTablePolicy(table, "half"), coc_margin=0.0))
+    low, high = policy_bounds(policy)
+    ahead = Property("ahead", "", {"range_m": (1000.0, 3000.0), "theta_deg": (-30.0, 30.0)}, {"advisory_in": ["COC"]})
+    wide = Property("wide", "", {"range_m": (1000.0, 3000.0), "theta_deg": (-100.0, 100.0)}, {"advisory_in": ["COC"]})
+    behind = Property("behind", "", {"range_m": (500.0, 2000.0), "theta_deg": (150.0, 210.0)},
+                      {"advisory_not_in": ["COC"]})
+    r = verify_property(policy, ahead, NO_SAMPLING, low, high)
+    assert r["verdict"] == "proven", r
+    r = verify_property(policy, behind, NO_SAMPLING, low, high)
+    assert r["verdict"] == "proven", r
+    r = verify_property(policy, wide, NO_SAMPLING, low, high)
+    assert r["verdict"] == "counterexample", r
+    cx = np.array(r["counterexample"]["state_si"])[None, :]
+    assert np.cos(cx[0, 1]) * cx[0, 0] <= 0.0 and r["counterexample"]["advisory"] == "STRAIGHT"
+    codes, _, _ = Advisor(ScoreTablePolicy(table), coc_margin=0.0).decide(cx, 0)
+    assert codes[0] == STRAIGHT  # the real table and decision rule break the claim there
 
 
 def test_a_tiny_weights_file_round_trips_through_the_cli(tmp_path):

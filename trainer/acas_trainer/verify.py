@@ -254,6 +254,8 @@ class VerifyOptions:
     max_depth: int = 40
     """Bisections of one root box before giving up on it (answer unknown)."""
     seed: int = 0
+    table_depth: int = 12
+    """Score tables: halvings of a piece of one grid cell before it is left unknown."""
     tolerance: float = 1e-5
     """A proof covers every state within this many Q units of a violation too, so the float32
     network (whose rounding is far below it) cannot differ from the exact arithmetic proven."""

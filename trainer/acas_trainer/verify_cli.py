@@ -25,6 +25,7 @@ from .evaluate_cli import load_advisor
 from .properties import (Property, VerifiablePolicy, default_property_files, load_properties, mode_label,
                          policy_bounds)
 from .verify import VerifyOptions, verify_box
+from .verify_table import VerifiableTable, verify_table_box
 
 MIRROR_MODE = np.array([MODES.index((int(MIRROR_ACTION[a]), -int(s))) for a, s in MODES])
 
@@ -73,32 +74,47 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
         tau = (tau_lo, min(tau_hi, mc.tau_max_s))
     pieces = [(mode, lo, hi) for mode in prop.mode_codes(policy.kind) for lo, hi in prop.raw_boxes(low, high, tau)]
     proven_pieces, proven_volume, total_volume = 0, 0.0, 0.0
+    table = isinstance(policy, VerifiableTable)
     for mode, lo, hi in pieces:
-        volume = float(np.prod(np.maximum(policy.to_norm(hi) - policy.to_norm(lo), 1e-12)))
+        span = (hi - lo) / np.maximum(high - low, 1e-12) if table else policy.to_norm(hi) - policy.to_norm(lo)
+        volume = float(np.prod(np.maximum(span, 1e-12)))
         total_volume += volume
         q_matrix, q_offset = policy.q_map(mode)
 
-        def is_violation(x_norm, mode=mode):
-            codes, q = policy.decide(policy.to_raw(np.atleast_2d(x_norm)), mode)
-            return prop.violated(codes, q)
+        if table:
+            def raw_violation(raw, mode=mode):
+                codes, q = policy.decide(np.atleast_2d(raw), mode)
+                return prop.violated(codes, q)
 
-        r = verify_box(policy.network, prop.cases(q_matrix, q_offset), policy.to_norm(lo), policy.to_norm(hi),
-                       is_violation, options, deadline)
-        boxes, milps = boxes + r.boxes, milps + r.milps
-        proven_volume += r.proven_fraction * volume
-        if r.note:
-            notes.append(f"{mode_label(policy, mode)}: {r.note}")
-        if r.verdict == "counterexample":
-            raw = policy.to_raw(r.counterexample)
+            t = verify_table_box(policy, prop.cases(q_matrix, q_offset), lo, hi, raw_violation, options.table_depth,
+                                 options.tolerance, deadline, seed=options.seed)
+            boxes += t["pieces"]
+            r_verdict, r_note, r_fraction = t["verdict"], t["note"], t["proven_fraction"] or 0.0
+            raw_cx, found_by = t.get("state"), "a piece's corner or centre, through the decision rule"
+        else:
+            def is_violation(x_norm, mode=mode):
+                codes, q = policy.decide(policy.to_raw(np.atleast_2d(x_norm)), mode)
+                return prop.violated(codes, q)
+
+            r = verify_box(policy.network, prop.cases(q_matrix, q_offset), policy.to_norm(lo), policy.to_norm(hi),
+                           is_violation, options, deadline)
+            boxes, milps = boxes + r.boxes, milps + r.milps
+            r_verdict, r_note, r_fraction = r.verdict, r.note, r.proven_fraction
+            raw_cx = policy.to_raw(r.counterexample) if r.verdict == "counterexample" else None
+            found_by = "search (random states, gradient ascent)" if r.case == "sampled" else f"MILP ({r.case})"
+        proven_volume += r_fraction * volume
+        if r_note:
+            notes.append(f"{mode_label(policy, mode)}: {r_note}")
+        if r_verdict == "counterexample":
+            raw = raw_cx
             codes, q = policy.decide(raw, mode)
             verdict = "counterexample"
             counterexample = {"state": _state_dict(raw), "state_si": [float(v) for v in raw],
                               "mode": mode_label(policy, mode), "advisory": ACTION_NAMES[int(codes[0])],
                               "q_values": {ACTION_NAMES[a]: round(float(q[0, a]), 6) for a in range(NUM_ACTIONS)},
-                              "found_by": "search (random states, gradient ascent)" if r.case == "sampled"
-                              else f"MILP ({r.case})"}
+                              "found_by": found_by}
             break
-        if r.verdict == "unknown":
+        if r_verdict == "unknown":
             verdict = "unknown"
             if time.monotonic() > deadline:
                 break
@@ -218,7 +234,8 @@ def markdown_table(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="acas-verify", description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    parser.add_argument("policy", type=Path, help="network weights file (.pt) of acas-train or acas-distill")
+    parser.add_argument("policy", type=Path, help="network weights file (.pt) of acas-train or acas-distill, or a "
+                        "score table (.npz) of acas-solve-table (proven cell by cell: its values are multilinear)")
     parser.add_argument("--properties", type=Path, nargs="+", default=None,
                         help="property YAML files (default: config/properties/*.yaml except quick.yaml)")
     parser.add_argument("--only", nargs="+", default=None, help="check only these property names")
@@ -242,7 +259,8 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)  # many small batches: threads only add overhead
     try:
         advisor = load_advisor(args.policy, args.coc_margin)
-        policy = VerifiablePolicy(advisor)
+        from acas_dqn_ros.core.table import ScoreTablePolicy
+        policy = VerifiableTable(advisor) if isinstance(advisor.policy, ScoreTablePolicy) else VerifiablePolicy(advisor)
         props = load_properties(args.properties or default_property_files())
         if args.only:
             missing = sorted(set(args.only) - {p.name for p in props})
@@ -268,8 +286,14 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     options = VerifyOptions(time_limit_s=args.time_limit_s, milp_time_limit_s=args.milp_time_limit_s,
                             milp_max_unstable=args.milp_max_unstable, seed=args.seed)
-    arch = "x".join(str(w.shape[0]) for w in policy.network.weights[:-1])
-    print(f"acas-verify: {advisor.name} ({policy.kind}, hidden {arch}, {policy.network.n_relus} ReLUs, COC margin "
+    if isinstance(policy, VerifiableTable):
+        arch, relus = "table " + "x".join(str(n) for n in policy.table.grid.shape), 0
+        what = f"score table, grid {arch[6:]}"
+    else:
+        arch = "x".join(str(w.shape[0]) for w in policy.network.weights[:-1])
+        relus = policy.network.n_relus
+        what = f"hidden {arch}, {relus} ReLUs"
+    print(f"acas-verify: {advisor.name} ({policy.kind}, {what}, COC margin "
           f"{advisor.coc_margin:g}): {len(props)} properties, {args.time_limit_s:g} s limit each", flush=True)
     results = []
     bar = tqdm(props, unit="property", dynamic_ncols=True, file=sys.stderr)
@@ -291,7 +315,7 @@ def main(argv: list[str] | None = None) -> int:
                    f"{r['milps']:5d} MILPs  {r['claim']}{sampled}{extra}", file=sys.stdout)
     bar.close()
     report = {"policy": str(args.policy), "name": advisor.name, "kind": policy.kind, "hidden_sizes": arch,
-              "relus": policy.network.n_relus, "coc_margin": advisor.coc_margin, "time_limit_s": args.time_limit_s,
+              "relus": relus, "coc_margin": advisor.coc_margin, "time_limit_s": args.time_limit_s,
               "samples_per_property": args.samples or None, "properties": results}
     if args.symmetry_samples:
         report["symmetry"] = symmetry_agreement(policy, args.symmetry_samples, low, high, args.seed)
@@ -310,6 +334,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.plot:
         path = plot_counterexamples(advisor, results, args.plot)
         print(f"acas-verify: counterexamples drawn in {path}" if path else "acas-verify: no counterexample to draw")
+    if args.vnnlib and isinstance(policy, VerifiableTable):
+        print("acas-verify: error: --vnnlib exports network properties; a score table has no ONNX", file=sys.stderr)
+        return 1
     if args.vnnlib:
         from .vnnlib import export_properties
         try:
