@@ -37,12 +37,12 @@ def acas_sim(tmp_path, scenario, *extra):
 
 
 def reference(scenario, fusion="max_sum", equipped=True, policy_type="dqn", variant="coherent"):
-    policy = load_policy_file(default_policy_path(policy_type, variant), policy_type)
+    main = load_policy_file(default_policy_path(policy_type, variant), policy_type)
     bands = envelope_band_paths(variant)  # the node's envelope_bands: auto
-    if bands:
-        policy = BandedPolicy([policy] + [load_policy_file(b) for b in bands], name=policy.name)
+    policy = BandedPolicy([main] + [load_policy_file(b) for b in bands], name=main.name) if bands else main
     advisor = Advisor(policy, fusion=fusion)  # the node's defaults
-    return fly_scenario(load_scenario(scenario), EncounterModel(policy.model_config), advisor if equipped else None,
+    # the world is the sim nodes' (the paper's model, with the scenario's world: on top)
+    return fly_scenario(load_scenario(scenario), EncounterModel(main.model_config), advisor if equipped else None,
                         start_time_s=START_S)
 
 
