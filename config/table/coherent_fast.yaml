@@ -5,13 +5,18 @@
 # 500 m): nodes 60 m apart at the ownship, 150 m at 1 km, 450 m at 3 km, 1 km at 6 km, so the
 # near field stays as fine as the drone band's (150 m everywhere) where separation is decided.
 # Intruder speed nodes 20, 30, 45, 60 and 80 m/s.
+# Belief: the evaluator's manoeuvring intruder (deliberate 15-deg turns starting with
+# probability 0.1 a period, mean 3 periods, 2 deg of noise), a manned pilot's way of turning,
+# in place of the drone band's random bank of sd 10 deg every period: against manned traffic it
+# halves the NMAC risk ratio of that belief against a straight intruder and lowers it against
+# random-turn and manoeuvring ones too (docs/results.md, "Every aircraft a drone meets").
 seed: 0
 policy_kind: coherent
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3
 speed_points: 3
-intruder_bank_points: 3
+intruder_bank_points: 1   # one point per mixture component (turn left, straight, turn right): 9 successors
 tolerance: 1.0e-5
 max_sweeps: 2000
 quantize: true
@@ -31,7 +36,10 @@ costs:
   coc_reward: 0.03
 model:
   tau_max_s: 40.0
-  intruder_bank_noise_deg: 10.0
+  intruder_bank_noise_deg: 2.0
+  intruder_turn_start_prob: 0.1
+  intruder_turn_bank_deg: 15.0
+  intruder_turn_periods: 3.0
   nmac_penalty: 10.0
   intruder_speed_min_mps: 20.0
   intruder_speed_max_mps: 80.0

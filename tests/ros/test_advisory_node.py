@@ -20,6 +20,8 @@ from hypothesis import strategies as st
 from .conftest import StateFeeder
 
 pytestmark = pytest.mark.ros
+SHIPPED_BANDS = "+score_table_coherent_slow.npz+score_table_coherent_fast.npz"
+"""What the node names beside its main policy by default: the coherent variant's envelope bands."""
 
 PERIOD_S = 0.25
 
@@ -174,7 +176,8 @@ def test_valid_advisory_content(test_node, start_node):
     assert m.code < 6 and len(m.q_values) == 6 and np.isfinite(m.q_values).all()
     # q_values are what the node decided on: coherence costs and the COC margin included
     assert m.code == int(np.argmax(np.array(m.q_values, dtype=np.float64)))
-    assert m.fusion == "max_sum" and m.policy == "dqn:acas_dqn_coherent.pt", m.policy
+    # the shipped policy with its envelope bands (envelope_bands: auto)
+    assert m.fusion == "max_sum" and m.policy == "dqn:acas_dqn_coherent.pt" + SHIPPED_BANDS, m.policy
     # the mode is carried from cycle to cycle
     for before, after in zip(got, got[1:]):
         assert after.mode == NEXT_MODE[before.mode, after.code], (before.mode_name, after.code, after.mode_name)
@@ -286,7 +289,7 @@ def test_wrong_action_order_stops_the_node(start_node, tmp_path):
 def test_score_table_policy_runs_in_the_node(test_node, start_node, variant, file_name):
     rig = Rig(test_node, start_node, params={"policy_type": "table", "policy_variant": variant})
     m = next(m for _, m in rig.advisories if m.valid)  # the first: decided in the initial mode
-    assert m.policy == f"table:{file_name}", m.policy
+    assert m.policy == f"table:{file_name}" + (SHIPPED_BANDS if variant == "coherent" else ""), m.policy
     q = np.array(m.q_values, dtype=np.float64)
     assert np.isfinite(q).all() and q.shape == (6,) and m.code == int(np.argmax(q))
     # The node's Q is the table's at the fed geometry, extrapolated from the states' stamp to
@@ -375,7 +378,8 @@ def test_health_on_diagnostics(test_node, start_node):
         [(s.level, s.message) for s in mine]
     ok = next(s for s in mine if s.level == DiagnosticStatus.OK)
     values = {kv.key: kv.value for kv in ok.values}
-    assert values["policy"] == "dqn:acas_dqn_coherent.pt" and values["policy_kind"] == "coherent"
+    assert values["policy"] == "dqn:acas_dqn_coherent.pt" + SHIPPED_BANDS and values["policy_kind"] == "coherent"
+    assert values["envelope.own_speed_mps"] == "8..22" and values["envelope.intruder_speed_mps"] == "0..82"
     assert float(values["cycle_rate_hz_wall"]) > 0 and int(values["valid_cycles"]) > 0
     assert "input_age_s.ownship" in values and "input_age_s.intruder_1" in values
     rig.feed_ownship = False  # stale ownship: the node reports WARN with the reason

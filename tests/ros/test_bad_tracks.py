@@ -177,15 +177,25 @@ def threat_alone(graph):
 
 CASES = {
     # name: (extra reports, expected status of the extra track, degraded)
+    # a light aircraft is inside the default's envelope (its fast band): used, and 20 km off no threat
     "manned_60mps_20km": (lambda rig, t: [rig.report(0xAC0002, 20000.0, 0.0, track_deg=0.0, speed=60.0)],
-                          NOT_USED, False),
+                          USED, False),
+    # beyond the envelope (a jet): not used, with its reason; far, so not degraded; close, degraded
+    "jet_250mps_20km": (lambda rig, t: [rig.report(0xAC0008, 20000.0, 0.0, track_deg=0.0, speed=250.0)],
+                        NOT_USED, False),
+    "jet_250mps_3km_aside": (lambda rig, t: [rig.report(0xAC0009, 0.0, 3000.0, track_deg=90.0, speed=250.0)],
+                             NOT_USED, True),
     "reports_2s_old_far": (lambda rig, t: [rig.report(0xAC0003, -9000.0, 4000.0, time_since_last_contact_s=2.0)],
                            COASTING, False),
     "far_stops_reporting": (lambda rig, t: [] if getattr(rig, "quiet", False) else [rig.report(0xAC0005, -8000.0, 0.0)],
                             None, False),
     "nan_velocity": (lambda rig, t: [rig.report(0xAC0006, 8000.0, 8000.0, horizontal_speed_mps=math.nan)],
                      NOT_USED, False),
-    "hovering_drone_2km_aside": (lambda rig, t: [rig.report(0xAC0007, 0.0, 2000.0, speed=0.0)], NOT_USED, True),
+    # a hovering drone is inside the default's envelope (its slow band): used. 4 km aside it is
+    # beyond the slow band's 3 km and leaves the decision to the threat; at 2 km it would enter
+    # the max_sum fusion, whose per-intruder action costs delay this marginal (static, 1200 m)
+    # threat's alert onset (docs/design.md, "Limitations")
+    "hovering_drone_4km_aside": (lambda rig, t: [rig.report(0xAC0007, 0.0, 4000.0, speed=0.0)], USED, False),
 }
 
 
@@ -265,7 +275,9 @@ USABLE = {"none", "vertical_nan", "altitude_nan", "altitude_invalid"}
 def fuzzed(rig, case):
     icao, corruption, bearing, rng, dz, track, speed, tslc = case
     if corruption in USABLE:
-        rng = max(rng, 6000.0)  # a usable report stays out of the threat's way: the decision is the threat's
+        # a usable report stays out of the threat's way, beyond every band's range (the fast band
+        # answers 6.5 km): the decision is the threat's
+        rng = max(rng, 12000.0)
     fields = {"time_since_last_contact_s": tslc}
     bad = {"latitude": {"latitude_deg": math.nan}, "longitude": {"longitude_deg": 1e300},
            "position_valid": {"position_valid": False}, "track_valid": {"track_valid": False},

@@ -1,20 +1,17 @@
-# coherent_fast with the manoeuvring belief (a study, docs/results/envelope/tables): the default fast band: light aircraft and
+# The first fast band (a study, docs/results/envelope: replaced by the manoeuvring belief of config/table/coherent_fast.yaml): the band for fast traffic: light aircraft and
 # helicopters, intruder ground speed 20-80 m/s, climbing or descending at up to 10 m/s. The
 # coherent model and costs of config/table/coherent.yaml. Closing at up to 100 m/s, 60 s of
 # look-ahead needs 6 km: the state space reaches 6.5 km, on a grid warped by asinh (core
 # 500 m): nodes 60 m apart at the ownship, 150 m at 1 km, 450 m at 3 km, 1 km at 6 km, so the
 # near field stays as fine as the drone band's (150 m everywhere) where separation is decided.
 # Intruder speed nodes 20, 30, 45, 60 and 80 m/s.
-# Belief: the evaluator's manoeuvring intruder (deliberate 15-deg turns starting with
-# probability 0.1 a period, mean 3 periods, 2 deg of noise), a manned pilot's way of turning,
-# in place of a random bank of sd 10 deg every period.
 seed: 0
 policy_kind: coherent
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3
 speed_points: 3
-intruder_bank_points: 1   # one point per mixture component (turn left, straight, turn right): 9 successors, as the default band's
+intruder_bank_points: 3
 tolerance: 1.0e-5
 max_sweeps: 2000
 quantize: true
@@ -34,10 +31,7 @@ costs:
   coc_reward: 0.03
 model:
   tau_max_s: 40.0
-  intruder_bank_noise_deg: 2.0
-  intruder_turn_start_prob: 0.1
-  intruder_turn_bank_deg: 15.0
-  intruder_turn_periods: 3.0
+  intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0
   intruder_speed_min_mps: 20.0
   intruder_speed_max_mps: 80.0
