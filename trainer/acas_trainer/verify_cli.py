@@ -243,6 +243,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--milp-time-limit-s", type=float, default=3.0, help="limit of one MILP before splitting")
     parser.add_argument("--milp-max-unstable", type=int, default=20,
                         help="solve a box exactly once it has at most this many unstable ReLUs")
+    parser.add_argument("--table-depth", type=int, default=12,
+                        help="score tables: halvings of a piece of one grid cell before it is left unknown")
     parser.add_argument("--samples", type=int, default=0,
                         help="also count violations among this many uniform samples per property (e.g. 1000000)")
     parser.add_argument("--symmetry-samples", type=int, default=0, help="check left/right symmetry on this many states")
@@ -285,7 +287,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"acas-verify: error: {exc}", file=sys.stderr)
         return 1
     options = VerifyOptions(time_limit_s=args.time_limit_s, milp_time_limit_s=args.milp_time_limit_s,
-                            milp_max_unstable=args.milp_max_unstable, seed=args.seed)
+                            milp_max_unstable=args.milp_max_unstable, seed=args.seed, table_depth=args.table_depth)
     if isinstance(policy, VerifiableTable):
         arch, relus = "table " + "x".join(str(n) for n in policy.table.grid.shape), 0
         what = f"score table, grid {arch[6:]}"
