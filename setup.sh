@@ -69,7 +69,7 @@ for table in "${tables[@]}"; do
 sys.exit(not default_table_path(sys.argv[1]).is_file())' "$table"; then
     continue
   fi
-  echo "setup: making the $table score table (value iteration, 2-8 min here)"
+  echo "setup: making the $table score table (value iteration, 2-14 min here)"
   mkdir -p runs
   if [ -f "runs/table_$table/checkpoint.npz" ]; then
     solve_run=(--resume "runs/table_$table")
