@@ -89,15 +89,18 @@ def stamp_s(msg) -> float:
 
 BAD_FLOAT = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf))
 HUGE = st.one_of(st.floats(min_value=2e6, max_value=1e300), st.floats(min_value=-1e300, max_value=-2e6))
-BAD_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=7.9), st.floats(min_value=22.1, max_value=1e9))
+# outside what the default node accepts: the ownship 10-20 m/s, intruders 0-80 m/s (the envelope
+# bands), each widened by speed_tolerance_mps (2)
+BAD_OWN_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=7.9), st.floats(min_value=22.1, max_value=1e9))
+BAD_INTRUDER_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=-0.1), st.floats(min_value=82.1, max_value=1e9))
 
 CASES = st.one_of(
     st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.sampled_from(["x", "y", "heading", "speed"]),
               BAD_FLOAT).map(lambda c: (c, "non-finite")),
     st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.sampled_from(["x", "y"]), HUGE).map(
         lambda c: (c, "beyond")),
-    st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("speed"), BAD_SPEED).map(
-        lambda c: (c, "outside")),
+    st.tuples(st.just("ownship"), st.just("speed"), BAD_OWN_SPEED).map(lambda c: (c, "outside")),
+    st.tuples(st.just("intruder_1"), st.just("speed"), BAD_INTRUDER_SPEED).map(lambda c: (c, "outside")),
     st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("frame"),
               st.text(min_size=0, max_size=12).filter(lambda s: s != "map")).map(lambda c: (c, "unknown frame")),
     st.tuples(st.sampled_from(["ownship", "intruder_1"]), st.just("stamp_back"),
