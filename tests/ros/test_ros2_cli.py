@@ -195,7 +195,9 @@ def test_topic_echo_once_prints_the_advisory_in_force(test_node, start_node):
         echo.kill()
     out, err = echo.communicate(timeout=10)
     assert echo.returncode == 0, err
-    assert out.count("---") == 1, out
+    # a late reader of a history-of-one stream may be told of the samples before the one it got
+    # ("A message was lost!!!", printed with a separator of its own): that is not a message
+    assert out.count("---") - out.count("A message was lost!!!") == 1, out
     assert "valid: false" in out and "ownship state" in out and "mode_name:" in out, out
     assert "tracks:" in out and "aircraft_id: intruder_1" in out and "degraded:" in out, out  # per-track status
 
