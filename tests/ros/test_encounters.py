@@ -17,7 +17,7 @@ from acas_dqn_ros.core.actions import ACTION_NAMES
 from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.statistics import alert_statistics
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import BandedPolicy, default_policy_path, envelope_band_paths, load_policy_file
+from acas_dqn_ros.core.policy import default_policy_path, envelope_band_paths, load_policy_file, with_bands
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
 
 from .conftest import ros_env
@@ -39,7 +39,7 @@ def acas_sim(tmp_path, scenario, *extra):
 def reference(scenario, fusion="max_sum", equipped=True, policy_type="dqn", variant="coherent"):
     main = load_policy_file(default_policy_path(policy_type, variant), policy_type)
     bands = envelope_band_paths(variant)  # the node's envelope_bands: auto
-    policy = BandedPolicy([main] + [load_policy_file(b) for b in bands], name=main.name) if bands else main
+    policy = with_bands(main, bands)
     advisor = Advisor(policy, fusion=fusion)  # the node's defaults
     # the world is the sim nodes' (the paper's model, with the scenario's world: on top)
     return fly_scenario(load_scenario(scenario), EncounterModel(main.model_config), advisor if equipped else None,

@@ -14,7 +14,7 @@ from acas_dqn_ros.core.encounter_sets import (DEFAULT_INTRUDER_CLASS, DEFAULT_MI
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary, format_report
 from acas_dqn_ros.core.intruders import IntruderModel, default_intruder_models
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import BandedPolicy, load_policy_file
+from acas_dqn_ros.core.policy import load_policy_file, with_bands
 
 
 def load_advisor(path: Path, coc_margin: float | None = None) -> Advisor:
@@ -24,8 +24,8 @@ def load_advisor(path: Path, coc_margin: float | None = None) -> Advisor:
     or file, plus the margin when it is not the default."""
     parts = [Path(p) for p in str(path).split("+")]
     if len(parts) > 1:
-        policy = BandedPolicy([load_policy_file(p, name=_policy_name(p)) for p in parts],
-                              name=_policy_name(parts[0]) + "+bands")
+        policy = with_bands(load_policy_file(parts[0], name=_policy_name(parts[0])), parts[1:],
+                            name=_policy_name(parts[0]) + "+bands")
     else:
         policy = load_policy_file(path, name=_policy_name(path))
     advisor = Advisor(policy, coc_margin)

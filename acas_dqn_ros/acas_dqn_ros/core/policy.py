@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .actions import COC, NUM_ACTIONS, STATE_DIM
+from .actions import COC, NUM_ACTIONS, STATE_DIM, V_INT
 from .advisor import OutputSpace, output_space, output_space_from_metadata
 from .weights_file import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
@@ -141,8 +141,7 @@ class BandedPolicy:
         self.name = name or "+".join(p.name for p in bands)
         self.output_space = first.output_space
         self.model_config = dataclasses.replace(
-            first.model_config, intruder_speed_min_mps=first.model_config.intruder_speed_min_mps,
-            intruder_speed_max_mps=bands[-1].model_config.intruder_speed_max_mps,
+            first.model_config, intruder_speed_max_mps=bands[-1].model_config.intruder_speed_max_mps,
             intruder_vertical_rate_max_mps=max(p.model_config.intruder_vertical_rate_max_mps for p in bands),
             range_max_m=max(p.model_config.range_max_m for p in bands))
         self._upper_mps = np.array([p.model_config.intruder_speed_max_mps for p in bands])
@@ -163,11 +162,11 @@ class BandedPolicy:
 
     def range_max_m_of(self, states: np.ndarray) -> np.ndarray:
         """The modelled range of each intruder's band: beyond it the intruder is no threat."""
-        return self._range_max_m[self.band_index(np.asarray(states)[:, 4])]
+        return self._range_max_m[self.band_index(np.asarray(states)[:, V_INT])]
 
     def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
-        band = self.band_index(states[:, 4])
+        band = self.band_index(states[:, V_INT])
         out = np.empty((len(states), self.output_space.n_outputs))
         tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), band.shape)
         for i, policy in enumerate(self.bands):
@@ -175,7 +174,7 @@ class BandedPolicy:
             if len(rows) == 0:
                 continue
             s = states[rows].copy()
-            s[:, 4] = np.clip(s[:, 4], *policy.model_config.intruder_speed_range_mps)
+            s[:, V_INT] = np.clip(s[:, V_INT], *policy.model_config.intruder_speed_range_mps)
             out[rows] = policy.values(s, None if tau is None else tau[rows]) if self.vertical else policy.values(s)
         return out
 
@@ -256,11 +255,12 @@ def policy_type_of(path: str | os.PathLike) -> str:
     return "table" if Path(path).suffix == ".npz" else "dqn"
 
 
-def load_banded_policy(paths, name: str | None = None):
-    """Policy files side by side, each answering its intruder speed band (BandedPolicy); one
-    path is that file's policy alone."""
-    policies = [load_policy_file(p) for p in paths]
-    return policies[0] if len(policies) == 1 else BandedPolicy(policies, name)
+def with_bands(policy, band_paths, name: str | None = None):
+    """policy with the band files beside it, each answering its intruder speed band
+    (BandedPolicy, named name or policy's name); no band paths: policy itself."""
+    if not band_paths:
+        return policy
+    return BandedPolicy([policy] + [load_policy_file(p) for p in band_paths], name=name or policy.name)
 
 
 def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None):

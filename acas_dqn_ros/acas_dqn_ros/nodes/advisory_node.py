@@ -19,7 +19,7 @@ from ..common import StartupError, now_s, run_node
 from ..core.actions import ACTION_NAMES, advisory_label
 from ..core.advisor import MODE_NAMES, Advisor
 from ..core.cycle import AdvisoryCycle, CycleResult
-from ..core.policy import BandedPolicy, default_policy_path, envelope_band_paths, load_policy_file
+from ..core.policy import default_policy_path, envelope_band_paths, load_policy_file, with_bands
 from ..core.timing import PeriodClock
 from ..core.weights_file import WeightsFileError
 from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
@@ -75,8 +75,7 @@ class AdvisoryAdapter:
             raise StartupError(f"advisory_node: cannot use {p.policy_type} weights_path {path!r}: {exc}") from exc
         bands = band_paths(p.envelope_bands, p.weights_path, p.policy_variant)
         try:
-            if bands:
-                policy = BandedPolicy([policy] + [load_policy_file(b) for b in bands], name=policy.name)
+            policy = with_bands(policy, bands)
             advisor = Advisor(policy, declare_coc_margin(self, policy.output_space.kind), p.fusion)
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use envelope_bands {', '.join(bands)}: {exc}") from exc
