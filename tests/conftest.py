@@ -3,6 +3,12 @@ import os
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", "77")
+# Parallel workers (pytest-xdist, ./run_tests.sh) each get a domain of their own, next to the
+# suite's: one worker's graphs never see another's (gw0 -> domain + 1, gw1 -> domain + 2, ...).
+if os.environ.get("PYTEST_XDIST_WORKER", "").startswith("gw"):
+    _base = int(os.environ.get("ACAS_TEST_BASE_DOMAIN_ID", os.environ["ROS_DOMAIN_ID"]))
+    os.environ["ACAS_TEST_BASE_DOMAIN_ID"] = str(_base)
+    os.environ["ROS_DOMAIN_ID"] = str(_base + 1 + int(os.environ["PYTEST_XDIST_WORKER"][2:]))
 
 from pathlib import Path  # noqa: E402
 
@@ -26,3 +32,17 @@ def pytest_runtest_setup(item):
         if os.environ.get("ACAS_REQUIRE_ROS2_CLI"):
             pytest.fail(f"the ros2 command line and launch are not installed, and this run requires them: {how}")
         pytest.skip(f"needs the ros2 command line and launch (upstream wheels): {how}")
+
+
+SPREAD_FILES = {"test_encounters.py", "test_ros2_cli.py", "test_sweep.py"}
+"""Files of independent long tests (each its own graph or study, no module fixtures): parallel
+workers share their tests out one by one. Every other file stays on one worker as a whole, so
+its module fixtures (a colcon workspace, a running graph) are made once."""
+
+
+def pytest_collection_modifyitems(config, items):
+    import pytest
+
+    for item in items:
+        if item.path.name not in SPREAD_FILES:
+            item.add_marker(pytest.mark.xdist_group(str(item.path.relative_to(REPO_ROOT))))

@@ -290,8 +290,8 @@ class Advisor:
         range_max = self._range_of(states) if self._range_of is not None else self.range_max_m
         inside = (states[:, RANGE] <= range_max) & (states[:, V_INT] >= lo) & (states[:, V_INT] <= hi)
         if self.vertical and tau_s is not None:
-            inside = inside & (np.broadcast_to(np.nan_to_num(np.asarray(tau_s, dtype=np.float64), nan=0.0),
-                                               inside.shape) <= self.model_config.tau_max_s)
+            tau = np.asarray(tau_s, dtype=np.float64)
+            inside = inside & ((tau <= self.model_config.tau_max_s) | np.isnan(tau))  # NaN: co-altitude
         return inside
 
     def q_values(self, states: np.ndarray, modes, tau_s=None) -> np.ndarray:
@@ -301,8 +301,9 @@ class Advisor:
     def _values(self, states: np.ndarray, tau_s) -> np.ndarray:
         # speeds just outside the envelope are answered as its edge (as the node clamps them)
         lo, hi = self.own_speed_mps
-        if np.any(states[:, V_OWN] < lo) or np.any(states[:, V_OWN] > hi) or np.any(
-                states[:, V_INT] < self.intruder_speed_mps[0]) or np.any(states[:, V_INT] > self.intruder_speed_mps[1]):
+        v_own, v_int = states[:, V_OWN], states[:, V_INT]
+        if len(states) and (v_own.min() < lo or v_own.max() > hi or v_int.min() < self.intruder_speed_mps[0]
+                            or v_int.max() > self.intruder_speed_mps[1]):
             states = states.copy()
             states[:, V_OWN] = np.clip(states[:, V_OWN], lo, hi)
             states[:, V_INT] = np.clip(states[:, V_INT], *self.intruder_speed_mps)
@@ -314,16 +315,28 @@ class Advisor:
         next_modes = np.where(in_range, NEXT_MODE[modes, codes], INITIAL_MODE)
         return codes, next_modes
 
-    def decide(self, states: np.ndarray, modes, tau_s=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def decide(self, states: np.ndarray, modes, tau_s=None, with_q: bool = True):
         """Advisories of N single-intruder encounters: (codes (N,), next modes (N,), Q (N, 6)).
 
         An intruder beyond the modelled range (or a non-finite state), or for a 3-D policy
-        beyond its vertical horizon, gets COC and resets the mode: no conflict now."""
+        beyond its vertical horizon, gets COC and resets the mode: no conflict now. with_q
+        False: the policy is asked only about the intruders it answers (a closed-loop run
+        spends most periods of an encounter out of range) and Q comes back None."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
         modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), states.shape[:1])
-        q = self.q_values(states, modes, tau_s)
-        codes, next_modes = self._choose(q, modes, self.threat(states, tau_s))
-        return codes, next_modes, q
+        inside = self.threat(states, tau_s)
+        if with_q:
+            q = self.q_values(states, modes, tau_s)
+            codes, next_modes = self._choose(q, modes, inside)
+            return codes, next_modes, q
+        codes = np.full(len(states), COC, dtype=np.int64)
+        next_modes = np.full(len(states), INITIAL_MODE, dtype=np.int64)
+        rows = np.flatnonzero(inside)
+        if len(rows):
+            tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[rows]
+            q = self.q_values(states[rows], modes[rows], tau)
+            codes[rows], next_modes[rows] = self._choose(q, modes[rows], np.ones(len(rows), dtype=bool))
+        return codes, next_modes, None
 
     def decide_fused(self, states: np.ndarray, mode: int, fusion: str | None = None, tau_s=None):
         """One advisory against several intruders (K, 5) in mode `mode`, with their tau (K,)
@@ -339,9 +352,7 @@ class Advisor:
             return COC, INITIAL_MODE, None
         tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
         values = self._values(states[inside], tau)
-        per_intruder = np.take_along_axis(np.asarray(values, dtype=np.float64).reshape(-1, self.space.n_outputs),
-                                          np.broadcast_to(self.space.column[mode], (int(inside.sum()), NUM_ACTIONS)),
-                                          axis=1)
+        per_intruder = np.asarray(values, dtype=np.float64).reshape(-1, self.space.n_outputs)[:, self.space.column[mode]]
         q = fuse(per_intruder, fusion or self.fusion) + self.space.rewards[mode] + self._margin
         codes, next_modes = self._choose(q[None, :], np.array([mode]), np.array([True]))
         return int(codes[0]), int(next_modes[0]), q

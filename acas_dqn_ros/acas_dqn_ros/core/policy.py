@@ -62,8 +62,15 @@ class QNetworkPolicy:
             x = np.concatenate([x, np.broadcast_to(tau, x.shape[:1]).astype(np.float32)[:, None]], axis=1)
         if x.shape[0] <= SMALL_BATCH:
             return self._small_batch_values(x)
+        out = np.empty((x.shape[0], self.output_space.n_outputs))
+        x = torch.as_tensor(x)
         with torch.inference_mode():
-            return self.network(torch.as_tensor(x)).numpy().astype(np.float64)
+            # in slices whose activations stay in cache: 50,000 states at once take 110 ms
+            # here, in slices of 4,096 59 ms, the same values (each row's sums do not depend
+            # on the other rows)
+            for lo in range(0, x.shape[0], LARGE_BATCH_SLICE):
+                out[lo:lo + LARGE_BATCH_SLICE] = self.network(x[lo:lo + LARGE_BATCH_SLICE]).numpy()
+        return out
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
         """The network's forward pass in numpy (`network.relu_mlp_forward`, the pass the exports
@@ -155,7 +162,8 @@ class BandedPolicy:
 
     def band_index(self, v_int_mps: np.ndarray) -> np.ndarray:
         """The band of each intruder speed (beyond the envelope: the nearest band)."""
-        v = np.nan_to_num(np.asarray(v_int_mps, dtype=np.float64), nan=0.0)
+        v = np.asarray(v_int_mps, dtype=np.float64)
+        v = np.where(np.isnan(v), 0.0, v)  # (np.nan_to_num costs ten times more in a cycle)
         index = np.minimum(np.searchsorted(self._upper_mps, v, side="left"), len(self.bands) - 1)
         lo, hi = self._main_range
         return np.where((v >= lo) & (v <= hi), self._main, index)
@@ -169,18 +177,27 @@ class BandedPolicy:
         band = self.band_index(states[:, V_INT])
         out = np.empty((len(states), self.output_space.n_outputs))
         tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), band.shape)
+        if len(band) and (band == band[0]).all():  # one band (an advisory cycle, mostly): no row split
+            return self._band_values(int(band[0]), states, tau)
         for i, policy in enumerate(self.bands):
             rows = np.flatnonzero(band == i)
             if len(rows) == 0:
                 continue
-            s = states[rows].copy()
-            s[:, V_INT] = np.clip(s[:, V_INT], *policy.model_config.intruder_speed_range_mps)
-            out[rows] = policy.values(s, None if tau is None else tau[rows]) if self.vertical else policy.values(s)
+            out[rows] = self._band_values(i, states[rows], None if tau is None else tau[rows])
         return out
+
+    def _band_values(self, i: int, states: np.ndarray, tau) -> np.ndarray:
+        policy = self.bands[i]
+        s = states.copy()
+        s[:, V_INT] = np.clip(s[:, V_INT], *policy.model_config.intruder_speed_range_mps)
+        return policy.values(s, tau) if self.vertical else policy.values(s)
 
 
 SMALL_BATCH = 256
 """Up to this many states a QNetworkPolicy evaluates in numpy (an advisory cycle), beyond in torch."""
+LARGE_BATCH_SLICE = 4096
+"""Rows per torch forward pass of a large batch (the evaluator's): activations of 4,096 x 128
+float32 (2 MB) stay in cache."""
 
 POLICY_VARIANTS = {"coherent": "coherent", "paper": "memoryless"}
 """Shipped variants and the output-space kind each one has: coherent (the default: the mode

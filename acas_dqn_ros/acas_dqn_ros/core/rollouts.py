@@ -69,7 +69,7 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
                 h, vz_own, vz_int = vertical
                 tau = advisor.tau_s(h[lo:hi, t], vz_own[lo:hi, t], vz_int[lo:hi, t])
                 sep_t, los_t = _separations(model, states, h[lo:hi, t], h[lo:hi, t + 1])
-            a, modes, _ = advisor.decide(states, modes, tau)
+            a, modes, _ = advisor.decide(states, modes, tau, with_q=False)
             intruder_bank = 0.0 if intruder_bank_deg is None else intruder_bank_deg[lo:hi, t]
             states, reward, r_sep, _ = model.transition(states, a, noise[0, lo:hi, t], noise[1, lo:hi, t],
                                                         noise[2, lo:hi, t], intruder_bank)
@@ -158,9 +158,9 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
             sep_t, los_t = _separations(model, states, h[:, t], h[:, t + 1])
             np.minimum(sep, sep_t, out=sep)
             np.minimum(los, los_t, out=los)
-        a, modes, _ = advisor.decide(states, modes, tau)
+        a, modes, _ = advisor.decide(states, modes, tau, with_q=False)
         if intruder_advisor is not None:
-            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes, tau_int)
+            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes, tau_int, with_q=False)
             int_actions[t] = a_int
             int_bank = model.true_bank_deg(a_int, intruder_normals[:, t])
         else:

@@ -81,7 +81,8 @@ def window_min_distance(x0, y0, dx, dy, h0, dh, limit_m: float) -> np.ndarray:
 
 def policy_tau_s(tau_s, tau_max_s: float) -> np.ndarray:
     """tau as a 3-D policy reads it: clipped to [0, tau_max_s] (callers drop intruders beyond)."""
-    return np.clip(np.nan_to_num(np.asarray(tau_s, dtype=np.float64), nan=0.0, posinf=tau_max_s), 0.0, tau_max_s)
+    tau = np.asarray(tau_s, dtype=np.float64)
+    return np.clip(np.where(np.isnan(tau), 0.0, tau), 0.0, tau_max_s)  # +inf clips to tau_max_s
 
 
 VERTICAL_KINDS = ("level", "random")

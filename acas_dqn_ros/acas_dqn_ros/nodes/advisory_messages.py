@@ -1,5 +1,7 @@
-"""The advisory node's messages: an AircraftState as the core's StateReport, a cycle's
-result as an Advisory."""
+"""The advisory node's messages as rosidl objects: an AircraftState as the core's StateReport,
+a cycle's result as an Advisory. The node itself reads and writes the same messages as CDR
+bytes (`acas_dqn_ros.wire`, for speed); these are the reference that module is tested against
+(tests/ros/test_wire.py), and what code holding message objects (bags, tests) uses."""
 from __future__ import annotations
 
 from acas_msgs_py.msg import Advisory, AircraftState, TrackStatus

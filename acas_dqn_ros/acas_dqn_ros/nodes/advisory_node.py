@@ -23,8 +23,8 @@ from ..core.policy import default_policy_path, envelope_band_paths, load_policy_
 from ..core.timing import PeriodClock
 from ..core.weights_file import WeightsFileError
 from ..qos import ADVISORY_QOS, DIAGNOSTICS_QOS, STATE_QOS
+from ..wire import advisory_bytes, read_state, read_state_array
 from .advisory_diagnostics import CycleRate, diagnostic_array, diagnostic_status
-from .advisory_messages import advisory_msg, report_of
 from .advisory_params import (
     RUNTIME_LIMITS,
     declare_advisory_params,
@@ -85,14 +85,15 @@ class AdvisoryAdapter:
             self.get_logger().warn(f"advisory_period_s {clock.period_s} s differs from the policy's dt {dt_s} s: "
                                    f"the policy was trained for {dt_s} s periods")
         self.cycle = AdvisoryCycle(advisor, clock, p.limits, p.initial_mode)
+        self._clock_handle = self.get_clock().handle
         self.policy_name = f"{p.policy_type}:{path.rsplit('/', 1)[-1]}" + "".join(
             f"+{b.rsplit('/', 1)[-1]}" for b in bands)
         self.pub = create_publisher(Advisory, topics.ADVISORY, ADVISORY_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._subscriptions_and_timers = [
-            self.create_subscription(AircraftState, topics.OWNSHIP_STATE, self._on_ownship, STATE_QOS),
-            self.create_subscription(AircraftState, topics.INTRUDER_STATES, self._on_intruder, STATE_QOS),
-            self.create_subscription(AircraftStateArray, topics.INTRUDER_ARRAY, self._on_array, STATE_QOS),
+            self.create_subscription(AircraftState, topics.OWNSHIP_STATE, self._on_ownship, STATE_QOS, raw=True),
+            self.create_subscription(AircraftState, topics.INTRUDER_STATES, self._on_intruder, STATE_QOS, raw=True),
+            self.create_subscription(AircraftStateArray, topics.INTRUDER_ARRAY, self._on_array, STATE_QOS, raw=True),
             # cycles normally run on the message that completes them; the timer catches max_wait_s
             self.create_timer(min(clock.period_s / 10.0, 0.05), self._try_cycle),
             # health on the wall clock, so it keeps coming while a sim clock stops
@@ -116,48 +117,56 @@ class AdvisoryAdapter:
             setattr(cycle.limits, name, float(value))
 
     # ------------------------------------------------------------------ input
-    # One clock reading per message: it stamps the acceptance checks and asks the cycle
-    # (reading the ROS clock is the largest per-message cost of a burst of states).
-    def _offer(self, msg, offer, now: float, ownship: bool = False) -> None:
+    # The state streams are taken raw and read by `wire` straight into the core's reports
+    # (rclpy's message objects cost most of the node's time over DDS). One clock reading per
+    # message: it stamps the acceptance checks and asks the cycle.
+    def _on_ownship(self, data: bytes) -> None:
+        now = self._now_s()
         try:
-            offer(report_of(msg), now)
+            self.cycle.offer_ownship(read_state(data), now)
         except Exception as exc:  # a malformed message must never take the node down
-            self.cycle.refuse(f"{'ownship' if ownship else 'intruder'}: unreadable state ({exc})", ownship=ownship)
-
-    def _on_ownship(self, msg: AircraftState) -> None:
-        now = now_s(self)
-        self._offer(msg, self.cycle.offer_ownship, now, ownship=True)
+            self.cycle.refuse(f"ownship: unreadable state ({exc})", ownship=True)
         self._try_cycle(now)
 
-    def _on_intruder(self, msg: AircraftState) -> None:
-        now = now_s(self)
-        self._offer(msg, self.cycle.offer_intruder, now)
+    def _on_intruder(self, data: bytes) -> None:
+        now = self._now_s()
+        try:
+            self.cycle.offer_intruder(read_state(data), now)
+        except Exception as exc:
+            self.cycle.refuse(f"intruder: unreadable state ({exc})", ownship=False)
         self._try_cycle(now)
 
-    def _on_array(self, msg: AircraftStateArray) -> None:
+    def _on_array(self, data: bytes) -> None:
         """All traffic in one message: each state taken as if it came alone (an unstamped
         one takes the array's stamp and frame), then the cycle tried once."""
-        now = now_s(self)
+        now = self._now_s()
         try:
-            for state in msg.states:
-                if state.header.stamp.sec == 0 and state.header.stamp.nanosec == 0:
-                    state.header.stamp = msg.header.stamp
-                    state.header.frame_id = state.header.frame_id or msg.header.frame_id
-                self._offer(state, self.cycle.offer_intruder, now)
+            reports = read_state_array(data)
         except Exception as exc:
             self.cycle.refuse(f"intruder array: unreadable ({exc})", ownship=False)
+            reports = []
+        for report in reports:
+            try:
+                self.cycle.offer_intruder(report, now)
+            except Exception as exc:
+                self.cycle.refuse(f"intruder: unreadable state ({exc})", ownship=False)
         self._try_cycle(now)
+
+    def _now_s(self) -> float:
+        # the clock's handle directly: Clock.now() builds a Time object per call
+        return self._clock_handle.get_now().nanoseconds * 1e-9
 
     # ------------------------------------------------------------------ output
     def _try_cycle(self, now: float | None = None) -> None:
         if self.active and self.cycle is not None:
-            result = self.cycle.step(now_s(self) if now is None else now)
+            result = self.cycle.step(self._now_s() if now is None else now)
             if result is not None:
                 self._publish(result)
 
     def _publish(self, result: CycleResult) -> None:
-        self.pub.publish(advisory_msg(result, self.params.limits.frame_id, self.policy_name,
-                                      self.cycle.advisor.fusion))
+        # written as CDR bytes (wire): the same Advisory on the topic, without building its object
+        self.pub.publish(advisory_bytes(result, self.params.limits.frame_id, self.policy_name,
+                                        self.cycle.advisor.fusion))
         self.rate.tick()
         if result.code != self.last_code or result.degraded != self.last_degraded:
             against = ", ".join(result.intruder_ids) or "none"

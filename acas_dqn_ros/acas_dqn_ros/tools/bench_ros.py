@@ -131,6 +131,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
 
     from ..common import s_to_stamp, stop_process
     from ..qos import ADVISORY_SUB_QOS, STATE_QOS
+    from ..wire import read_advisory, read_advisory_stamp_s
 
     periods = PeriodClock(period_s)
 
@@ -150,13 +151,16 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     lat: list[float] = []
     valid = [0]
 
-    def on_adv(msg: Advisory) -> None:
-        key = periods.index_at(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+    def on_adv(data: bytes) -> None:
+        # raw: the sample is the advisory's arrival, before any deserialization of the
+        # benchmark's own (an Advisory with 20 tracks costs rclpy's Python about 0.2 ms)
+        arrived = time.perf_counter()
+        key = periods.index_at(read_advisory_stamp_s(data))
         if key in sent:
-            lat.append(time.perf_counter() - sent.pop(key))
-            valid[0] += bool(msg.valid)
+            lat.append(arrived - sent.pop(key))
+            valid[0] += bool(read_advisory(data)["valid"])
 
-    node.create_subscription(Advisory, topics.ADVISORY, on_adv, ADVISORY_SUB_QOS)
+    node.create_subscription(Advisory, topics.ADVISORY, on_adv, ADVISORY_SUB_QOS, raw=True)
     # one executor for the whole run: rclpy.spin_once(node) would rebuild one per call and add
     # that overhead to every latency sample
     bench_executor = rclpy.executors.SingleThreadedExecutor()
@@ -176,7 +180,7 @@ def latency(n_intruders: int, cycles: int, period_s: float, executor: str = "eve
     xy = rng.uniform(-2500, 2500, (n_intruders, 2))
     hd = rng.uniform(-math.pi, math.pi, n_intruders)
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 180
         while node.count_subscribers(topics.OWNSHIP_STATE) == 0 or node.count_publishers(topics.ADVISORY) == 0:
             spin_once(timeout_sec=0.05)
             if time.monotonic() > deadline:
