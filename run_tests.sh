@@ -11,5 +11,5 @@ fi
 export PATH="$PWD/.venv/bin:$PATH"  # as an activated venv: ros2-run executables use /usr/bin/env python3
 # Two workers (pytest-xdist; ACAS_TEST_WORKERS=0 runs in one process), each in a ROS domain of
 # its own; a file's tests stay on one worker, except the files of independent long tests
-# (tests/conftest.py: SPREAD_FILES).
-exec .venv/bin/python -m pytest -n "${ACAS_TEST_WORKERS:-2}" --dist loadgroup "$@"
+# (tests/conftest.py: SPREAD_FILES and its scheduler).
+exec .venv/bin/python -m pytest -n "${ACAS_TEST_WORKERS:-2}" --dist loadscope "$@"

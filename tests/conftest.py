@@ -36,13 +36,18 @@ def pytest_runtest_setup(item):
 
 SPREAD_FILES = {"test_encounters.py", "test_ros2_cli.py", "test_sweep.py"}
 """Files of independent long tests (each its own graph or study, no module fixtures): parallel
-workers share their tests out one by one. Every other file stays on one worker as a whole, so
+workers share their tests out one by one. Every other file goes to one worker as a whole, so
 its module fixtures (a colcon workspace, a running graph) are made once."""
 
 
-def pytest_collection_modifyitems(config, items):
-    import pytest
+def pytest_xdist_make_scheduler(config, log):
+    """Parallel runs (./run_tests.sh): a file to one worker, a SPREAD_FILES test to any. (Not
+    xdist's loadgroup: with pytest 9 its group marks no longer reach the scheduler.)"""
+    from xdist.scheduler import LoadScopeScheduling
 
-    for item in items:
-        if item.path.name not in SPREAD_FILES:
-            item.add_marker(pytest.mark.xdist_group(str(item.path.relative_to(REPO_ROOT))))
+    class FileOrTestScheduling(LoadScopeScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            path = nodeid.split("::", 1)[0]
+            return nodeid if path.rsplit("/", 1)[-1] in SPREAD_FILES else path
+
+    return FileOrTestScheduling(config, log)
