@@ -9,7 +9,7 @@ one() {
   rm -rf clone$i
   git clone -q "$REPO" clone$i
   ( cd clone$i && git log --oneline -1 && ./setup.sh --install-only --ros2-cli "$ROS2_CLI" >setup.log 2>&1 ) > run$i.log 2>&1
-  ( cd clone$i && ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ACAS_TEST_DOMAIN_ID=$((40+i)) ACAS_REQUIRE_ROS2_CLI=1 timeout 1800 ./run_tests.sh tests/ros -q -p no:cacheprovider ) >> run$i.log 2>&1
+  ( cd clone$i && ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ACAS_TEST_DOMAIN_ID=$((40+3*i)) ACAS_TEST_WORKERS=0 ACAS_REQUIRE_ROS2_CLI=1 timeout 1800 ./run_tests.sh tests/ros -q -p no:cacheprovider ) >> run$i.log 2>&1
   echo "run $i rc=$? $(head -1 run$i.log | cut -c1-8) $(tail -1 run$i.log) $(date +%H:%M)" >> summary.txt
   mkdir -p keep$i && cp -r clone$i/setup.log keep$i/ 2>/dev/null
   rm -rf clone$i
