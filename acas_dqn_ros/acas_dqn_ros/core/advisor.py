@@ -302,8 +302,8 @@ class Advisor:
         # speeds just outside the envelope are answered as its edge (as the node clamps them)
         lo, hi = self.own_speed_mps
         v_own, v_int = states[:, V_OWN], states[:, V_INT]
-        if len(states) and (v_own.min() < lo or v_own.max() > hi or v_int.min() < self.intruder_speed_mps[0]
-                            or v_int.max() > self.intruder_speed_mps[1]):
+        i_lo, i_hi = self.intruder_speed_mps
+        if ((v_own < lo) | (v_own > hi) | (v_int < i_lo) | (v_int > i_hi)).any():  # a NaN row compares False
             states = states.copy()
             states[:, V_OWN] = np.clip(states[:, V_OWN], lo, hi)
             states[:, V_INT] = np.clip(states[:, V_INT], *self.intruder_speed_mps)
