@@ -291,7 +291,15 @@ def test_wrong_action_order_stops_the_node(start_node, tmp_path):
                                                 ("paper", "score_table_paper.npz")])
 def test_score_table_policy_runs_in_the_node(test_node, start_node, variant, file_name):
     rig = Rig(test_node, start_node, params={"policy_type": "table", "policy_variant": variant})
-    m = next(m for _, m in rig.advisories if m.valid)  # the first: decided in the initial mode
+    # The first valid advisory that used the intruder: decided in the initial mode (a valid one
+    # before it, on a loaded machine a cycle that timed out before the intruder's first state
+    # arrived, had no intruder, which resets the mode).
+    def used_the_intruder(m) -> bool:
+        return m.valid and len(m.intruder_ids) > 0
+
+    assert test_node.spin_until(lambda: any(used_the_intruder(m) for _, m in rig.advisories), 20.0), \
+        rig.proc.output()[-3000:]
+    m = next(m for _, m in rig.advisories if used_the_intruder(m))
     assert m.policy == f"table:{file_name}" + (SHIPPED_BANDS if variant == "coherent" else ""), m.policy
     q = np.array(m.q_values, dtype=np.float64)
     assert np.isfinite(q).all() and q.shape == (6,) and m.code == int(np.argmax(q))
@@ -311,9 +319,16 @@ def test_score_table_policy_runs_in_the_node(test_node, start_node, variant, fil
 
 
 def test_a_restarted_node_starts_from_its_stated_mode(test_node, start_node):
-    rig = Rig(test_node, start_node, params={"initial_mode": "LEFT_10"})
+    rig = Rig(test_node, start_node, params={"initial_mode": "LEFT_10"}, feed_ownship=False)
     assert "starting in mode LEFT_10" in rig.proc.output()
+    # the intruder is held before the ownship is heard: a valid cycle without it (its first
+    # state late on a loaded machine) would rightly reset the mode, and the test would not
+    # see the stated one
+    assert test_node.spin_until(lambda: any(len(m.tracks) for _, m in rig.advisories), 20.0), rig.proc.output()
+    rig.feed_ownship = True
+    assert test_node.spin_until(lambda: any(m.valid for _, m in rig.advisories), 20.0), rig.proc.output()
     first = next(m for _, m in rig.advisories if m.valid)
+    assert len(first.intruder_ids) == 1
     assert first.mode == NEXT_MODE[mode_by_name("LEFT_10"), first.code], (first.code, first.mode_name)
 
 
