@@ -19,6 +19,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from . import dds_shm, topics
+from .core.timing import sec_nanosec
 from .core.world import Kinematics
 
 ADVISORY_LISTENERS = ("ownship_dynamics", "encounter_monitor")
@@ -106,9 +107,7 @@ def stamp_to_s(stamp) -> float:
 
 
 def s_to_stamp(t_s: float, stamp) -> None:
-    sec = math.floor(t_s)
-    stamp.sec = int(sec)
-    stamp.nanosec = min(int(round((t_s - sec) * 1e9)), 999_999_999)
+    stamp.sec, stamp.nanosec = sec_nanosec(t_s)
 
 
 def fill_state_msg(msg, kin: Kinematics, aircraft_id: str, frame_id: str, bank_deg: float = 0.0):
@@ -127,7 +126,9 @@ def fill_state_msg(msg, kin: Kinematics, aircraft_id: str, frame_id: str, bank_d
 
 
 def now_s(node: Node) -> float:
-    return node.get_clock().now().nanoseconds * 1e-9
+    # through the clock's handle: Clock.now() builds a Time object per call, the largest
+    # per-message cost of a burst of states in the advisory node
+    return node.get_clock().handle.get_now().nanoseconds * 1e-9
 
 
 EXECUTOR_KINDS = ("events", "single_threaded")

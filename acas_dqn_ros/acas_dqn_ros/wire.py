@@ -23,6 +23,7 @@ import struct
 
 from .core.advisor import MODE_NAMES, MODE_SENSE
 from .core.cycle import CycleResult, StateReport
+from .core.timing import sec_nanosec
 from .core.world import alert_bank
 
 HEADER_LE = b"\x00\x01\x00\x00"
@@ -158,9 +159,7 @@ def advisory_bytes(result: CycleResult, frame_id: str, policy: str, fusion: str)
     """The Advisory of a cycle's result, serialized (little-endian CDR): the message that
     `nodes.advisory_messages.advisory_msg` builds, field for field."""
     out = bytearray(HEADER_LE)
-    t_s = result.t_s
-    sec = math.floor(t_s)
-    out += _LE.stamp.pack(int(sec), min(int(round((t_s - sec) * 1e9)), 999_999_999))
+    out += _LE.stamp.pack(*sec_nanosec(result.t_s))
     _put_string(out, frame_id)
     out.append(int(result.code))
     _pad(out, 8)

@@ -20,8 +20,8 @@ from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray  # noqa
 
 from acas_dqn_ros import wire  # noqa: E402
 from acas_dqn_ros.core.advisor import MODE_NAMES  # noqa: E402
-from acas_dqn_ros.core.cycle import CycleResult, TrackStatus  # noqa: E402
-from acas_dqn_ros.nodes.advisory_messages import advisory_msg, report_of  # noqa: E402
+from acas_dqn_ros.core.cycle import CycleResult, StateReport, TrackStatus  # noqa: E402
+from acas_dqn_ros.nodes.advisory_messages import advisory_msg  # noqa: E402
 
 TEXT = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12)
 FLOAT = st.floats(allow_nan=True, allow_infinity=True)
@@ -47,6 +47,13 @@ def state_msg(aircraft_id, frame_id, sec, nanosec, values, altitude_unknown) -> 
 
 STATES = st.builds(state_msg, TEXT, TEXT, st.integers(-2**31, 2**31 - 1), st.integers(0, 999_999_999),
                    st.lists(FLOAT, min_size=7, max_size=7), st.booleans())
+
+
+def report_of(msg: AircraftState) -> StateReport:
+    """What an AircraftState message says, as the core's report (the mapping `wire` must make)."""
+    return StateReport(msg.aircraft_id, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, msg.header.frame_id,
+                       msg.position.x, msg.position.y, msg.heading_rad, msg.ground_speed_mps, msg.position.z,
+                       msg.vertical_speed_mps, bool(msg.altitude_unknown))
 
 
 def assert_report_is(report, msg: AircraftState) -> None:

@@ -20,6 +20,12 @@ EPS_S = 1e-6
 carried in whole nanoseconds, land within this of the boundary they mean."""
 
 
+def sec_nanosec(t_s: float) -> tuple[int, int]:
+    """A time in seconds as a ROS stamp's (sec, nanosec): nanoseconds rounded, never 1e9."""
+    sec = math.floor(t_s)
+    return int(sec), min(int(round((t_s - sec) * 1e9)), 999_999_999)
+
+
 @dataclass(frozen=True)
 class PeriodClock:
     """Boundaries at k * period_s on the clock (k an integer)."""

@@ -1,21 +1,14 @@
-"""The advisory node's messages as rosidl objects: an AircraftState as the core's StateReport,
-a cycle's result as an Advisory. The node itself reads and writes the same messages as CDR
-bytes (`acas_dqn_ros.wire`, for speed); these are the reference that module is tested against
-(tests/ros/test_wire.py), and what code holding message objects (bags, tests) uses."""
+"""A cycle's result as an Advisory message object. The node itself publishes the same message
+as CDR bytes (`acas_dqn_ros.wire.advisory_bytes`, for speed); this is the reference that is
+tested against (tests/ros/test_wire.py), and what code holding message objects (bags) uses."""
 from __future__ import annotations
 
-from acas_msgs_py.msg import Advisory, AircraftState, TrackStatus
+from acas_msgs_py.msg import Advisory, TrackStatus
 
-from ..common import s_to_stamp, stamp_to_s
+from ..common import s_to_stamp
 from ..core.advisor import MODE_NAMES, MODE_SENSE
-from ..core.cycle import CycleResult, StateReport
+from ..core.cycle import CycleResult
 from ..core.world import alert_bank
-
-
-def report_of(msg: AircraftState) -> StateReport:
-    return StateReport(msg.aircraft_id, stamp_to_s(msg.header.stamp), msg.header.frame_id, msg.position.x,
-                       msg.position.y, msg.heading_rad, msg.ground_speed_mps, msg.position.z, msg.vertical_speed_mps,
-                       bool(msg.altitude_unknown))
 
 
 def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -> Advisory:

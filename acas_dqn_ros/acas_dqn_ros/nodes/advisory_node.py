@@ -85,7 +85,6 @@ class AdvisoryAdapter:
             self.get_logger().warn(f"advisory_period_s {clock.period_s} s differs from the policy's dt {dt_s} s: "
                                    f"the policy was trained for {dt_s} s periods")
         self.cycle = AdvisoryCycle(advisor, clock, p.limits, p.initial_mode)
-        self._clock_handle = self.get_clock().handle
         self.policy_name = f"{p.policy_type}:{path.rsplit('/', 1)[-1]}" + "".join(
             f"+{b.rsplit('/', 1)[-1]}" for b in bands)
         self.pub = create_publisher(Advisory, topics.ADVISORY, ADVISORY_QOS)
@@ -121,7 +120,7 @@ class AdvisoryAdapter:
     # (rclpy's message objects cost most of the node's time over DDS). One clock reading per
     # message: it stamps the acceptance checks and asks the cycle.
     def _on_ownship(self, data: bytes) -> None:
-        now = self._now_s()
+        now = now_s(self)
         try:
             self.cycle.offer_ownship(read_state(data), now)
         except Exception as exc:  # a malformed message must never take the node down
@@ -129,7 +128,7 @@ class AdvisoryAdapter:
         self._try_cycle(now)
 
     def _on_intruder(self, data: bytes) -> None:
-        now = self._now_s()
+        now = now_s(self)
         try:
             self.cycle.offer_intruder(read_state(data), now)
         except Exception as exc:
@@ -139,7 +138,7 @@ class AdvisoryAdapter:
     def _on_array(self, data: bytes) -> None:
         """All traffic in one message: each state taken as if it came alone (an unstamped
         one takes the array's stamp and frame), then the cycle tried once."""
-        now = self._now_s()
+        now = now_s(self)
         try:
             reports = read_state_array(data)
         except Exception as exc:
@@ -152,14 +151,10 @@ class AdvisoryAdapter:
                 self.cycle.refuse(f"intruder: unreadable state ({exc})", ownship=False)
         self._try_cycle(now)
 
-    def _now_s(self) -> float:
-        # the clock's handle directly: Clock.now() builds a Time object per call
-        return self._clock_handle.get_now().nanoseconds * 1e-9
-
     # ------------------------------------------------------------------ output
     def _try_cycle(self, now: float | None = None) -> None:
         if self.active and self.cycle is not None:
-            result = self.cycle.step(self._now_s() if now is None else now)
+            result = self.cycle.step(now_s(self) if now is None else now)
             if result is not None:
                 self._publish(result)
 
