@@ -17,6 +17,16 @@ from .actions import COC, NUM_ACTIONS, STATE_DIM, V_INT
 from .advisor import OutputSpace, output_space, output_space_from_metadata
 from .weights_file import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
+from .shipped import (  # noqa: F401  (re-exported: the names of the shipped policies)
+    ENVELOPE_BANDS,
+    POLICY_TYPES,
+    POLICY_VARIANTS,
+    SHIPPED_TABLES,
+    SHIPPED_WEIGHTS,
+    _weights_dir,
+    default_table_path,
+    default_weights_path,
+)
 from .network import QNetwork, normalize_states, relu_mlp_forward
 from .vertical import policy_tau_s
 
@@ -198,38 +208,6 @@ SMALL_BATCH = 256
 LARGE_BATCH_SLICE = 4096
 """Rows per torch forward pass of a large batch (the evaluator's): activations of 4,096 x 128
 float32 (2 MB) stay in cache."""
-
-POLICY_VARIANTS = {"coherent": "coherent", "paper": "memoryless"}
-"""Shipped variants and the output-space kind each one has: coherent (the default: the mode
-is part of the state) and paper (the paper's MDP, whose policy has no memory: the kind the
-policy files record is "memoryless"). Files, presets, flags and result folders are named by
-the variant: acas_dqn_<variant>.pt, score_table_<variant>.npz, config/train/<variant>.yaml."""
-SHIPPED_WEIGHTS = {variant: f"acas_dqn_{variant}.pt" for variant in POLICY_VARIANTS}
-ENVELOPE_BANDS = {"coherent": ("coherent_slow", "coherent_fast")}
-"""The band tables that widen a variant's envelope (issue 26): each answers the intruders of its
-speed band beside the variant's own policy (BandedPolicy): slow (0-10 m/s) and fast (20-80 m/s)
-traffic around the coherent policy's 10-20 m/s."""
-SHIPPED_TABLES = {name: f"score_table_{name}.npz"
-                  for name in list(POLICY_VARIANTS) + [b for bands in ENVELOPE_BANDS.values() for b in bands]}
-"""Score-table files by name: each variant's, and each envelope band's."""
-
-
-def _weights_dir() -> Path:
-    return Path(__file__).resolve().parent.parent / "weights"
-
-
-def default_weights_path(variant: str = "coherent") -> Path:
-    """The shipped network of a variant (config/train/coherent.yaml or config/train/paper.yaml)."""
-    return _weights_dir() / SHIPPED_WEIGHTS[variant]
-
-
-POLICY_TYPES = ("dqn", "table")
-
-
-def default_table_path(variant: str = "coherent") -> Path:
-    """The shipped score table of a variant (config/table/coherent.yaml or config/table/paper.yaml)."""
-    return _weights_dir() / SHIPPED_TABLES[variant]
-
 
 TABLES_MADE_ON_DEMAND = {"coherent": "config/table/coherent.yaml", "coherent_slow": "config/table/coherent_slow.yaml",
                          "coherent_fast": "config/table/coherent_fast.yaml"}

@@ -340,12 +340,20 @@ def table_metadata(grid_config: TableGridConfig, model_config: EncounterModelCon
     return meta
 
 
+COMPRESS_UP_TO_BYTES = 16 * 2**20
+"""Tables up to this size are stored compressed (the tracked paper table: 6.7 MB, 2.9 MB on
+disk); larger ones, made on each machine and never tracked (the coherent table and the
+envelope bands, 56-144 MB), are stored as they are: unzipping the fast band took 0.85 s of
+every advisory node's start, reading it as stored takes 0.1 s."""
+
+
 def save_table(path: str | os.PathLike, q_values: np.ndarray, grid_config: TableGridConfig,
                model_config: EncounterModelConfig, quantize: bool = True, **extra: Any) -> Path:
-    """Write one compressed .npz: the Q-values and a JSON metadata record, atomically.
+    """Write one .npz: the Q-values and a JSON metadata record, atomically; compressed up to
+    COMPRESS_UP_TO_BYTES.
 
     quantize stores Q as uint16 codes on the table's own [min, max] (step about 2e-5 for
-    the paper's reward), half the bytes of float32 before compression.
+    the paper's reward), half the bytes of float32.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -362,8 +370,9 @@ def save_table(path: str | os.PathLike, q_values: np.ndarray, grid_config: Table
         meta["storage"] = {"dtype": "float32"}
     arrays["metadata_json"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
     tmp = path.with_name(path.name + ".tmp")
+    write = np.savez_compressed if sum(a.nbytes for a in arrays.values()) <= COMPRESS_UP_TO_BYTES else np.savez
     with open(tmp, "wb") as fh:
-        np.savez_compressed(fh, **arrays)
+        write(fh, **arrays)
     os.replace(tmp, path)
     return path
 

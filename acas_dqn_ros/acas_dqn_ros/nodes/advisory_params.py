@@ -15,7 +15,7 @@ from ..core.advisor import (
     mode_by_name,
 )
 from ..core.cycle import CycleLimits
-from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
+from ..core.shipped import POLICY_TYPES, POLICY_VARIANTS
 
 RUNTIME_LIMITS = ("max_state_age_s", "max_wait_s", "coast_limit_s", "intruder_timeout_s", "proximity_range_m",
                   "proximity_vertical_m")

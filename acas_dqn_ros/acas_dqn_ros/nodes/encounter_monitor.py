@@ -45,6 +45,9 @@ from ..qos import ADVISORY_SUB_QOS, MARKER_QOS, STATE_QOS, STATUS_QOS
 FALLBACK_QUIET_S = 2.0
 """Wall time without any aircraft state after which an encounter past its end is ended
 anyway (a stream that stopped before its end)."""
+UNHEARD_INTRUDERS_WAIT_S = 5.0
+"""Wall time an ownship past the end waits for the first state of an intruder stream not heard
+at all (its discovery can lag on a loaded machine), before the encounter ends without one."""
 
 
 class EncounterMonitor(Node):
@@ -101,6 +104,7 @@ class EncounterMonitor(Node):
         self.advisories: list[dict] = []
         self.finished = False
         self.last_state_monotonic_s = time.monotonic()
+        self.own_past_end_monotonic_s: float | None = None  # wall time of the ownship's first state past the end
         self.done = False  # run_node stops spinning once set
         self.last_marker_s = -math.inf
         self.last_status: EncounterStatus | None = None
@@ -154,8 +158,13 @@ class EncounterMonitor(Node):
         states of the last period are in (streams arrive in their own order; the timer's
         fallback ends it if one never comes)."""
         end_s = self.start_s + self.duration_s
-        if (not self.finished and self.duration_s > 0 and self.own is not None and self.own.t_s > end_s + 1e-9
-                and all(k.t_s > end_s + 1e-9 for k in self.intruders.values())):
+        if self.finished or self.duration_s <= 0 or self.own is None or self.own.t_s <= end_s + 1e-9:
+            return
+        if self.own_past_end_monotonic_s is None:
+            self.own_past_end_monotonic_s = time.monotonic()
+        # no intruder heard yet: its stream may only be late (discovery on a loaded machine);
+        # the timer ends the encounter if it stays silent for UNHEARD_INTRUDERS_WAIT_S
+        if self.intruders and all(k.t_s > end_s + 1e-9 for k in self.intruders.values()):
             self.finish()
 
     def _on_own(self, msg: AircraftState) -> None:
@@ -249,9 +258,14 @@ class EncounterMonitor(Node):
         alone: a monitor behind on a loaded machine still has the last periods' states in its
         queue when the clock passes the end (at 20x, 2 s of sim time are 0.1 s), and finishing
         then left the closest approach of a head-on encounter unmeasured."""
-        if (not self.finished and self.duration_s > 0 and now_s(self) >= self.start_s + self.duration_s + 2.0
+        if self.finished or self.duration_s <= 0:
+            return
+        if (now_s(self) >= self.start_s + self.duration_s + 2.0
                 and time.monotonic() - self.last_state_monotonic_s >= FALLBACK_QUIET_S):
             self.finish()
+        elif (not self.intruders and self.own_past_end_monotonic_s is not None
+              and time.monotonic() - self.own_past_end_monotonic_s >= UNHEARD_INTRUDERS_WAIT_S):
+            self.finish()  # an encounter without a single intruder state, the ownship past its end
 
     def _overall(self) -> SeparationFigures:
         out = SeparationFigures()

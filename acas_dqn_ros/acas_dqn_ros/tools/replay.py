@@ -20,7 +20,7 @@ from pathlib import Path
 
 from .. import topics
 from ..core.cycle import CycleLimits
-from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
+from ..core.shipped import POLICY_TYPES, POLICY_VARIANTS
 
 
 def replay(bag: Path, weights: str = "", policy_type: str = "dqn", policy_variant: str = "coherent",

@@ -22,7 +22,7 @@ import yaml
 
 from .. import topics
 from ..core.advisor import FUSION_MODES
-from ..core.policy import POLICY_TYPES, POLICY_VARIANTS
+from ..core.shipped import POLICY_TYPES, POLICY_VARIANTS
 from ..core.timing import DEFAULT_ENCOUNTER_START_S, PeriodClock
 from ..core.traffic import SIM_REFERENCE
 
