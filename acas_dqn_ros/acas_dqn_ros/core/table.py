@@ -155,8 +155,12 @@ class UniformGrid:
         self.steps = (self.highs - self.lows) / (self.counts - 1)
         self.strides = np.array([int(np.prod(self.counts[d + 1:])) for d in range(self.ndim)], dtype=np.int64)
         bits = (np.arange(2 ** self.ndim)[:, None] >> np.arange(self.ndim)[::-1]) & 1
-        self._corner_bits = bits.astype(bool)  # (2^D, D), corner c takes the upper node on axis d
+        self._corner_bits = bits  # (2^D, D), corner c takes the upper node (1) on axis d
         self._corner_offsets = (bits * self.strides).sum(axis=1)
+        self._axis_index = np.arange(self.ndim)[None, :]
+        self._warped = [(d, w) for d, w in enumerate(self.warps) if w is not None]
+        self._u_max = (self.counts - 1).astype(np.float64)
+        self._lower_max = self.counts - 2
 
     @property
     def ndim(self) -> int:
@@ -197,21 +201,18 @@ class UniformGrid:
         Points outside the box are clamped onto it; non-finite coordinates count as the
         box's low corner (callers flag such states themselves).
         """
-        points = np.asarray(points, dtype=np.float64).reshape(-1, self.ndim)
-        if any(w is not None for w in self.warps):
-            points = np.stack([points[:, d] if w is None else w.forward(points[:, d])
-                               for d, w in enumerate(self.warps)], axis=1)
-        u = np.nan_to_num((points - self.lows) / self.steps, nan=0.0, posinf=0.0, neginf=0.0)
-        u = np.clip(u, 0.0, (self.counts - 1).astype(np.float64))
-        lower = np.minimum(np.floor(u).astype(np.int64), self.counts - 2)
+        # (an advisory cycle looks up a few states: the cost is numpy calls, so few of them)
+        points = np.array(points, dtype=np.float64).reshape(-1, self.ndim)
+        for d, warp in self._warped:
+            points[:, d] = warp.forward(points[:, d])
+        u = (points - self.lows) / self.steps
+        u = np.clip(np.where(np.isfinite(u), u, 0.0), 0.0, self._u_max)
+        lower = np.minimum(u.astype(np.int64), self._lower_max)  # u >= 0: truncation is floor
         frac = u - lower
-        base = lower @ self.strides
-        index = base[:, None] + self._corner_offsets[None, :]
-        # weight of corner c: product over axes of frac (upper node) or 1 - frac (lower node)
-        weight = np.ones(index.shape, dtype=np.float64)
-        for d in range(self.ndim):
-            f = frac[:, d:d + 1]
-            weight *= np.where(self._corner_bits[None, :, d], f, 1.0 - f)
+        index = (lower @ self.strides)[:, None] + self._corner_offsets[None, :]
+        # weight of corner c: product over axes, in axis order, of frac (upper node) or 1 - frac
+        sides = np.stack((1.0 - frac, frac), axis=-1)  # (M, D, 2)
+        weight = sides[:, self._axis_index, self._corner_bits].prod(axis=-1)
         return index, weight
 
     def interpolate(self, values: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -325,8 +326,8 @@ class ScoreTable:
         step = self.tau_layers_s[1] - self.tau_layers_s[0]
         lower = np.minimum((tau / step).astype(np.int64), len(self.tau_layers_s) - 2)
         frac = (tau - self.tau_layers_s[lower]) / step
-        lo = (self._gather(lower[:, None], index) * weight[..., None]).sum(axis=1)
-        hi = (self._gather(lower[:, None] + 1, index) * weight[..., None]).sum(axis=1)
+        both = self._gather(np.stack((lower, lower + 1))[:, :, None], index[None])  # (2, M, 2^D, n_out)
+        lo, hi = (both * weight[None, ..., None]).sum(axis=2)
         return (lo + frac[:, None] * (hi - lo)).astype(np.float64)
 
 
