@@ -431,7 +431,9 @@ def test_all_traffic_in_one_array_message(test_node, start_node):
 
     test_node.create_timer(0.05, feed_array)
     # the first valid advisory once the node hears both streams: every intruder of the array in it
-    first_valid = rig.first(lambda m: m.valid, since_s=rig.now_s())
+    # (a loaded machine can run a valid cycle on the ownship alone before the array's first
+    # message is in: no track yet, so it waits for the first cycle that has tracks)
+    first_valid = rig.first(lambda m: m.valid and len(m.tracks) > 0, since_s=rig.now_s())
     assert list(first_valid.intruder_ids) == ["intruder_a", "intruder_b", "intruder_c"], first_valid
     bad["value"] = True  # a bad state in the array: its track is listed, the advisory stays valid
     listed = rig.first(lambda m: "intruder_bad" in {t.aircraft_id for t in m.tracks}, since_s=rig.now_s() + PERIOD_S)
