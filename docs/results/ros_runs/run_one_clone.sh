@@ -17,6 +17,6 @@ for i in $(seq 1 "$RUNS"); do
   ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ACAS_TEST_DOMAIN_ID=$((40 + 3 * i)) ACAS_REQUIRE_ROS2_CLI=1 \
     timeout 1800 ./run_tests.sh tests/ros -q -p no:cacheprovider > ../run$i.log 2>&1
   rc=$?
-  echo "run $i rc=$rc $(tail -1 ../run$i.log) $(( $(date +%s) - start )) s, /dev/shm fastrtps files: $(ls /dev/shm | grep -c fastrtps) $(date +%H:%M)" >> ../summary.txt
+  echo "run $i rc=$rc $(tail -1 ../run$i.log) $(( $(date +%s) - start )) s, participant segments in /dev/shm: $(ls /dev/shm | grep fastrtps | grep -vc port) $(date +%H:%M)" >> ../summary.txt
 done
 echo done >> ../summary.txt
