@@ -87,14 +87,21 @@ def test_noise_free_head_on_reference_matches_straight_line_geometry():
     assert result.advisories == [COC] * 20
 
 
-def test_vectorized_relative_states_match_the_single_ones():
-    rng = np.random.default_rng(5)
-    own = Kinematics(10.0, 120.0, -40.0, 0.7, 14.0)
-    intruders = [Kinematics(10.0 - rng.uniform(0, 1), *rng.uniform(-2000, 2000, 2), rng.uniform(-3, 3),
-                            rng.uniform(10, 20)) for _ in range(20)]
+@pytest.mark.parametrize("seed", range(4))
+def test_the_cycles_relative_states_are_the_single_ones_bit_for_bit(seed):
+    # decision_inputs_at computes in scalar Python what model.relative_state computes in numpy:
+    # the node and the scenario runner must see the very same states
+    rng = np.random.default_rng(seed)
+    own = Kinematics(10.0, *rng.uniform(-5000, 5000, 2), rng.uniform(-10, 10), rng.uniform(0, 90))
+    intruders = [Kinematics(10.0 - rng.uniform(0, 2), *rng.uniform(-1e5, 1e5, 2), rng.uniform(-10, 10),
+                            rng.uniform(0, 90)) for _ in range(300)]
+    intruders += [Kinematics(10.4, own.x_m, own.y_m, own.heading_rad + 2 * math.pi, 15.0),  # on top, same heading
+                  Kinematics(10.4, own.x_m + 1.0, own.y_m, math.pi, 15.0), Kinematics(10.4, own.x_m, own.y_m - 1.0, -math.pi, 0.0),
+                  Kinematics(10.0, 0.0, 0.0, math.nan, 15.0), Kinematics(10.0, 0.0, 0.0, math.inf, 15.0)]
     got = relative_states_at(own, intruders, 10.4)
-    for row, intruder in zip(got, intruders):
-        np.testing.assert_allclose(row, relative_to(own.at(10.4), intruder.at(10.4)), rtol=0, atol=1e-9)
+    with np.errstate(invalid="ignore"):  # the inf heading
+        want = np.stack([relative_to(own.at(10.4), intruder.at(10.4)) for intruder in intruders])
+    np.testing.assert_array_equal(got, want)
 
 
 @pytest.mark.parametrize("own_known", [True, False])
@@ -107,7 +114,7 @@ def test_vectorized_vertical_inputs_match_the_single_ones(own_known):
     for k, intruder in enumerate(intruders):
         both = intruder.altitude_known and own_known
         want = intruder.at(10.4).z_m - own.at(10.4).z_m if both else np.nan
-        np.testing.assert_allclose(h[k], want, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(h[k], want)
         assert vz_int[k] == (intruder.vz_mps if intruder.altitude_known else 0.0)
         assert vz_own[k] == (-1.5 if own_known else 0.0)
 

@@ -30,8 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .actions import ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, RANGE, STATE_DIM, STRAIGHT, TURN_SENSE, V_INT, V_OWN
+from .vertical import vertical_tau_one_s, vertical_tau_s
 
 SENSE_NONE, SENSE_LEFT, SENSE_RIGHT = 0, 1, -1
+SCALAR_TAU_UP_TO = 64
+"""Up to this many intruders Advisor.tau_s computes tau per element in Python (an advisory cycle)."""
 SENSE_NAMES = {SENSE_NONE: "none", SENSE_LEFT: "left", SENSE_RIGHT: "right"}
 
 MODES: tuple[tuple[int, int], ...] = (
@@ -244,8 +247,9 @@ class Advisor:
         self.own_speed_mps = mc.own_speed_range_mps
         self.intruder_speed_mps = mc.intruder_speed_range_mps
         self.accepted_intruder_speed_mps = mc.accepted_speed_range("intruder")
-        self._range_of = getattr(policy, "range_max_m_of", None)
-        """A banded policy's modelled range per intruder (its band's)."""
+        self._band_of = getattr(policy, "band_index", None)
+        """A banded policy's band per intruder speed (each band has its own modelled range)."""
+        self._band_range_m = getattr(policy, "band_range_max_m", None)
         self.coc_margin = DEFAULT_COC_MARGIN[self.space.kind] if coc_margin is None else float(coc_margin)
         if not self.coc_margin >= 0:
             raise ValueError(f"coc_margin must be >= 0 (got {coc_margin})")
@@ -276,37 +280,46 @@ class Advisor:
         vertical input: every intruder is co-altitude to it)."""
         if not self.vertical:
             return None
-        from .vertical import vertical_tau_s
-
-        return vertical_tau_s(h_m, vz_own_mps, vz_int_mps, self.model_config.vertical_threshold_m)
+        threshold_m = self.model_config.vertical_threshold_m
+        if isinstance(h_m, np.ndarray) and h_m.ndim == 1 and len(h_m) <= SCALAR_TAU_UP_TO:
+            # a cycle's few intruders: per element in Python, the same values (vertical_tau_one_s)
+            vz_own = np.broadcast_to(vz_own_mps, h_m.shape).tolist()
+            vz_int = np.broadcast_to(vz_int_mps, h_m.shape).tolist()
+            return np.array([vertical_tau_one_s(h, vo, vi, threshold_m)
+                             for h, vo, vi in zip(h_m.tolist(), vz_own, vz_int)], dtype=np.float64)
+        return vertical_tau_s(h_m, vz_own_mps, vz_int_mps, threshold_m)
 
     def threat(self, states: np.ndarray, tau_s=None) -> np.ndarray:
         """Which intruders the policy answers: inside the modelled range, at a speed it accepts
         (its envelope and the node's default tolerance: a faster or slower track is one the node
         does not use), and for a 3-D policy within its vertical horizon (tau None: co-altitude,
         every intruder)."""
-        states = np.asarray(states)
+        return self._threat(np.asarray(states), tau_s)[0]
+
+    def _threat(self, states: np.ndarray, tau_s):
+        """(threat (N,), the band of each intruder for a banded policy, else None)."""
         lo, hi = self.accepted_intruder_speed_mps
-        range_max = self._range_of(states) if self._range_of is not None else self.range_max_m
-        inside = (states[:, RANGE] <= range_max) & (states[:, V_INT] >= lo) & (states[:, V_INT] <= hi)
+        v_int = states[:, V_INT]
+        band = None if self._band_of is None else self._band_of(v_int)
+        range_max = self.range_max_m if band is None else self._band_range_m[band]
+        inside = (states[:, RANGE] <= range_max) & (v_int >= lo) & (v_int <= hi)
         if self.vertical and tau_s is not None:
             tau = np.asarray(tau_s, dtype=np.float64)
-            inside = inside & ((tau <= self.model_config.tau_max_s) | np.isnan(tau))  # NaN: co-altitude
-        return inside
+            inside &= (tau <= self.model_config.tau_max_s) | np.isnan(tau)  # NaN: co-altitude
+        return inside, band
 
     def q_values(self, states: np.ndarray, modes, tau_s=None) -> np.ndarray:
         """Q(s, p, .) (N, 6) with the coherence rewards and the COC margin, one intruder per row."""
         return self.space.q_from_values(self._values(states, tau_s), modes) + self._margin
 
-    def _values(self, states: np.ndarray, tau_s) -> np.ndarray:
-        # speeds just outside the envelope are answered as its edge (as the node clamps them)
-        lo, hi = self.own_speed_mps
-        v_own, v_int = states[:, V_OWN], states[:, V_INT]
-        i_lo, i_hi = self.intruder_speed_mps
-        if ((v_own < lo) | (v_own > hi) | (v_int < i_lo) | (v_int > i_hi)).any():  # a NaN row compares False
-            states = states.copy()
-            states[:, V_OWN] = np.clip(states[:, V_OWN], lo, hi)
-            states[:, V_INT] = np.clip(states[:, V_INT], *self.intruder_speed_mps)
+    def _values(self, states: np.ndarray, tau_s, band=None) -> np.ndarray:
+        # speeds just outside the envelope are answered as its edge (as the node clamps them);
+        # a banded policy's band of each intruder is the same before and after the clamp
+        states = np.array(states, dtype=np.float64)
+        np.clip(states[:, V_OWN], *self.own_speed_mps, out=states[:, V_OWN])
+        np.clip(states[:, V_INT], *self.intruder_speed_mps, out=states[:, V_INT])
+        if band is not None:
+            return self.policy.values(states, tau_s, band=band)
         # a 2-D policy (any object with values(states)) is asked about the horizontal state only
         return self.policy.values(states, tau_s) if self.vertical else self.policy.values(states)
 
@@ -346,14 +359,15 @@ class Advisor:
         arranged per advisory), the coherence rewards and the margin added once.
         Returns (code, next_mode, fused Q (6,) or None when no intruder is a threat)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
-        inside = self.threat(states, tau_s)
+        inside, band = self._threat(states, tau_s)
         mode = int(mode)
         if not inside.any():
             return COC, INITIAL_MODE, None
-        tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
-        values = self._values(states[inside], tau)
-        per_intruder = np.asarray(values, dtype=np.float64).reshape(-1, self.space.n_outputs)[:, self.space.column[mode]]
-        q = fuse(per_intruder, fusion or self.fusion) + self.space.rewards[mode] + self._margin
-        codes, next_modes = self._choose(q[None, :], np.array([mode]), np.array([True]))
-        return int(codes[0]), int(next_modes[0]), q
-
+        if not inside.all():
+            states, band = states[inside], None if band is None else band[inside]
+            if tau_s is not None:
+                tau_s = np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
+        values = np.asarray(self._values(states, tau_s, band), dtype=np.float64).reshape(-1, self.space.n_outputs)
+        q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + self._margin
+        code = int(np.argmax(q))  # as _choose: the first best advisory
+        return code, int(NEXT_MODE[mode, code]), q

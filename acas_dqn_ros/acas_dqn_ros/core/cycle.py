@@ -42,7 +42,7 @@ from .actions import COC, INVALID_CODE, NUM_ACTIONS
 from .advisor import INITIAL_MODE, Advisor
 from .config import DEFAULT_SPEED_TOLERANCE_MPS
 from .timing import PeriodClock
-from .world import Kinematics, relative_states_at, vertical_at
+from .world import Kinematics, decision_inputs_at
 
 MAX_REASON_CHARS = 1000
 """Bound of an invalid advisory's reason: every problem is listed up to here, then a count."""
@@ -461,8 +461,7 @@ class AdvisoryCycle:
         taus, assumed = (), ()
         if ids:
             intruders = [self.tracks[i].kin for i in ids]
-            states = relative_states_at(self.ownship, intruders, t_c)
-            h, vz_own, vz_int = vertical_at(self.ownship, intruders, t_c)
+            states, h, vz_own, vz_int = decision_inputs_at(self.ownship, intruders, t_c)
             # an unknown altitude (NaN h) gives tau 0: co-altitude; a 2-D policy reads no tau
             tau = self.advisor.tau_s(h, vz_own, vz_int) if getattr(self.advisor, "vertical", False) else None
             code, mode, fused = self.advisor.decide_fused(states, self.mode, tau_s=tau)

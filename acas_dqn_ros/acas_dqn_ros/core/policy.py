@@ -27,7 +27,7 @@ from .shipped import (  # noqa: F401  (re-exported: the names of the shipped pol
     default_table_path,
     default_weights_path,
 )
-from .network import QNetwork, normalize_states, relu_mlp_forward
+from .network import QNetwork, normalize_states
 from .vertical import policy_tau_s
 
 
@@ -66,10 +66,13 @@ class QNetworkPolicy:
     def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
         """Outputs (N, n_outputs) of horizontal states (N, 5), and of tau (N,) or a scalar (s)
         for a 3-D policy (None: co-altitude, tau 0); a 2-D policy ignores tau."""
-        x = np.asarray(states, dtype=np.float32).reshape(-1, STATE_DIM)
+        states = np.asarray(states).reshape(-1, STATE_DIM)
         if self.network.input_dim > STATE_DIM:
-            tau = policy_tau_s(0.0 if tau_s is None else tau_s, self.model_config.tau_max_s)
-            x = np.concatenate([x, np.broadcast_to(tau, x.shape[:1]).astype(np.float32)[:, None]], axis=1)
+            x = np.empty((len(states), STATE_DIM + 1), dtype=np.float32)
+            x[:, :STATE_DIM] = states
+            x[:, STATE_DIM] = policy_tau_s(0.0 if tau_s is None else tau_s, self.model_config.tau_max_s)
+        else:
+            x = states.astype(np.float32)
         if x.shape[0] <= SMALL_BATCH:
             return self._small_batch_values(x)
         out = np.empty((x.shape[0], self.output_space.n_outputs))
@@ -83,19 +86,26 @@ class QNetworkPolicy:
         return out
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
-        """The network's forward pass in numpy (`network.relu_mlp_forward`, the pass the exports
-        and the verifier use), for the few states of an advisory cycle: torch's per-operator
-        dispatch costs more than the arithmetic there (20 states: 0.13 ms here against 0.35 ms). The
-        same values as the torch pass to float32 rounding (tested). The weights are read once."""
+        """The network's forward pass in numpy for the few states of an advisory cycle, in
+        float32 as torch's (normalization included), with the weights read once and stored
+        transposed: torch's per-operator dispatch costs more than the arithmetic there (20
+        states: 0.13 ms here against 0.35 ms), and float32 weights are half the memory a cycle
+        after an idle period reads back into the caches. The same values as the torch pass to
+        float32 rounding (tested)."""
         if self._numpy_layers is None:
             with torch.no_grad():
                 layers = self.network.linear_layers()
-                self._numpy_layers = ([m.weight.double().numpy() for m in layers],
-                                      [m.bias.double().numpy() for m in layers],
-                                      self.network.state_mean.double().numpy(),
-                                      self.network.state_range.double().numpy())
-        weights, biases, mean, scale = self._numpy_layers
-        return relu_mlp_forward(weights, biases, normalize_states(np.asarray(x, dtype=np.float64), mean, scale))
+                self._numpy_layers = ([np.ascontiguousarray(m.weight.numpy().T, dtype=np.float32) for m in layers],
+                                      [m.bias.numpy().astype(np.float32) for m in layers],
+                                      self.network.state_mean.numpy().astype(np.float32),
+                                      self.network.state_range.numpy().astype(np.float32))
+        weights_t, biases, mean, scale = self._numpy_layers
+        h = normalize_states(np.asarray(x, dtype=np.float32), mean, scale)
+        for w_t, b in zip(weights_t[:-1], biases[:-1]):
+            h = h @ w_t
+            h += b
+            np.maximum(h, 0.0, out=h)
+        return (h @ weights_t[-1] + biases[-1]).astype(np.float64)
 
 
 class CocPolicy:
@@ -162,7 +172,8 @@ class BandedPolicy:
             intruder_vertical_rate_max_mps=max(p.model_config.intruder_vertical_rate_max_mps for p in bands),
             range_max_m=max(p.model_config.range_max_m for p in bands))
         self._upper_mps = np.array([p.model_config.intruder_speed_max_mps for p in bands])
-        self._range_max_m = np.array([p.model_config.range_max_m for p in bands])
+        self.band_range_max_m = np.array([p.model_config.range_max_m for p in bands])
+        """The modelled range of each band (m): beyond it an intruder of that band is no threat."""
         self.metadata = {"bands": [{"name": p.name, "intruder_speed_mps": list(p.model_config.intruder_speed_range_mps),
                                     "range_max_m": p.model_config.range_max_m} for p in bands]}
 
@@ -180,15 +191,19 @@ class BandedPolicy:
 
     def range_max_m_of(self, states: np.ndarray) -> np.ndarray:
         """The modelled range of each intruder's band: beyond it the intruder is no threat."""
-        return self._range_max_m[self.band_index(np.asarray(states)[:, V_INT])]
+        return self.band_range_max_m[self.band_index(np.asarray(states)[:, V_INT])]
 
-    def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+    def values(self, states: np.ndarray, tau_s=None, band: np.ndarray | None = None) -> np.ndarray:
+        """Each intruder's values from its band's policy (band: band_index of the speeds, when
+        the caller has it already)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
-        band = self.band_index(states[:, V_INT])
+        if band is None:
+            band = self.band_index(states[:, V_INT])
+        first = int(band[0]) if len(band) else 0
+        if len(band) and (band == first).all():  # one band (an advisory cycle, mostly): no row split
+            return self._band_values(first, states, tau_s)
         out = np.empty((len(states), self.output_space.n_outputs))
         tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), band.shape)
-        if len(band) and (band == band[0]).all():  # one band (an advisory cycle, mostly): no row split
-            return self._band_values(int(band[0]), states, tau)
         for i, policy in enumerate(self.bands):
             rows = np.flatnonzero(band == i)
             if len(rows) == 0:

@@ -13,6 +13,7 @@ ROS-free, numpy only.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,19 @@ def vertical_tau_s(h_m, vz_own_mps, vz_int_mps, threshold_m: float) -> np.ndarra
     with np.errstate(divide="ignore", invalid="ignore"):
         tau = np.where(gap <= 0.0, 0.0, np.where(closing > 0.0, gap / np.where(closing > 0.0, closing, 1.0), np.inf))
     return np.where(np.isfinite(h) & np.isfinite(closing), tau, 0.0)
+
+
+def vertical_tau_one_s(h_m: float, vz_own_mps: float, vz_int_mps: float, threshold_m: float) -> float:
+    """`vertical_tau_s` of one intruder in scalar Python, bit for bit (the advisory cycle's
+    few tracks, where numpy's per-call cost exceeds the arithmetic)."""
+    rate_m = vz_int_mps - vz_own_mps
+    if not (math.isfinite(h_m) and math.isfinite(rate_m)):
+        return 0.0
+    gap = abs(h_m) - threshold_m
+    if gap <= 0.0:
+        return 0.0
+    closing = -rate_m if h_m > 0.0 else rate_m  # -sign(h) * rate, h nonzero here
+    return gap / closing if closing > 0.0 else math.inf
 
 
 def vertical_tau_interval_s(h_m: tuple[float, float], vz_own_mps: tuple[float, float],
@@ -81,8 +95,8 @@ def window_min_distance(x0, y0, dx, dy, h0, dh, limit_m: float) -> np.ndarray:
 
 def policy_tau_s(tau_s, tau_max_s: float) -> np.ndarray:
     """tau as a 3-D policy reads it: clipped to [0, tau_max_s] (callers drop intruders beyond)."""
-    tau = np.asarray(tau_s, dtype=np.float64)
-    return np.clip(np.where(np.isnan(tau), 0.0, tau), 0.0, tau_max_s)  # +inf clips to tau_max_s
+    # fmax takes 0 for NaN (and -inf); +inf clips to tau_max_s
+    return np.minimum(np.fmax(np.asarray(tau_s, dtype=np.float64), 0.0), tau_max_s)
 
 
 VERTICAL_KINDS = ("level", "random")

@@ -45,8 +45,16 @@ class Kinematics:
     def position_at(self, t_s: float) -> tuple[float, float, float]:
         """(x, y, z) of `at(t_s)` without building a new state (the advisory cycle asks it per track)."""
         dt = t_s - self.t_s
-        return (self.x_m + self.speed_mps * np.cos(self.heading_rad) * dt,
-                self.y_m + self.speed_mps * np.sin(self.heading_rad) * dt, self.z_m + self.vz_mps * dt)
+        c, s = _cos_sin(self.heading_rad)
+        return self.x_m + self.speed_mps * c * dt, self.y_m + self.speed_mps * s * dt, self.z_m + self.vz_mps * dt
+
+
+def _cos_sin(angle_rad: float) -> tuple[float, float]:
+    """cos and sin of one angle as numpy's would give them (NaN for a non-finite angle, where
+    math raises): per element in Python, for the few aircraft of a cycle."""
+    if math.isfinite(angle_rad):
+        return math.cos(angle_rad), math.sin(angle_rad)
+    return math.nan, math.nan
 
 
 @dataclass(frozen=True)
@@ -70,14 +78,41 @@ class VerticalPlan:
 
 def vertical_at(own: Kinematics, intruders: list[Kinematics], t_s: float):
     """(h (N,), vz_own, vz_int (N,)) of intruders at t_s: intruder minus ownship altitude
-    (NaN when either altitude is unknown) and the vertical rates (vectorized
-    `intruder.at(t_s).z_m - own.at(t_s).z_m`: the advisory cycle runs it for every intruder)."""
-    k = np.array([[i.t_s, i.z_m, i.vz_mps, i.altitude_known] for i in intruders], dtype=np.float64).reshape(-1, 4)
-    known = (k[:, 3] > 0.0) & own.altitude_known
-    z_own = own.z_m + own.vz_mps * (t_s - own.t_s)
-    h = np.where(known, k[:, 1] + k[:, 2] * (t_s - k[:, 0]) - z_own, np.nan)
-    vz_int = np.where(k[:, 3] > 0.0, k[:, 2], 0.0)
-    return h, np.full(len(intruders), own.vz_mps if own.altitude_known else 0.0), vz_int
+    (NaN when either altitude is unknown) and the vertical rates (`intruder.at(t_s).z_m -
+    own.at(t_s).z_m` for each intruder)."""
+    _, h, vz_own, vz_int = decision_inputs_at(own, intruders, t_s)
+    return h, vz_own, vz_int
+
+
+def decision_inputs_at(own: Kinematics, intruders: list[Kinematics], t_s: float):
+    """What a decision reads of intruders at t_s, every aircraft extrapolated in a straight
+    line to t_s: (MDP states (N, 5), h (N,), vz_own (N,), vz_int (N,)), the states
+    `relative_to(own.at(t_s), intruder.at(t_s))` and the vertical inputs of `vertical_at`.
+
+    One pass in scalar Python, then one array: an advisory cycle holds a few dozen tracks, and
+    there each numpy call costs more than its arithmetic (after the node's idle period, about
+    10 us a call with the caches cold). The same values as `model.relative_state` bit for bit
+    (math's cos, sin, atan2 and float % are the C library's, as numpy's; the range is numpy's
+    hypot, which math's does not match); tests/core/test_world.py holds them to it."""
+    cos_o, sin_o = _cos_sin(own.heading_rad)
+    dt_o = t_s - own.t_s
+    ox, oy = own.x_m + own.speed_mps * cos_o * dt_o, own.y_m + own.speed_mps * sin_o * dt_o
+    oz, oh, ov = own.z_m + own.vz_mps * dt_o, own.heading_rad, own.speed_mps
+    own_known = own.altitude_known
+    pi, two_pi, atan2, nan = math.pi, 2.0 * math.pi, math.atan2, math.nan
+    rows = []
+    for i in intruders:
+        dt = t_s - i.t_s
+        c, s = _cos_sin(i.heading_rad)
+        dx = (i.x_m + i.speed_mps * c * dt) - ox
+        dy = (i.y_m + i.speed_mps * s * dt) - oy
+        h = (i.z_m + i.vz_mps * dt) - oz if i.altitude_known and own_known else nan
+        rows.append((dx, dy, (atan2(dy, dx) - oh + pi) % two_pi - pi, (i.heading_rad - oh + pi) % two_pi - pi,
+                     ov, i.speed_mps, h, i.vz_mps if i.altitude_known else 0.0))
+    a = np.array(rows, dtype=np.float64).reshape(-1, 8)
+    states = a[:, 1:6].copy()
+    states[:, RANGE] = np.hypot(a[:, 0], a[:, 1])
+    return states, a[:, 6], np.full(len(rows), own.vz_mps if own_known else 0.0), a[:, 7]
 
 
 def noise_stream(seed: int, aircraft_index: int) -> np.random.Generator:
@@ -192,12 +227,8 @@ def relative_to(own: Kinematics, intruder: Kinematics) -> np.ndarray:
 
 def relative_states_at(own: Kinematics, intruders: list[Kinematics], t_s: float) -> np.ndarray:
     """MDP states (N, 5) of intruders seen from the ownship, every aircraft extrapolated in
-    a straight line to t_s (vectorized `relative_to(own.at(t_s), intruder.at(t_s))`)."""
-    k = np.array([[i.t_s, i.x_m, i.y_m, i.heading_rad, i.speed_mps] for i in intruders], dtype=np.float64)
-    dt = t_s - k[:, 0]
-    xy = np.stack([k[:, 1] + k[:, 4] * np.cos(k[:, 3]) * dt, k[:, 2] + k[:, 4] * np.sin(k[:, 3]) * dt], axis=-1)
-    o = own.at(t_s)
-    return relative_state([o.x_m, o.y_m], o.heading_rad, o.speed_mps, xy, k[:, 3], k[:, 4])
+    a straight line to t_s (`relative_to(own.at(t_s), intruder.at(t_s))` for each intruder)."""
+    return decision_inputs_at(own, intruders, t_s)[0]
 
 
 def relative_motion(own: Kinematics, intruder: Kinematics) -> tuple[np.ndarray, np.ndarray]:
