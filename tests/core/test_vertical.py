@@ -18,7 +18,7 @@ from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
 from acas_dqn_ros.core.table import ScoreTablePolicy, TableGridConfig
 from acas_dqn_ros.core.timing import PeriodClock
-from acas_dqn_ros.core.vertical import VerticalManoeuvres, vertical_tau_s, window_min_distance
+from acas_dqn_ros.core.vertical import VerticalManoeuvres, vertical_tau_one_s, vertical_tau_s, window_min_distance
 from acas_dqn_ros.core.world import VerticalPlan
 
 
@@ -30,6 +30,21 @@ def test_tau_is_the_time_to_vertical_closeness():
     # close now (either way it moves); converging 70 m at 2 m/s; diverging; climbing up to it from
     # below at 2 m/s; the ownship descending away from one below; same rates; altitude unknown
     assert tau.tolist() == [0.0, 0.0, 35.0, math.inf, 35.0, math.inf, math.inf, 0.0]
+
+
+def test_the_cycles_scalar_tau_is_the_vectorized_one_bit_for_bit():
+    # the advisory cycle computes tau per intruder in Python (vertical_tau_one_s, through
+    # Advisor.tau_s); the evaluator's batches use vertical_tau_s: they must agree exactly
+    rng = np.random.default_rng(11)
+    special = [0.0, -0.0, 30.48, -30.48, 30.5, np.nan, np.inf, -np.inf, 1e-300]
+    h = np.concatenate([rng.uniform(-400, 400, 5000), rng.choice(special, 2000)])
+    vz_own = np.concatenate([rng.uniform(-10, 10, 5000), rng.choice(special + [2.0, -3.0], 2000)])
+    vz_int = np.concatenate([rng.uniform(-10, 10, 5000), rng.choice(special + [2.0, -3.0], 2000)])
+    with np.errstate(invalid="ignore"):
+        want = vertical_tau_s(h, vz_own, vz_int, 30.48)
+    got = np.array([vertical_tau_one_s(a, b, c, 30.48) for a, b, c in zip(h.tolist(), vz_own.tolist(), vz_int.tolist())])
+    np.testing.assert_array_equal(got, want)
+    assert (np.signbit(got) == np.signbit(want)).all()
 
 
 def test_window_min_distance_matches_dense_sampling():
