@@ -42,6 +42,15 @@ def test_distilled_network_has_the_tables_outputs_and_advice(small_table, tmp_pa
     assert agree.mean() > 0.8
 
 
+def test_a_distillation_is_its_config_and_thread_count_bit_for_bit(small_table, tmp_path):
+    # the same config gives the same bits, and the weights file names the thread count: the
+    # bits depend on it (measured on the shipped table: 1 and 2 threads give different networks)
+    runs = [distill(_config(small_table, total_steps=40), tmp_path / f"d{i}", progress=False) for i in range(2)]
+    first, second = (torch.load(w, map_location="cpu", weights_only=True) for w in runs)
+    assert all(torch.equal(first["state_dict"][k], second["state_dict"][k]) for k in first["state_dict"])
+    assert first["training"]["torch_threads"] == 1
+
+
 def test_killed_distillation_resumes_exactly(small_table, tmp_path, monkeypatch):
     config = _config(small_table, total_steps=60, checkpoint_every_s=0.0)
     full = distill(config, tmp_path / "full", progress=False)

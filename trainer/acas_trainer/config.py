@@ -80,7 +80,9 @@ class TrainConfig(DictConfig):
     device: str = "auto"
     """Torch device: auto (CUDA when present, else CPU), cpu or cuda."""
     torch_threads: int = 0
-    """CPU threads for torch; 0 uses all cores."""
+    """CPU threads for torch; 0 uses all cores. The network's bits depend on it: a re-make that
+    must match a policy bit for bit sets the count its weights file records
+    (training.torch_threads)."""
     checkpoint_every_s: float = 120.0
     """Seconds between resumable checkpoints."""
     checkpoint_every_updates: int = 0

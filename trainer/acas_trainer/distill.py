@@ -55,7 +55,9 @@ class DistillConfig(DictConfig):
     lr_final: float = 1.0e-5
     """Learning rate at the last step."""
     torch_threads: int = 0
-    """CPU threads for torch; 0 uses all cores."""
+    """CPU threads for torch; 0 uses all cores. The network's bits depend on it (torch splits
+    its sums by thread): a re-make that must match a policy bit for bit sets the count its
+    weights file records (training.torch_threads)."""
     checkpoint_every_s: float = 60.0
     """Seconds between resumable checkpoints."""
     log_every_steps: int = 500
@@ -171,7 +173,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         train_config={"distill": config.to_dict()}, seed=config.seed, code_version=code_version(),
         training={"method": "distillation", "table": str(config.table),
                   "table_solve_config": table.metadata.get("solve_config"), "steps": step,
-                  "wall_s": round(wall_s, 1), "torch": str(torch.__version__)})
+                  "wall_s": round(wall_s, 1), "torch": str(torch.__version__),
+                  "torch_threads": torch.get_num_threads()})
     export_all(weights)
     (out_dir / "summary.json").write_text(json.dumps(
         {"method": "distillation", "steps": step, "train_wall_s": round(wall_s, 1),

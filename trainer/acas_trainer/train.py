@@ -184,7 +184,8 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
         train_config=config.to_dict(), seed=config.seed, code_version=code_version(),
         training={"updates": learner.updates, "samples": learner.samples, "wall_s": round(wall_s, 1),
                   "target_updates": learner.updates // config.target_update_every,
-                  "device": str(device), "torch": str(torch.__version__)})
+                  "device": str(device), "torch": str(torch.__version__),
+                  "torch_threads": torch.get_num_threads()})
     if export:
         export_all(weights)
     (out_dir / "summary.json").write_text(json.dumps(
