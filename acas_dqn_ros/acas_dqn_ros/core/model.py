@@ -6,6 +6,8 @@ that noise, so the evaluator can replay identical noise for every policy it comp
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .actions import BANK_MEAN_DEG, IS_ALERT, PSI, RANGE, STATE_DIM, THETA, V_INT, V_OWN
@@ -20,6 +22,11 @@ move it, and the coordinated-turn rate g tan(bank) / v has no limit at 0."""
 def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:
     """Wrap angles into [-pi, pi)."""
     return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def wrap_angle_one(angle_rad: float) -> float:
+    """`wrap_angle` of one Python float, bit for bit (float % is the C library's fmod, as numpy's)."""
+    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def segment_min_distance(x0, y0, dx, dy) -> np.ndarray:

@@ -189,10 +189,6 @@ class BandedPolicy:
         lo, hi = self._main_range
         return np.where((v >= lo) & (v <= hi), self._main, index)
 
-    def range_max_m_of(self, states: np.ndarray) -> np.ndarray:
-        """The modelled range of each intruder's band: beyond it the intruder is no threat."""
-        return self.band_range_max_m[self.band_index(np.asarray(states)[:, V_INT])]
-
     def values(self, states: np.ndarray, tau_s=None, band: np.ndarray | None = None) -> np.ndarray:
         """Each intruder's values from its band's policy (band: band_index of the speeds, when
         the caller has it already)."""

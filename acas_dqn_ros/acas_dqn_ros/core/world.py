@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .actions import BANK_MEAN_DEG, COC, IS_ALERT, PSI, RANGE, THETA, V_OWN
-from .model import EncounterModel, relative_state, segment_min_distance, wrap_angle
+from .model import EncounterModel, relative_state, segment_min_distance, wrap_angle, wrap_angle_one
 from .timing import PeriodClock
 from .vertical import window_min_distance
 
@@ -94,21 +94,15 @@ def decision_inputs_at(own: Kinematics, intruders: list[Kinematics], t_s: float)
     10 us a call with the caches cold). The same values as `model.relative_state` bit for bit
     (math's cos, sin, atan2 and float % are the C library's, as numpy's; the range is numpy's
     hypot, which math's does not match); tests/core/test_world.py holds them to it."""
-    cos_o, sin_o = _cos_sin(own.heading_rad)
-    dt_o = t_s - own.t_s
-    ox, oy = own.x_m + own.speed_mps * cos_o * dt_o, own.y_m + own.speed_mps * sin_o * dt_o
-    oz, oh, ov = own.z_m + own.vz_mps * dt_o, own.heading_rad, own.speed_mps
-    own_known = own.altitude_known
-    pi, two_pi, atan2, nan = math.pi, 2.0 * math.pi, math.atan2, math.nan
+    ox, oy, oz = own.position_at(t_s)
+    oh, ov, own_known = own.heading_rad, own.speed_mps, own.altitude_known
     rows = []
     for i in intruders:
-        dt = t_s - i.t_s
-        c, s = _cos_sin(i.heading_rad)
-        dx = (i.x_m + i.speed_mps * c * dt) - ox
-        dy = (i.y_m + i.speed_mps * s * dt) - oy
-        h = (i.z_m + i.vz_mps * dt) - oz if i.altitude_known and own_known else nan
-        rows.append((dx, dy, (atan2(dy, dx) - oh + pi) % two_pi - pi, (i.heading_rad - oh + pi) % two_pi - pi,
-                     ov, i.speed_mps, h, i.vz_mps if i.altitude_known else 0.0))
+        x, y, z = i.position_at(t_s)
+        dx, dy = x - ox, y - oy
+        rows.append((dx, dy, wrap_angle_one(math.atan2(dy, dx) - oh), wrap_angle_one(i.heading_rad - oh), ov,
+                     i.speed_mps, z - oz if i.altitude_known and own_known else math.nan,
+                     i.vz_mps if i.altitude_known else 0.0))
     a = np.array(rows, dtype=np.float64).reshape(-1, 8)
     states = a[:, 1:6].copy()
     states[:, RANGE] = np.hypot(a[:, 0], a[:, 1])
