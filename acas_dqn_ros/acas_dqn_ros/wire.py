@@ -49,6 +49,7 @@ class _Layout:
         self.f32 = struct.Struct(order + "f")
         self.q6 = struct.Struct(order + "6f")
         self.track_values = struct.Struct(order + "ff?")
+        self.track_block = struct.Struct(order + "ff?3xI")  # age, range, threat, padding, refused
 
 
 _LE, _BE = _Layout("<"), _Layout(">")
@@ -134,15 +135,18 @@ _U32 = _LE.u32.pack
 _F32 = _LE.f32.pack
 
 
+_ZEROS = tuple(b"\x00" * n for n in range(8))
+
+
 def _pad(out: bytearray, n: int) -> None:
     r = (len(out) - BODY_START) % n
     if r:
-        out += b"\x00" * (n - r)
+        out += _ZEROS[n - r]
 
 
 def _put_string(out: bytearray, text: str) -> None:
     data = text.encode("utf-8")
-    _pad(out, 4)
+    out += _ZEROS[-(len(out) - BODY_START) % 4]
     out += _U32(len(data) + 1)
     out += data
     out += b"\x00"
@@ -177,15 +181,16 @@ def advisory_bytes(result: CycleResult, frame_id: str, policy: str, fusion: str)
     _put_string(out, fusion)
     _pad(out, 4)
     out += _U32(len(result.tracks))
-    values = _LE.track_values.pack
+    block = _LE.track_block.pack
     for t in result.tracks:
         _put_string(out, t.aircraft_id)
         out.append(int(t.status))
-        _pad(out, 4)
-        out += values(t.age_s, t.range_m, bool(t.threat_possible))
-        _pad(out, 4)
-        out += _U32(min(int(t.refused_reports), 2**32 - 1))
-        _put_string(out, t.reason)
+        out += _ZEROS[-(len(out) - BODY_START) % 4]
+        out += block(t.age_s, t.range_m, bool(t.threat_possible), min(int(t.refused_reports), 2**32 - 1))
+        reason = t.reason.encode("utf-8")  # aligned 4 after the block
+        out += _U32(len(reason) + 1)
+        out += reason
+        out += b"\x00"
     out.append(bool(result.degraded))
     out += struct.pack("<bB", int(MODE_SENSE[result.mode]), int(result.mode))
     _put_string(out, MODE_NAMES[result.mode])

@@ -58,7 +58,7 @@ def report_of(msg: AircraftState) -> StateReport:
 
 def assert_report_is(report, msg: AircraftState) -> None:
     expected = report_of(msg)
-    for name in expected.__dataclass_fields__:
+    for name in expected._fields:
         assert same(getattr(report, name), getattr(expected, name)), name
 
 

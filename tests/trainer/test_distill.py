@@ -76,3 +76,17 @@ def test_killed_distillation_resumes_exactly(small_table, tmp_path, monkeypatch)
     full_steps = [int(line.split(",")[0]) for line in (tmp_path / "full" / "distill_log.csv").read_text().splitlines()[1:]]
     assert steps == full_steps  # and the same steps as the run that was never killed
     assert torch.load(resumed, weights_only=True)["training"]["steps"] == config.total_steps
+
+
+def test_the_weights_file_records_the_checksum_of_its_first_steps(small_table, tmp_path):
+    # the guard of a re-make (tests/trainer/test_shipped_remake.py): a run stopped after the
+    # first steps gives the checksum the full run recorded; another seed gives another
+    config = _config(small_table, total_steps=distill_module.FIRST_STEPS + 30)
+    weights = distill(config, tmp_path / "full", progress=False)
+    recorded = torch.load(weights, map_location="cpu", weights_only=True)["training"]
+    assert recorded["first_steps"]["steps"] == distill_module.FIRST_STEPS
+    assert distill(config, tmp_path / "first", progress=False, first_steps_only=True) == recorded["first_steps"]["sha256"]
+    other = distill(_config(small_table, total_steps=config.total_steps, seed=1), tmp_path / "seed1", progress=False,
+                    first_steps_only=True)
+    assert other != recorded["first_steps"]["sha256"]
+    assert len(recorded["table_codes_sha256"]) == 64

@@ -10,6 +10,7 @@ acas-train.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import sys
 import time
@@ -97,12 +98,36 @@ def sample_tau(model: EncounterModel, n: int, zero_fraction: float, rng: np.rand
     return tau
 
 
+FIRST_STEPS = 50
+"""Steps whose network a weights file records a checksum of (training.first_steps): the
+guard that a re-make with the code of today still follows the run that made a policy."""
+
+
+def network_sha256(network: torch.nn.Module) -> str:
+    """SHA-256 of a network's parameters and buffers, by name, as stored (bit for bit)."""
+    digest = hashlib.sha256()
+    for name, tensor in network.state_dict().items():
+        digest.update(name.encode())
+        digest.update(tensor.detach().contiguous().cpu().numpy().tobytes())
+    return digest.hexdigest()
+
+
+def table_codes_sha256(table) -> str:
+    """SHA-256 of a score table's stored values (uint16 codes or float32), bit for bit."""
+    stored = getattr(table.stored, "codes", table.stored)
+    return hashlib.sha256(np.ascontiguousarray(stored).tobytes()).hexdigest()
+
+
 def _lr_at(step: int, config: DistillConfig) -> float:
     frac = min(step / max(config.total_steps, 1), 1.0)
     return float(config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac)))
 
 
-def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress: bool = True) -> Path:
+def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress: bool = True,
+            first_steps_only: bool = False) -> Path | str:
+    """Run a distillation into out_dir and return its weights file. first_steps_only: stop
+    after FIRST_STEPS steps of the full run's schedule and return the network's checksum
+    (what the weights file of the full run records as training.first_steps)."""
     folder = RunFolder(out_dir, config)
     if config.torch_threads > 0:
         torch.set_num_threads(config.torch_threads)
@@ -113,6 +138,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     network = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, space.n_outputs, model.input_dim)
     optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
     step, wall_before = 0, 0.0
+    first_steps_sha256 = None
     if resume:
         state = torch.load(folder.checkpoint_path, map_location="cpu", weights_only=True)
         network.load_state_dict(state["network"])
@@ -120,6 +146,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         rng.bit_generator.state = state["numpy_rng"]
         torch.set_rng_state(state["torch_rng"])
         step, wall_before = int(state["step"]), float(state["wall_s"])
+        first_steps_sha256 = state.get("first_steps_sha256")
         print(f"resumed {out_dir} at step {step:,}", file=sys.stderr)
     log = folder.log("distill_log.csv", ["step", "wall_s", "loss", "rmse", "lr"], step if resume else None)
     start = time.monotonic()
@@ -127,7 +154,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     def save_checkpoint() -> None:
         state = {"network": network.state_dict(), "optimizer": optimizer.state_dict(),
                  "numpy_rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "step": step,
-                 "wall_s": wall_before + time.monotonic() - start, "config": config.to_dict()}
+                 "wall_s": wall_before + time.monotonic() - start, "config": config.to_dict(),
+                 "first_steps_sha256": first_steps_sha256}
         folder.save_checkpoint(lambda tmp: torch.save(state, tmp))
 
     last_ckpt = time.monotonic()
@@ -151,6 +179,10 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             loss.backward()
             optimizer.step()
             step += 1
+            if step == FIRST_STEPS:
+                first_steps_sha256 = network_sha256(network)
+                if first_steps_only:
+                    return first_steps_sha256
             acc += float(loss.detach())
             acc_n += 1
             bar.update(1)
@@ -173,6 +205,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         train_config={"distill": config.to_dict()}, seed=config.seed, code_version=code_version(),
         training={"method": "distillation", "table": str(config.table),
                   "table_solve_config": table.metadata.get("solve_config"), "steps": step,
+                  "table_codes_sha256": table_codes_sha256(table),
+                  "first_steps": {"steps": FIRST_STEPS, "sha256": first_steps_sha256},
                   "wall_s": round(wall_s, 1), "torch": str(torch.__version__),
                   "torch_threads": torch.get_num_threads()})
     export_all(weights)

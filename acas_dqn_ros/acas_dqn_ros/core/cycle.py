@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -77,9 +78,10 @@ def bounded_reason(problems: list[str], limit: int = MAX_REASON_CHARS) -> str:
     return "; ".join(out)
 
 
-@dataclass(frozen=True)
-class StateReport:
-    """One aircraft state as a message carries it (local ENU frame, REP 103 heading)."""
+class StateReport(NamedTuple):
+    """One aircraft state as a message carries it (local ENU frame, REP 103 heading).
+    Immutable; a named tuple, since the node builds one per message (a quarter of a frozen
+    dataclass's cost)."""
 
     aircraft_id: str
     t_s: float
@@ -281,12 +283,23 @@ class AdvisoryCycle:
         self._pending: set[str] = set()
         """Tracks cycle _pending_t_c still waits for (so a message costs O(1), not O(tracks))."""
         self._awaited_any = False
+        self._speed_ranges: dict[tuple[str, float], tuple[tuple[float, float], tuple[float, float]]] = {}
 
     # ------------------------------------------------------------------ input
     def accept_speed(self, who: str) -> tuple[float, float]:
         """Speeds taken from the ownship or an intruder: the policy's envelope widened by the
         tolerance (core.config.EncounterModelConfig.accepted_speed_range)."""
-        return self.model_config.accepted_speed_range(who, self.limits.speed_tolerance_mps)
+        return self._speed_ranges_of(who)[0]
+
+    def _speed_ranges_of(self, who: str) -> tuple[tuple[float, float], tuple[float, float]]:
+        # (accepted, clamped onto), kept: a message would compute them otherwise; the
+        # tolerance may change at run time
+        key = (who, self.limits.speed_tolerance_mps)
+        ranges = self._speed_ranges.get(key)
+        if ranges is None:
+            ranges = self._speed_ranges[key] = (self.model_config.accepted_speed_range(*key),
+                                                self.model_config.speed_range_mps(who))
+        return ranges
 
     def refuse(self, problem: str, ownship: bool = True) -> None:
         """A message that could not be read: an ownship one makes the next cycle invalid; an
@@ -308,7 +321,7 @@ class AdvisoryCycle:
         return problems
 
     def _kinematics(self, report: StateReport, who: str) -> Kinematics:
-        lo, hi = self.model_config.speed_range_mps(who)
+        lo, hi = self._speed_ranges_of(who)[1]
         speed = min(max(float(report.speed_mps), lo), hi)
         known = not report.altitude_unknown
         return Kinematics(report.t_s, report.x_m, report.y_m, report.heading_rad, speed,
@@ -374,6 +387,17 @@ class AdvisoryCycle:
             self._pending = {who for who in awaited if self.tracks[who].kin.t_s < t_c - STAMP_TOL_S}
             self._pending_t_c = t_c
         return self._awaited_any and not self._pending
+
+    def awaits_ownship(self, now_s: float) -> bool:
+        """No cycle can run at now_s, whatever intruder state comes, before the ownship's
+        state for the next cycle arrives or that cycle's wait ends. Intruder states offered
+        later (in order, each with its own arrival time) then give the same cycles as states
+        offered at once: the node holds a burst of them until then."""
+        t_c = self.next_cycle_s
+        if t_c is None or now_s <= 0.0:
+            return False
+        own = self.ownship
+        return (own is None or own.t_s < t_c - STAMP_TOL_S) and now_s < t_c + self.limits.max_wait_s
 
     def due(self, now_s: float) -> float | None:
         """The time of the cycle to run now, or None (not yet its time, still waiting)."""

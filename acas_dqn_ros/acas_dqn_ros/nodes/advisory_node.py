@@ -34,6 +34,9 @@ from .advisory_params import (
 
 LAST_MESSAGE_ACK_TIMEOUT_S = 2.0
 """How long shutdown waits for the subscribers to acknowledge the last advisory."""
+MAX_HELD_STATES = 1000
+"""Most intruder messages held unread while the cycle waits for the ownship's state (more
+are read at once)."""
 
 
 
@@ -52,6 +55,10 @@ class AdvisoryAdapter:
 
     active = True
     cycle: AdvisoryCycle | None = None
+    hold_intruder_states = True
+    """Hold a burst of intruder messages unread while no cycle can run before the ownship's
+    state (`AdvisoryCycle.awaits_ownship`), then read them in one pass: the same cycles, at
+    a fraction of the per-message cost (tests/ros/test_advisory_hold.py holds them equal)."""
 
     def _setup(self) -> None:
         self.params = declare_advisory_params(self)
@@ -61,6 +68,7 @@ class AdvisoryAdapter:
         self.last_degraded = False
         self.pub = self.diag_pub = None
         self._subscriptions_and_timers: list = []
+        self._held: list[tuple[float, bytes]] = []
         watch_runtime_changes(self, self._apply_param)
 
     def _configure(self, create_publisher) -> None:
@@ -108,6 +116,7 @@ class AdvisoryAdapter:
         cycle = self.cycle
         if cycle is None:
             return
+        self._take_held()  # held states were sent under the limits before the change
         if name == "fusion_mode":
             cycle.advisor.fusion = value
         elif name == "coc_margin":
@@ -118,27 +127,47 @@ class AdvisoryAdapter:
     # ------------------------------------------------------------------ input
     # The state streams are taken raw and read by `wire` straight into the core's reports
     # (rclpy's message objects cost most of the node's time over DDS). One clock reading per
-    # message: it stamps the acceptance checks and asks the cycle.
-    def _on_ownship(self, data: bytes) -> None:
-        now = now_s(self)
+    # message: it stamps the acceptance checks and asks the cycle. `now` is given only by
+    # tests (the same inputs at the same times through two nodes).
+    def _on_ownship(self, data: bytes, now: float | None = None) -> None:
+        now = now_s(self) if now is None else now
+        self._take_held()
         try:
             self.cycle.offer_ownship(read_state(data), now)
         except Exception as exc:  # a malformed message must never take the node down
             self.cycle.refuse(f"ownship: unreadable state ({exc})", ownship=True)
         self._try_cycle(now)
 
-    def _on_intruder(self, data: bytes) -> None:
-        now = now_s(self)
+    def _on_intruder(self, data: bytes, now: float | None = None) -> None:
+        now = now_s(self) if now is None else now
+        cycle = self.cycle
+        if (self.hold_intruder_states and cycle is not None and len(self._held) < MAX_HELD_STATES
+                and cycle.awaits_ownship(now)):
+            self._held.append((now, data))
+            return
+        self._take_held()
+        self._offer_intruder(data, now)
+        self._try_cycle(now)
+
+    def _offer_intruder(self, data: bytes, now: float) -> None:
         try:
             self.cycle.offer_intruder(read_state(data), now)
         except Exception as exc:
             self.cycle.refuse(f"intruder: unreadable state ({exc})", ownship=False)
-        self._try_cycle(now)
 
-    def _on_array(self, data: bytes) -> None:
+    def _take_held(self) -> None:
+        """Offer the held intruder messages, in order, each at its arrival time."""
+        if self._held:
+            held, self._held = self._held, []
+            if self.cycle is not None:
+                for now, data in held:
+                    self._offer_intruder(data, now)
+
+    def _on_array(self, data: bytes, now: float | None = None) -> None:
         """All traffic in one message: each state taken as if it came alone (an unstamped
         one takes the array's stamp and frame), then the cycle tried once."""
-        now = now_s(self)
+        now = now_s(self) if now is None else now
+        self._take_held()
         try:
             reports = read_state_array(data)
         except Exception as exc:
@@ -153,6 +182,7 @@ class AdvisoryAdapter:
 
     # ------------------------------------------------------------------ output
     def _try_cycle(self, now: float | None = None) -> None:
+        self._take_held()
         if self.active and self.cycle is not None:
             result = self.cycle.step(now_s(self) if now is None else now)
             if result is not None:
@@ -176,6 +206,7 @@ class AdvisoryAdapter:
 
     def _publish_diagnostics(self) -> None:
         try:
+            self._take_held()
             status = diagnostic_status(f"{self.get_fully_qualified_name()}: advisories", self.policy_name,
                                        self.cycle, self.rate, now_s(self))
             self.diag_pub.publish(diagnostic_array(self.get_clock().now().to_msg(), status))
@@ -187,6 +218,7 @@ class AdvisoryAdapter:
         (reliable, transient local) before this returns, or after a bounded wait."""
         if self.cycle is None:
             return  # a managed node never configured, or cleaned up: nothing was advised
+        self._take_held()
         self._publish(self.cycle.invalid(now_s(self), reason))
         self.pub.wait_for_all_acked(Duration(seconds=LAST_MESSAGE_ACK_TIMEOUT_S))
 
