@@ -10,3 +10,8 @@ near_fraction: 0.5
 near_range_m: 1500.0
 learning_rate: 0.002
 lr_final: 1.0e-5
+# The network's bits depend on torch's thread count (its sums are split by thread): fixed to
+# one, so the documented command re-makes the shipped default bit for bit (on a CPU whose
+# torch kernels are the same; one thread is also the one a busy machine does not slow down).
+# tests/trainer/test_shipped_remake.py guards its first steps.
+torch_threads: 1
