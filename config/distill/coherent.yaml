@@ -11,7 +11,8 @@ near_range_m: 1500.0
 learning_rate: 0.002
 lr_final: 1.0e-5
 # The network's bits depend on torch's thread count (its sums are split by thread): fixed to
-# one, so the documented command re-makes the shipped default bit for bit (on a CPU whose
-# torch kernels are the same; one thread is also the one a busy machine does not slow down).
-# tests/trainer/test_shipped_remake.py guards its first steps.
+# one, so this command makes the same network bit for bit every run (on a CPU whose torch
+# kernels are the same; one thread is also the one a busy machine slows least). The shipped
+# acas_dqn_coherent.pt predates this and is not its output (docs/results.md, "The default
+# re-made by its documented commands").
 torch_threads: 1

@@ -79,7 +79,7 @@ def test_killed_distillation_resumes_exactly(small_table, tmp_path, monkeypatch)
 
 
 def test_the_weights_file_records_the_checksum_of_its_first_steps(small_table, tmp_path):
-    # the guard of a re-make (tests/trainer/test_shipped_remake.py): a run stopped after the
+    # what a guard of a re-made default checks: a run stopped after the
     # first steps gives the checksum the full run recorded; another seed gives another
     config = _config(small_table, total_steps=distill_module.FIRST_STEPS + 30)
     weights = distill(config, tmp_path / "full", progress=False)
