@@ -146,7 +146,7 @@ def _pad(out: bytearray, n: int) -> None:
 
 def _put_string(out: bytearray, text: str) -> None:
     data = text.encode("utf-8")
-    out += _ZEROS[-(len(out) - BODY_START) % 4]
+    _pad(out, 4)
     out += _U32(len(data) + 1)
     out += data
     out += b"\x00"
@@ -185,7 +185,7 @@ def advisory_bytes(result: CycleResult, frame_id: str, policy: str, fusion: str)
     for t in result.tracks:
         _put_string(out, t.aircraft_id)
         out.append(int(t.status))
-        out += _ZEROS[-(len(out) - BODY_START) % 4]
+        _pad(out, 4)
         out += block(t.age_s, t.range_m, bool(t.threat_possible), min(int(t.refused_reports), 2**32 - 1))
         reason = t.reason.encode("utf-8")  # aligned 4 after the block
         out += _U32(len(reason) + 1)
