@@ -182,12 +182,12 @@ def advisory_bytes(result: CycleResult, frame_id: str, policy: str, fusion: str)
     _pad(out, 4)
     out += _U32(len(result.tracks))
     block = _LE.track_block.pack
-    for t in result.tracks:
-        _put_string(out, t.aircraft_id)
-        out.append(int(t.status))
+    for aircraft_id, status, age_s, range_m, threat_possible, reason, refused_reports in result.tracks:
+        _put_string(out, aircraft_id)
+        out.append(int(status))
         _pad(out, 4)
-        out += block(t.age_s, t.range_m, bool(t.threat_possible), min(int(t.refused_reports), 2**32 - 1))
-        reason = t.reason.encode("utf-8")  # aligned 4 after the block
+        out += block(age_s, range_m, bool(threat_possible), min(int(refused_reports), 2**32 - 1))
+        reason = reason.encode("utf-8")  # aligned 4 after the block
         out += _U32(len(reason) + 1)
         out += reason
         out += b"\x00"

@@ -135,3 +135,64 @@ def test_the_small_batch_forward_pass_is_the_networks(variant):
     assert np.allclose(small, torch_values, rtol=1e-5, atol=1e-5)
     big = policy.values(np.repeat(states, 2, axis=0), None if tau is None else np.repeat(tau, 2))[::2]  # torch path
     assert (np.argmax(big, axis=1) == np.argmax(small, axis=1)).mean() > 0.999
+
+
+def _fused_both_ways(advisor, states, mode, fusion, tau, monkeypatch):
+    import acas_dqn_ros.core.advisor as advisor_module
+
+    rows = advisor.decide_fused(states, mode, fusion, tau)
+    with monkeypatch.context() as m:
+        m.setattr(advisor_module, "FUSED_ROWS_UP_TO", -1)  # the array path for any number of intruders
+        arrays = advisor.decide_fused(states, mode, fusion, tau)
+    return rows, arrays
+
+
+@pytest.mark.parametrize("which", ["default with bands", "paper", "coherent table"])
+def test_the_per_row_fused_decision_is_the_array_one_bit_for_bit(which, monkeypatch):
+    """An advisory cycle's few intruders are gated, banded and clipped per row in Python
+    (decide_fused_rows), many with arrays: the same code, mode and fused Q, bit for bit,
+    over states inside and outside every band, range, speed and vertical horizon."""
+    from acas_dqn_ros.core.policy import (
+        default_policy_path,
+        default_table_path,
+        default_weights_path,
+        envelope_band_paths,
+        load_policy_file,
+        with_bands,
+    )
+
+    if which == "default with bands":
+        bands = envelope_band_paths("coherent")
+        if not all(b.exists() for b in bands):
+            pytest.skip("the band tables are made by ./setup.sh")
+        policy = with_bands(load_policy_file(default_policy_path("dqn", "coherent"), "dqn"), bands)
+    elif which == "paper":
+        policy = load_policy_file(default_weights_path("paper"), "dqn")
+    else:
+        path = default_table_path("coherent")
+        if not path.exists():
+            pytest.skip("the coherent table is made by ./setup.sh")
+        policy = load_policy_file(path)
+    rng = np.random.default_rng(11)
+    for case in range(300):
+        advisor = Advisor(policy, coc_margin=float(rng.choice([0.0, 0.05, 0.3])))
+        k = int(rng.integers(1, 12))
+        states = np.column_stack([rng.uniform(0, 9000, k), rng.uniform(-np.pi, np.pi, k), rng.uniform(-np.pi, np.pi, k),
+                                  rng.uniform(2, 40, k), rng.choice([0.0, 5.0, 10.0, 15.0, 20.0, 60.0, 85.0, 200.0], k)
+                                  + rng.uniform(-1.5, 1.5, k)])
+        if case % 7 == 0:
+            states[rng.integers(k), rng.integers(5)] = rng.choice([np.nan, np.inf, -np.inf])
+        tau = None
+        if advisor.vertical and case % 3:
+            tau = rng.choice([0.0, -0.0, 5.0, 30.0, 39.0, 41.0, 80.0, np.inf, -np.inf, np.nan, -3.0], k)
+            if case % 5 == 0:
+                tau = float(tau[0])  # one tau for every intruder
+        mode, fusion = int(rng.integers(0, NUM_MODES)), str(rng.choice(["max_sum", "max_min"]))
+        with np.errstate(invalid="ignore"):
+            (code, next_mode, q), (code_a, next_a, q_a) = _fused_both_ways(advisor, states, mode, fusion, tau,
+                                                                          monkeypatch)
+        assert (code, next_mode) == (code_a, next_a), (case, states, tau)
+        if q_a is None:
+            assert q is None
+        else:
+            assert q is not None and np.array_equal(q, q_a, equal_nan=True) and q.tobytes() == q_a.tobytes(), (case, q, q_a)

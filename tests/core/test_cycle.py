@@ -322,7 +322,7 @@ def test_an_internal_error_gives_an_invalid_advisory_and_keeps_the_schedule(advi
     class Broken:
         space, policy, model_config, coc_margin, fusion = advisor.space, advisor.policy, advisor.model_config, 0, ""
 
-        def decide_fused(self, *args, **kwargs):
+        def decide_fused_rows(self, *args, **kwargs):
             raise RuntimeError("boom")
 
     cy = AdvisoryCycle(Broken(), PeriodClock(1.0))

@@ -29,12 +29,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, RANGE, STATE_DIM, STRAIGHT, TURN_SENSE, V_INT, V_OWN
+from .actions import (ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, PSI, RANGE, STATE_DIM, STRAIGHT, THETA, TURN_SENSE,
+                      V_INT, V_OWN)
 from .vertical import vertical_tau_one_s, vertical_tau_s
 
 SENSE_NONE, SENSE_LEFT, SENSE_RIGHT = 0, 1, -1
 SCALAR_TAU_UP_TO = 64
 """Up to this many intruders Advisor.tau_s computes tau per element in Python (an advisory cycle)."""
+FUSED_ROWS_UP_TO = 64
+"""Up to this many intruders Advisor.decide_fused gates, bands and clips them per row in Python
+(an advisory cycle), beyond with arrays: the same decision."""
 SENSE_NAMES = {SENSE_NONE: "none", SENSE_LEFT: "left", SENSE_RIGHT: "right"}
 
 MODES: tuple[tuple[int, int], ...] = (
@@ -258,6 +262,17 @@ class Advisor:
         self.fusion = fusion
         self._margin = np.zeros(NUM_ACTIONS)
         self._margin[COC] = self.coc_margin
+        self._bands = getattr(policy, "bands", None) or [policy]
+        """What decide_fused's per-row path reads: the policy of each band (one for a plain
+        policy), each band's modelled range, speeds and the upper speed of each band."""
+        if self._band_of is None:
+            self._row_bands = [(policy, self.range_max_m, None)]
+        else:
+            self._row_bands = [(p, float(r), p.model_config.intruder_speed_range_mps)
+                               for p, r in zip(self._bands, self._band_range_m.tolist())]
+            self._band_upper_mps = [p.model_config.intruder_speed_max_mps for p in self._bands]
+            self._main_band = policy._main
+            self._main_speeds_mps = policy._main_range
 
     @property
     def model_config(self):
@@ -281,6 +296,9 @@ class Advisor:
         if not self.vertical:
             return None
         threshold_m = self.model_config.vertical_threshold_m
+        if isinstance(h_m, list):  # a cycle's rows (decision_rows_at): a list back, vz_own one rate or a list
+            vz_own = vz_own_mps if isinstance(vz_own_mps, list) else [float(vz_own_mps)] * len(h_m)
+            return [vertical_tau_one_s(h, vo, vi, threshold_m) for h, vo, vi in zip(h_m, vz_own, vz_int_mps)]
         if isinstance(h_m, np.ndarray) and h_m.ndim == 1 and len(h_m) <= SCALAR_TAU_UP_TO:
             # a cycle's few intruders: per element in Python, the same values (vertical_tau_one_s)
             vz_own = np.broadcast_to(vz_own_mps, h_m.shape).tolist()
@@ -359,6 +377,10 @@ class Advisor:
         arranged per advisory), the coherence rewards and the margin added once.
         Returns (code, next_mode, fused Q (6,) or None when no intruder is a threat)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
+        if len(states) <= FUSED_ROWS_UP_TO:
+            if tau_s is not None:
+                tau_s = np.broadcast_to(np.asarray(tau_s, dtype=np.float64), states.shape[:1]).tolist()
+            return self.decide_fused_rows(states.tolist(), mode, fusion, tau_s)
         inside, band = self._threat(states, tau_s)
         mode = int(mode)
         if not inside.any():
@@ -371,3 +393,72 @@ class Advisor:
         q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + self._margin
         code = int(np.argmax(q))  # as _choose: the first best advisory
         return code, int(NEXT_MODE[mode, code]), q
+
+    def _band_index_one(self, v_int_mps: float) -> int:
+        """BandedPolicy.band_index of one speed."""
+        if v_int_mps != v_int_mps:
+            v_int_mps = 0.0
+        lo, hi = self._main_speeds_mps
+        if lo <= v_int_mps <= hi:
+            return self._main_band
+        below = sum(upper < v_int_mps for upper in self._band_upper_mps)  # searchsorted, side left
+        return min(below, len(self._band_upper_mps) - 1)
+
+    def decide_fused_rows(self, rows: list, mode: int, fusion: str | None = None, tau_s: list | None = None):
+        """`decide_fused` of a few intruders given as Python rows [range, theta, psi, v_own,
+        v_int] and their tau (a list, None: co-altitude): the gate (`_threat`), the bands and
+        the clips of `_values` per row, then one policy call per band; the same values and
+        decision as the array path (tests/core/test_advisor.py holds them equal). An advisory
+        cycle's few rows cost more in numpy calls than in arithmetic, above all after the
+        node's idle period. The rows are not changed."""
+        mode = int(mode)
+        taus = tau_s
+        lo, hi = self.accepted_intruder_speed_mps
+        own_lo, own_hi = self.own_speed_mps
+        int_lo, int_hi = self.intruder_speed_mps
+        tau_max = self.model_config.tau_max_s if self.vertical and taus is not None else None
+        banded = self._band_of is not None
+        by_band: dict[int, list[int]] = {}
+        clipped: dict[int, list[float]] = {}
+        for k, row in enumerate(rows):
+            v_int = row[V_INT]
+            b = self._band_index_one(v_int) if banded else 0
+            if not (row[RANGE] <= self._row_bands[b][1] and lo <= v_int <= hi):
+                continue
+            if tau_max is not None and not (taus[k] <= tau_max or taus[k] != taus[k]):  # NaN: co-altitude
+                continue
+            v_int = min(max(v_int, int_lo), int_hi)
+            if banded:
+                b_lo, b_hi = self._row_bands[b][2]
+                v_int = min(max(v_int, b_lo), b_hi)
+            clipped[k] = [row[RANGE], row[THETA], row[PSI], min(max(row[V_OWN], own_lo), own_hi), v_int]
+            by_band.setdefault(b, []).append(k)
+        if not by_band:
+            return COC, INITIAL_MODE, None
+        n_outputs = self.space.n_outputs
+        if len(by_band) == 1:
+            ((b, ks),) = by_band.items()
+            values = self._row_values(b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks])
+        else:  # rows kept in their order: the fused sum adds them in it
+            inside = sorted(k for ks in by_band.values() for k in ks)
+            at = {k: i for i, k in enumerate(inside)}
+            values = np.empty((len(inside), n_outputs))
+            for b, ks in by_band.items():
+                values[[at[k] for k in ks]] = self._row_values(
+                    b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks])
+        values = np.asarray(values, dtype=np.float64).reshape(-1, n_outputs)
+        q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + self._margin
+        code = int(np.argmax(q))
+        return code, int(NEXT_MODE[mode, code]), q
+
+    def _row_values(self, band: int, rows: list[list[float]], taus: list[float] | None) -> np.ndarray:
+        """The values of band's policy for rows (gated and clipped), as `_values` asks them."""
+        policy = self._row_bands[band][0]
+        vertical = self.vertical
+        of_rows = getattr(policy, "values_of_rows", None)
+        if of_rows is not None:
+            return of_rows(rows, taus if vertical else None)
+        states = np.array(rows, dtype=np.float64)
+        if not vertical:
+            return policy.values(states)
+        return policy.values(states, None if taus is None else np.array(taus, dtype=np.float64))

@@ -43,7 +43,7 @@ from .actions import COC, INVALID_CODE, NUM_ACTIONS
 from .advisor import INITIAL_MODE, Advisor
 from .config import DEFAULT_SPEED_TOLERANCE_MPS
 from .timing import PeriodClock
-from .world import Kinematics, decision_inputs_at
+from .world import Kinematics, decision_rows_at
 
 MAX_REASON_CHARS = 1000
 """Bound of an invalid advisory's reason: every problem is listed up to here, then a count."""
@@ -148,9 +148,9 @@ class CycleLimits:
         return out
 
 
-@dataclass(frozen=True)
-class TrackStatus:
-    """One intruder track as a cycle saw it (acas_msgs_py/TrackStatus)."""
+class TrackStatus(NamedTuple):
+    """One intruder track as a cycle saw it (acas_msgs_py/TrackStatus). Immutable; a named
+    tuple, since a cycle builds one per track."""
 
     aircraft_id: str
     status: int
@@ -435,19 +435,32 @@ class AdvisoryCycle:
     # ------------------------------------------------------------------ decision
     def track_statuses(self, t_c: float, own: Kinematics | None) -> list[TrackStatus]:
         """The status of every track at cycle t_c (own: the ownship at t_c, None: unknown)."""
+        where = None if own is None else (own.x_m, own.y_m, own.z_m, own.altitude_known)
+        return self._statuses(t_c, where)[0]
+
+    def _statuses(self, t_c: float, own: tuple[float, float, float, bool] | None):
+        """(every track's status at t_c, the kinematics of the tracks the decision uses, their
+        positions dead-reckoned to t_c), own the ownship's (x, y, z, altitude known) at t_c or
+        None. One pass: each used track is dead-reckoned once, for its range and its decision."""
         lim = self.limits
-        out = []
-        for who in sorted(self.tracks):
-            track = self.tracks[who]
+        coast_limit, fresh, tracks = lim.coast_limit_s, lim.max_state_age_s, self.tracks
+        out, used, positions = [], [], []
+        for who in sorted(tracks):
+            track = tracks[who]
             kin = track.kin
             age = t_c - kin.t_s if kin is not None else math.nan
             refused, track.refused_since_cycle = track.refused_since_cycle, 0
-            if kin is not None and not track.envelope and age <= lim.coast_limit_s:
-                status = TRACK_USED if age <= lim.max_state_age_s and not track.problem else TRACK_COASTING
-                reason = "" if status == TRACK_USED else (
-                    f"last report refused ({track.problem}); coasting {age:.1f} s" if track.problem else
-                    f"no update for {age:.1f} s (coasting up to {lim.coast_limit_s:g} s)")
-                where = (*kin.position_at(t_c), kin.altitude_known)  # dead-reckoned to the cycle
+            if kin is not None and not track.envelope and age <= coast_limit:
+                if age <= fresh and not track.problem:
+                    status, reason = TRACK_USED, ""
+                else:
+                    status = TRACK_COASTING
+                    reason = (f"last report refused ({track.problem}); coasting {age:.1f} s" if track.problem else
+                              f"no update for {age:.1f} s (coasting up to {coast_limit:g} s)")
+                x, y, z = kin.position_at(t_c)  # dead-reckoned to the cycle
+                where = (x, y, z, kin.altitude_known)
+                used.append(kin)
+                positions.append((x, y, z))
             else:
                 status = TRACK_NOT_USED
                 if track.envelope:
@@ -455,16 +468,16 @@ class AdvisoryCycle:
                 elif kin is None:
                     reason = f"bad report: {track.problem}" if track.problem else "no usable report"
                 else:
-                    reason = f"stale: state {age:.1f} s old, past the {lim.coast_limit_s:g} s coasting limit"
+                    reason = f"stale: state {age:.1f} s old, past the {coast_limit:g} s coasting limit"
                     reason += f" (last report refused: {track.problem})" if track.problem else ""
                 where = track.position
             rng, threat = math.nan, True
             if own is not None and where is not None:
-                rng = math.hypot(where[0] - own.x_m, where[1] - own.y_m)
-                vertically_far = where[3] and own.altitude_known and abs(where[2] - own.z_m) > lim.proximity_vertical_m
+                rng = math.hypot(where[0] - own[0], where[1] - own[1])
+                vertically_far = where[3] and own[3] and abs(where[2] - own[2]) > lim.proximity_vertical_m
                 threat = rng <= lim.proximity_range_m and not vertically_far
             out.append(TrackStatus(who, status, float(age), float(rng), bool(threat), reason, refused))
-        return out
+        return out, used, positions
 
     def run(self, t_c: float) -> CycleResult:
         """The advisory of cycle t_c from the inputs held now."""
@@ -473,34 +486,35 @@ class AdvisoryCycle:
         lim = self.limits
         for who in [k for k, t in self.tracks.items() if t_c - t.last_heard_s >= lim.intruder_timeout_s]:
             del self.tracks[who]  # left the area
-        if self.ownship is None:
+        own = self.ownship
+        if own is None:
             reasons.append("no ownship state received")
-        elif t_c - self.ownship.t_s > lim.max_state_age_s:
-            reasons.append(f"ownship state {t_c - self.ownship.t_s:.2f} s old (max {lim.max_state_age_s} s)")
+        elif t_c - own.t_s > lim.max_state_age_s:
+            reasons.append(f"ownship state {t_c - own.t_s:.2f} s old (max {lim.max_state_age_s} s)")
         if reasons:
             return self.invalid(t_c, bounded_reason(reasons))
-        own = self.ownship.at(t_c)
-        tracks = self.track_statuses(t_c, own)
-        ids = [t.aircraft_id for t in tracks if t.in_decision]
+        tracks, intruders, positions = self._statuses(t_c, (*own.position_at(t_c), own.altitude_known))
+        ids = [t.aircraft_id for t in tracks if t.status != TRACK_NOT_USED]
         taus, assumed = (), ()
         if ids:
-            intruders = [self.tracks[i].kin for i in ids]
-            states, h, vz_own, vz_int = decision_inputs_at(self.ownship, intruders, t_c)
+            rows, h, vz_own, vz_int = decision_rows_at(own, intruders, t_c, positions)
             # an unknown altitude (NaN h) gives tau 0: co-altitude; a 2-D policy reads no tau
             tau = self.advisor.tau_s(h, vz_own, vz_int) if getattr(self.advisor, "vertical", False) else None
-            code, mode, fused = self.advisor.decide_fused(states, self.mode, tau_s=tau)
+            code, mode, fused = self.advisor.decide_fused_rows(rows, self.mode, tau_s=tau)
             q = np.full(NUM_ACTIONS, np.nan) if fused is None else np.asarray(fused, dtype=np.float64)
-            taus = tuple(float(v) for v in (np.full(len(ids), np.nan) if tau is None else tau))
-            assumed = tuple(i for i, v in zip(ids, h) if not np.isfinite(v))
+            taus = (math.nan,) * len(ids) if tau is None else tuple(tau)
+            assumed = tuple(i for i, v in zip(ids, h) if not math.isfinite(v))
         else:  # no track the decision can use
             code, mode, q = COC, INITIAL_MODE, np.full(NUM_ACTIONS, np.nan)
         self.mode = int(mode)
-        degraded_by = tuple(t.aircraft_id for t in tracks if not t.in_decision and t.threat_possible)
+        degraded_by = tuple(t.aircraft_id for t in tracks if t.status == TRACK_NOT_USED and t.threat_possible)
         c = self.counters
         c.valid_cycles += 1
         c.degraded_cycles += bool(degraded_by)
         c.last_valid, c.last_code, c.last_degraded_by = True, int(code), degraded_by
-        c.tracks_by_status = tuple(sum(t.status == s for t in tracks) for s in range(3))
+        used = len(intruders)
+        coasting = sum(t.status == TRACK_COASTING for t in tracks)
+        c.tracks_by_status = (used - coasting, coasting, len(tracks) - used)
         return CycleResult(t_c, True, int(code), self.mode, q, tuple(ids), tau_s=taus, co_altitude_assumed=assumed,
                            tracks=tuple(tracks), degraded=bool(degraded_by))
 

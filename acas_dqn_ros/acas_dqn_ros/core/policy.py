@@ -28,7 +28,7 @@ from .shipped import (  # noqa: F401  (re-exported: the names of the shipped pol
     default_weights_path,
 )
 from .network import QNetwork, normalize_states
-from .vertical import policy_tau_s
+from .vertical import policy_tau_one_s, policy_tau_s
 
 
 class QNetworkPolicy:
@@ -84,6 +84,20 @@ class QNetworkPolicy:
             for lo in range(0, x.shape[0], LARGE_BATCH_SLICE):
                 out[lo:lo + LARGE_BATCH_SLICE] = self.network(x[lo:lo + LARGE_BATCH_SLICE]).numpy()
         return out
+
+    def values_of_rows(self, rows: list[list[float]], taus: list[float] | None = None) -> np.ndarray:
+        """`values` of a few states given as Python rows [range, theta, psi, v_own, v_int] and
+        their tau (None: co-altitude), the one array built straight from them (an advisory
+        cycle's path); the same outputs."""
+        if self.network.input_dim > STATE_DIM:
+            tau_max = self.model_config.tau_max_s
+            if taus is None:
+                x = [[*row, 0.0] for row in rows]
+            else:
+                x = [[*row, policy_tau_one_s(t, tau_max)] for row, t in zip(rows, taus)]
+        else:
+            x = rows
+        return self._small_batch_values(np.array(x, dtype=np.float32).reshape(-1, self.network.input_dim))
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
         """The network's forward pass in numpy for the few states of an advisory cycle, in

@@ -99,6 +99,14 @@ def policy_tau_s(tau_s, tau_max_s: float) -> np.ndarray:
     return np.minimum(np.fmax(np.asarray(tau_s, dtype=np.float64), 0.0), tau_max_s)
 
 
+def policy_tau_one_s(tau_s: float | None, tau_max_s: float) -> float:
+    """`policy_tau_s` of one tau (None: co-altitude, 0), bit for bit."""
+    if tau_s is None or tau_s != tau_s:  # NaN reads 0, as fmax gives
+        return 0.0
+    tau_s = max(tau_s, 0.0)  # -0.0 stays -0.0, as in fmax
+    return tau_s if tau_s < tau_max_s else float(tau_max_s)
+
+
 VERTICAL_KINDS = ("level", "random")
 
 

@@ -84,29 +84,45 @@ def vertical_at(own: Kinematics, intruders: list[Kinematics], t_s: float):
     return h, vz_own, vz_int
 
 
-def decision_inputs_at(own: Kinematics, intruders: list[Kinematics], t_s: float):
+def decision_inputs_at(own: Kinematics, intruders: list[Kinematics], t_s: float,
+                       positions: list[tuple[float, float, float]] | None = None):
     """What a decision reads of intruders at t_s, every aircraft extrapolated in a straight
     line to t_s: (MDP states (N, 5), h (N,), vz_own (N,), vz_int (N,)), the states
     `relative_to(own.at(t_s), intruder.at(t_s))` and the vertical inputs of `vertical_at`.
+    positions: the intruders' `position_at(t_s)`, when the caller has them already.
+    `decision_rows_at` as arrays."""
+    rows, h, vz_own, vz_int = decision_rows_at(own, intruders, t_s, positions)
+    return (np.array(rows, dtype=np.float64).reshape(-1, 5), np.array(h, dtype=np.float64),
+            np.full(len(rows), vz_own), np.array(vz_int, dtype=np.float64))
 
-    One pass in scalar Python, then one array: an advisory cycle holds a few dozen tracks, and
-    there each numpy call costs more than its arithmetic (after the node's idle period, about
-    10 us a call with the caches cold). The same values as `model.relative_state` bit for bit
-    (math's cos, sin, atan2 and float % are the C library's, as numpy's; the range is numpy's
-    hypot, which math's does not match); tests/core/test_world.py holds them to it."""
+
+def decision_rows_at(own: Kinematics, intruders: list[Kinematics], t_s: float,
+                     positions: list[tuple[float, float, float]] | None = None):
+    """`decision_inputs_at` as Python values, what an advisory cycle hands on: (states as
+    rows [range, theta, psi, v_own, v_int], h list, vz_own (one rate), vz_int list).
+
+    One pass in scalar Python and one numpy call (the range): an advisory cycle holds a few
+    dozen tracks, and there each numpy call costs more than its arithmetic (after the node's
+    idle period, about 10 us a call with the caches cold). The same values as
+    `model.relative_state` bit for bit (math's cos, sin, atan2 and float % are the C
+    library's, as numpy's; the range is numpy's hypot, which math's does not match: they
+    differ in 0.6 % of random pairs here); tests/core/test_world.py holds them to it."""
     ox, oy, oz = own.position_at(t_s)
     oh, ov, own_known = own.heading_rad, own.speed_mps, own.altitude_known
-    rows = []
-    for i in intruders:
-        x, y, z = i.position_at(t_s)
+    rows, dxs, dys, h, vz_int = [], [], [], [], []
+    nan, atan2 = math.nan, math.atan2
+    for i, (x, y, z) in zip(intruders, positions or [i.position_at(t_s) for i in intruders]):
         dx, dy = x - ox, y - oy
-        rows.append((dx, dy, wrap_angle_one(math.atan2(dy, dx) - oh), wrap_angle_one(i.heading_rad - oh), ov,
-                     i.speed_mps, z - oz if i.altitude_known and own_known else math.nan,
-                     i.vz_mps if i.altitude_known else 0.0))
-    a = np.array(rows, dtype=np.float64).reshape(-1, 8)
-    states = a[:, 1:6].copy()
-    states[:, RANGE] = np.hypot(a[:, 0], a[:, 1])
-    return states, a[:, 6], np.full(len(rows), own.vz_mps if own_known else 0.0), a[:, 7]
+        dxs.append(dx)
+        dys.append(dy)
+        rows.append([0.0, wrap_angle_one(atan2(dy, dx) - oh), wrap_angle_one(i.heading_rad - oh), ov, i.speed_mps])
+        known = i.altitude_known
+        h.append(z - oz if known and own_known else nan)
+        vz_int.append(i.vz_mps if known else 0.0)
+    if rows:
+        for row, r in zip(rows, np.hypot(dxs, dys).tolist()):
+            row[0] = r
+    return rows, h, (own.vz_mps if own_known else 0.0), vz_int
 
 
 def noise_stream(seed: int, aircraft_index: int) -> np.random.Generator:
