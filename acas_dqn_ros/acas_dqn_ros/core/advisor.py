@@ -264,15 +264,13 @@ class Advisor:
         self._margin[COC] = self.coc_margin
         self._bands = getattr(policy, "bands", None) or [policy]
         """What decide_fused's per-row path reads: the policy of each band (one for a plain
-        policy), each band's modelled range, speeds and the upper speed of each band."""
+        policy), each band's modelled range and speeds."""
         if self._band_of is None:
             self._row_bands = [(policy, self.range_max_m, None)]
         else:
             self._row_bands = [(p, float(r), p.model_config.intruder_speed_range_mps)
                                for p, r in zip(self._bands, self._band_range_m.tolist())]
-            self._band_upper_mps = [p.model_config.intruder_speed_max_mps for p in self._bands]
-            self._main_band = policy._main
-            self._main_speeds_mps = policy._main_range
+            self._band_index_one = policy.band_index_one
 
     @property
     def model_config(self):
@@ -393,16 +391,6 @@ class Advisor:
         q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + self._margin
         code = int(np.argmax(q))  # as _choose: the first best advisory
         return code, int(NEXT_MODE[mode, code]), q
-
-    def _band_index_one(self, v_int_mps: float) -> int:
-        """BandedPolicy.band_index of one speed."""
-        if v_int_mps != v_int_mps:
-            v_int_mps = 0.0
-        lo, hi = self._main_speeds_mps
-        if lo <= v_int_mps <= hi:
-            return self._main_band
-        below = sum(upper < v_int_mps for upper in self._band_upper_mps)  # searchsorted, side left
-        return min(below, len(self._band_upper_mps) - 1)
 
     def decide_fused_rows(self, rows: list, mode: int, fusion: str | None = None, tau_s: list | None = None):
         """`decide_fused` of a few intruders given as Python rows [range, theta, psi, v_own,

@@ -186,6 +186,7 @@ class BandedPolicy:
             intruder_vertical_rate_max_mps=max(p.model_config.intruder_vertical_rate_max_mps for p in bands),
             range_max_m=max(p.model_config.range_max_m for p in bands))
         self._upper_mps = np.array([p.model_config.intruder_speed_max_mps for p in bands])
+        self._upper_list_mps = self._upper_mps.tolist()
         self.band_range_max_m = np.array([p.model_config.range_max_m for p in bands])
         """The modelled range of each band (m): beyond it an intruder of that band is no threat."""
         self.metadata = {"bands": [{"name": p.name, "intruder_speed_mps": list(p.model_config.intruder_speed_range_mps),
@@ -202,6 +203,16 @@ class BandedPolicy:
         index = np.minimum(np.searchsorted(self._upper_mps, v, side="left"), len(self.bands) - 1)
         lo, hi = self._main_range
         return np.where((v >= lo) & (v <= hi), self._main, index)
+
+    def band_index_one(self, v_int_mps: float) -> int:
+        """`band_index` of one speed, in Python (an advisory cycle's rows)."""
+        if v_int_mps != v_int_mps:
+            v_int_mps = 0.0
+        lo, hi = self._main_range
+        if lo <= v_int_mps <= hi:
+            return self._main
+        below = sum(upper < v_int_mps for upper in self._upper_list_mps)  # searchsorted, side left
+        return min(below, len(self.bands) - 1)
 
     def values(self, states: np.ndarray, tau_s=None, band: np.ndarray | None = None) -> np.ndarray:
         """Each intruder's values from its band's policy (band: band_index of the speeds, when
