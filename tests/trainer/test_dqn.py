@@ -116,6 +116,26 @@ def test_resume_continues_exactly(tmp_path, tiny_config):
     assert updates == sorted(set(updates)) and updates[-1] == 120
 
 
+def test_the_weights_file_records_the_checksum_of_its_first_steps(tmp_path, tiny_config):
+    # what a guard of a re-made trained policy checks: a run stopped after the first updates
+    # gives the checksum the full run recorded (also through a resume); another seed another
+    import acas_trainer.train as train_module
+
+    cfg = dataclasses.replace(tiny_config, checkpoint_every_updates=60)
+    _, meta = load_weights(train(cfg, tmp_path / "full", progress=False, export=False))
+    recorded = meta["training"]["first_steps"]
+    assert recorded["steps"] == train_module.FIRST_STEPS and len(recorded["sha256"]) == 64
+    assert train(cfg, tmp_path / "first", progress=False, export=False, first_steps_only=True) == recorded["sha256"]
+    train(dataclasses.replace(cfg, total_updates=60), tmp_path / "half", progress=False, export=False)
+    _, resumed = load_weights(train(cfg, tmp_path / "half", resume=True, progress=False, export=False))
+    assert resumed["training"]["first_steps"] == recorded
+    other = train(dataclasses.replace(cfg, seed=4), tmp_path / "seed4", progress=False, export=False,
+                  first_steps_only=True)
+    assert other != recorded["sha256"]
+    with pytest.raises(ValueError, match="first_steps_only"):
+        train(dataclasses.replace(cfg, total_updates=10), tmp_path / "short", progress=False, first_steps_only=True)
+
+
 def test_sigkill_then_resume_from_checkpoint(tmp_path):
     """A real acas-train process killed with SIGKILL resumes from its last checkpoint."""
     run = tmp_path / "run"

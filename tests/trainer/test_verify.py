@@ -303,6 +303,24 @@ def test_vertical_boxes_give_the_tau_the_network_sees():
     assert r["verdict"] == "proven", r
 
 
+def test_sampling_reads_a_vertical_box_as_the_proof_does():
+    """The sampled violations of a property over relative altitude and rates come from tau
+    drawn in that box and the decision rule (it was sampled co-altitude, tau 0, and counted
+    about 40 % violations of a property the rule proves)."""
+    from acas_trainer.verify_cli import sample_violations
+
+    policy = VerifiablePolicy(Advisor(QNetworkPolicy.from_file(default_weights_path("coherent"))))
+    low, high = policy_bounds(policy)
+    props = {p.name: p for p in load_properties([REPO / "config" / "properties" / "vertical.yaml"])}
+    diverging = props["vertically_separated_diverging"]
+    assert sample_violations(policy, diverging, 20_000, low, high) == 0  # tau inf: COC, as proven
+    alerting = prop(diverging.box, {"advisory_not_in": ["COC"]})
+    assert sample_violations(policy, alerting, 20_000, low, high) == 20_000  # and the opposite claim never holds
+    co_altitude = prop({k: v for k, v in diverging.box.items() if k != "h_m"} | {"range_m": [400, 600],
+                       "theta_deg": [-3, 3], "psi_deg": [177, 180]}, {"advisory_in": ["COC"]})
+    assert sample_violations(policy, co_altitude, 5_000, low, high) > 0  # h 0: co-altitude head-on, it alerts
+
+
 def test_the_documented_vnnlib_command_regenerates_the_exports(tmp_path):
     """The VNN-LIB exports are not tracked: docs/results.md gives the command that writes them.
     That very command (on the small property set CI runs, into a temporary folder) writes the

@@ -28,7 +28,7 @@ from tqdm import tqdm
 
 from .config import DictConfig, add_config_arguments, resolve_run
 from .run_folder import RunFolder
-from .train import code_version, export_all, seed_everything
+from .train import FIRST_STEPS, code_version, export_all, network_sha256, seed_everything  # noqa: F401
 
 
 @dataclass
@@ -96,20 +96,6 @@ def sample_tau(model: EncounterModel, n: int, zero_fraction: float, rng: np.rand
     tau = rng.uniform(0.0, model.config.tau_max_s, n)
     tau[rng.random(n) < zero_fraction] = 0.0
     return tau
-
-
-FIRST_STEPS = 50
-"""Steps whose network a weights file records a checksum of (training.first_steps): the
-guard that a re-make with the code of today still follows the run that made a policy."""
-
-
-def network_sha256(network: torch.nn.Module) -> str:
-    """SHA-256 of a network's parameters and buffers, by name, as stored (bit for bit)."""
-    digest = hashlib.sha256()
-    for name, tensor in network.state_dict().items():
-        digest.update(name.encode())
-        digest.update(tensor.detach().contiguous().cpu().numpy().tobytes())
-    return digest.hexdigest()
 
 
 def table_codes_sha256(table) -> str:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import subprocess
 import sys
@@ -72,8 +73,24 @@ class RunLogger:
             self._tb.close()
 
 
+FIRST_STEPS = 50
+"""Gradient steps whose network a weights file records a checksum of (training.first_steps,
+acas-train and acas-distill): the guard that a re-make with the code of today still follows
+the run that made a policy."""
+
+
+def network_sha256(network: torch.nn.Module) -> str:
+    """SHA-256 of a network's parameters and buffers, by name, as stored (bit for bit)."""
+    digest = hashlib.sha256()
+    for name, tensor in network.state_dict().items():
+        digest.update(name.encode())
+        digest.update(tensor.detach().contiguous().cpu().numpy().tobytes())
+    return digest.hexdigest()
+
+
 def _save_checkpoint(folder: RunFolder, learner: QLearner, generator: SampleGenerator, replay: ReplayMemory,
-                     rng: np.random.Generator, wall_s: float, config: TrainConfig) -> None:
+                     rng: np.random.Generator, wall_s: float, config: TrainConfig,
+                     first_steps_sha256: str | None = None) -> None:
     # The replay memory goes to a file of its own generation, named in the checkpoint, and
     # older generations are removed only once the new checkpoint is in place: a kill at any
     # point leaves a checkpoint whose replay file is the one saved with it.
@@ -91,6 +108,7 @@ def _save_checkpoint(folder: RunFolder, learner: QLearner, generator: SampleGene
         "replay_saved": config.save_replay,
         "replay_file": replay_name,
         "config": config.to_dict(),
+        "first_steps_sha256": first_steps_sha256,
     }
     folder.save_checkpoint(lambda tmp: torch.save(state, tmp))
     for old in out_dir.glob("replay*.npz"):
@@ -99,8 +117,12 @@ def _save_checkpoint(folder: RunFolder, learner: QLearner, generator: SampleGene
 
 
 def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bool = True,
-          export: bool = True) -> Path:
-    """Run (or resume) training; returns the path of the final weights file."""
+          export: bool = True, first_steps_only: bool = False) -> Path | str:
+    """Run (or resume) training; returns the path of the final weights file. first_steps_only:
+    stop after FIRST_STEPS updates of the full run's schedule and return the online network's
+    checksum (what the weights file of the full run records as training.first_steps)."""
+    if first_steps_only and config.total_updates < FIRST_STEPS:
+        raise ValueError(f"first_steps_only needs total_updates >= {FIRST_STEPS} (got {config.total_updates})")
     folder = RunFolder(out_dir, config)
     if config.torch_threads > 0:
         torch.set_num_threads(config.torch_threads)
@@ -112,6 +134,7 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
     generator = SampleGenerator(model, config.samples_per_update, config.n_successors, rng,
                                 coherent=config.policy_kind == "coherent")
     wall_before = 0.0
+    first_steps_sha256 = None
     if resume:
         state = torch.load(folder.checkpoint_path, map_location=device, weights_only=True)
         learner.load_state_dict(state["learner"])
@@ -121,6 +144,7 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
         rng.bit_generator.state = state["numpy_rng"]
         torch.set_rng_state(state["torch_rng"])
         wall_before = float(state["wall_s"])
+        first_steps_sha256 = state.get("first_steps_sha256")
         replay_file = out_dir / state.get("replay_file", "replay.npz")
         if state["replay_saved"] and replay_file.is_file():
             replay.load(replay_file)
@@ -154,6 +178,10 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
             acc_n += 1
             window_updates += 1
             bar.update(1)
+            if learner.updates == FIRST_STEPS:
+                first_steps_sha256 = network_sha256(learner.online)
+                if first_steps_only:
+                    return first_steps_sha256
             if learner.updates % config.log_every_updates == 0:
                 now = time.monotonic()
                 rate = window_updates / max(now - window_start, 1e-9)
@@ -172,20 +200,21 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
             due_count = config.checkpoint_every_updates and learner.updates % config.checkpoint_every_updates == 0
             if due_time or due_count:
                 _save_checkpoint(folder, learner, generator, replay, rng,
-                                 wall_before + time.monotonic() - start, config)
+                                 wall_before + time.monotonic() - start, config, first_steps_sha256)
                 last_ckpt = time.monotonic()
     finally:
         bar.close()
         logger.close()
     wall_s = wall_before + time.monotonic() - start
-    _save_checkpoint(folder, learner, generator, replay, rng, wall_s, config)
+    _save_checkpoint(folder, learner, generator, replay, rng, wall_s, config, first_steps_sha256)
     weights = save_weights(
         out_dir / "weights.pt", learner.online.cpu(), config.model, outputs=learner.space.metadata(),
         train_config=config.to_dict(), seed=config.seed, code_version=code_version(),
         training={"updates": learner.updates, "samples": learner.samples, "wall_s": round(wall_s, 1),
                   "target_updates": learner.updates // config.target_update_every,
                   "device": str(device), "torch": str(torch.__version__),
-                  "torch_threads": torch.get_num_threads()})
+                  "torch_threads": torch.get_num_threads(),
+                  "first_steps": {"steps": FIRST_STEPS, "sha256": first_steps_sha256}})
     if export:
         export_all(weights)
     (out_dir / "summary.json").write_text(json.dumps(

@@ -129,10 +129,28 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
             "notes": notes}
 
 
+def _sampled_tau(policy: VerifiablePolicy, prop: Property, m: int, rng: np.random.Generator) -> np.ndarray:
+    """tau (s) of m states drawn from the property's vertical box, as the decision rule sees
+    it: uniform in its tau_s, or from a relative altitude and both rates drawn uniformly in
+    theirs (inf: not closing, beyond the vertical horizon), or 0 (co-altitude)."""
+    box = prop.box
+    if "tau_s" in box:
+        return rng.uniform(*box["tau_s"], size=m)
+    if not prop.has_vertical_box:
+        return np.zeros(m)
+    from acas_dqn_ros.core.vertical import vertical_tau_s
+
+    h, vz_own, vz_int = (rng.uniform(*box.get(k, (0.0, 0.0)), size=m) for k in ("h_m", "vz_own_mps", "vz_int_mps"))
+    return vertical_tau_s(h, vz_own, vz_int, policy.advisor.model_config.vertical_threshold_m)
+
+
 def sample_violations(policy: VerifiablePolicy, prop: Property, n: int, low, high, seed: int = 0) -> int:
-    """How many of n states drawn uniformly from the property's box (and modes) violate it."""
+    """How many of n states drawn uniformly from the property's box (and modes) violate it.
+    For an altitude-aware policy the vertical inputs are drawn from the box too and read
+    through the decision rule (a tau beyond the horizon gives COC), as the proof reads them."""
     rng = np.random.default_rng(seed)
-    boxes = prop.raw_boxes(low, high)
+    vertical = policy.input_dim > STATE_DIM
+    boxes = prop.raw_boxes(low, high, (0.0, 0.0) if vertical else None)
     modes = prop.mode_codes(policy.kind)
     vol = np.array([np.prod(np.maximum(hi - lo, 1e-12)) for lo, hi in boxes])
     counts = rng.multinomial(n, vol / vol.sum())
@@ -141,6 +159,8 @@ def sample_violations(policy: VerifiablePolicy, prop: Property, n: int, low, hig
         for chunk in range(0, int(k), 250_000):
             m = min(250_000, int(k) - chunk)
             states = rng.uniform(lo, hi, size=(m, len(lo)))
+            if vertical:
+                states[:, STATE_DIM] = _sampled_tau(policy, prop, m, rng)
             mode_of_row = rng.choice(modes, size=m)
             for mode in modes:
                 rows = mode_of_row == mode
