@@ -90,3 +90,22 @@ def test_the_weights_file_records_the_checksum_of_its_first_steps(small_table, t
                     first_steps_only=True)
     assert other != recorded["first_steps"]["sha256"]
     assert len(recorded["table_codes_sha256"]) == 64
+
+
+def test_the_seam_share_draws_head_on_states_and_none_keeps_the_stream():
+    """seam_fraction draws that share of a batch, from its near share, within seam_width_rad
+    of psi = +-180 deg on both sides; 0 (the shipped recipe) draws what it always drew."""
+    from acas_dqn_ros.core.actions import PSI, RANGE
+    from acas_dqn_ros.core.config import EncounterModelConfig
+
+    model = EncounterModel(EncounterModelConfig())
+    plain = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5))
+    same = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.0, 0.3)
+    np.testing.assert_array_equal(plain, same)
+    seam = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.1, 0.3)
+    head_on = seam[:400]
+    assert (np.abs(head_on[:, PSI]) >= np.pi - 0.3).all() and (head_on[:, RANGE] <= 1500.0).all()
+    assert 150 < (head_on[:, PSI] > 0).sum() < 250  # both sides of the seam
+    np.testing.assert_array_equal(seam[400:, [RANGE]][:1600], plain[400:2000, [RANGE]])
+    with pytest.raises(ValueError, match="seam_fraction"):
+        DistillConfig(near_fraction=0.2, seam_fraction=0.3)

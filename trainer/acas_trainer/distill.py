@@ -21,6 +21,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from acas_dqn_ros.core.weights_file import save_weights
+from acas_dqn_ros.core.actions import PSI
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
 from acas_dqn_ros.core.table import load_table
@@ -68,6 +69,12 @@ class DistillConfig(DictConfig):
     tau_zero_fraction: float = 0.3
     """Altitude-aware tables: share of each batch at tau 0 (co-altitude, where the separation is
     decided); the rest draws tau uniformly over [0, tau_max_s]."""
+    seam_fraction: float = 0.0
+    """Share of each batch (taken from its near share) whose relative heading is drawn within
+    seam_width_rad of +-180 deg, half on each side: head-on, where the network's psi input
+    wraps from +pi to -pi and each side is an edge of the input box (0: none, the draws of before)."""
+    seam_width_rad: float = 0.3
+    """Width of the seam band on each side of +-180 deg (rad)."""
 
     def __post_init__(self) -> None:
         self.hidden_sizes = [int(h) for h in self.hidden_sizes]
@@ -75,6 +82,10 @@ class DistillConfig(DictConfig):
                     if getattr(self, n) < 1]
         if not 0.0 <= self.near_fraction <= 1.0 or not 0.0 <= self.tau_zero_fraction <= 1.0:
             problems.append("near_fraction and tau_zero_fraction must be in [0, 1]")
+        if not 0.0 <= self.seam_fraction <= self.near_fraction:
+            problems.append("seam_fraction must be in [0, near_fraction] (the seam rows are near ones)")
+        if not 0.0 < self.seam_width_rad <= np.pi:
+            problems.append("seam_width_rad must be in (0, pi]")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
             problems.append("learning rates must be positive")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
@@ -84,10 +95,14 @@ class DistillConfig(DictConfig):
 
 
 def sample_states(model: EncounterModel, n: int, near_fraction: float, near_range_m: float,
-                  rng: np.random.Generator) -> np.ndarray:
+                  rng: np.random.Generator, seam_fraction: float = 0.0, seam_width_rad: float = 0.3) -> np.ndarray:
     states = model.random_states(n, rng)
     n_near = int(round(n * near_fraction))
     states[:n_near, 0] = rng.uniform(0.0, min(near_range_m, model.config.range_max_m), n_near)
+    n_seam = min(int(round(n * seam_fraction)), n_near)
+    if n_seam:  # drawn only when asked: a config without it keeps its random stream
+        inside = rng.uniform(0.0, seam_width_rad, n_seam)
+        states[:n_seam, PSI] = np.where(rng.random(n_seam) < 0.5, -np.pi + inside, np.pi - inside)
     return states
 
 
@@ -150,7 +165,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
                dynamic_ncols=True)
     try:
         while step < config.total_steps:
-            states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng)
+            states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng,
+                                   config.seam_fraction, config.seam_width_rad)
             if model.config.vertical:
                 tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
                 target = torch.from_numpy(table.lookup(states, tau).astype(np.float32))
