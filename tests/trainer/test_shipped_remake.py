@@ -1,0 +1,56 @@
+"""The shipped default network is what its documented command makes with the code of today:
+its first steps, re-run from the config, seed and thread count its weights file records, on
+the score table `./setup.sh` solves, give the checksum the file records (a change that moves
+the random stream, the sampling, the network or the table fails here, before anyone ships
+a policy that no command re-makes)."""
+from pathlib import Path
+
+import pytest
+import torch
+
+from acas_dqn_ros.core.policy import default_policy_path
+from acas_dqn_ros.core.table import load_table
+from acas_trainer.distill import DistillConfig, distill, table_codes_sha256
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def shipped_default():
+    return torch.load(default_policy_path("dqn", "coherent"), map_location="cpu", weights_only=True)
+
+
+def test_the_shipped_default_records_how_to_remake_it(shipped_default):
+    training = shipped_default["training"]
+    assert training["method"] == "distillation"
+    assert training["torch_threads"] >= 1 and shipped_default["train_config"]["distill"]["torch_threads"] >= 1, \
+        "a bit-for-bit re-make needs the thread count fixed in the config"
+    assert len(training["first_steps"]["sha256"]) == 64 and len(training["table_codes_sha256"]) == 64
+
+
+def test_the_first_steps_of_the_shipped_default_remake_bit_for_bit(shipped_default, tmp_path):
+    training = shipped_default["training"]
+    config = DistillConfig(**shipped_default["train_config"]["distill"])
+    table_path = REPO / config.table
+    assert table_path.is_file(), f"{table_path} missing: ./setup.sh solves it"
+    assert table_codes_sha256(load_table(table_path)) == training["table_codes_sha256"], \
+        "the score table that `acas-solve-table --config config/table/coherent.yaml` makes is not the one " \
+        "the shipped default was distilled from"
+    config.table = str(table_path)
+    config.eval_encounters = 0
+    threads = torch.get_num_threads()
+    try:
+        checksum = distill(config, tmp_path / "first", progress=False, first_steps_only=True)
+    finally:
+        torch.set_num_threads(threads)
+    assert checksum == training["first_steps"]["sha256"], \
+        "the first steps of the shipped default's distillation no longer re-make bit for bit"
+
+
+def test_the_documented_config_is_the_one_the_shipped_default_records(shipped_default):
+    # `acas-distill --config config/distill/coherent.yaml` must be the run that made it
+    import yaml
+
+    documented = yaml.safe_load((REPO / "config" / "distill" / "coherent.yaml").read_text())
+    recorded = shipped_default["train_config"]["distill"]
+    assert {key: recorded[key] for key in documented} == documented
