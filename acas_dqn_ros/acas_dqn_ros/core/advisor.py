@@ -262,14 +262,13 @@ class Advisor:
         self.fusion = fusion
         self._margin = np.zeros(NUM_ACTIONS)
         self._margin[COC] = self.coc_margin
-        self._bands = getattr(policy, "bands", None) or [policy]
-        """What decide_fused's per-row path reads: the policy of each band (one for a plain
-        policy), each band's modelled range and speeds."""
+        # what decide_fused's per-row path reads: the policy of each band (one for a plain
+        # policy), each band's modelled range and speeds
         if self._band_of is None:
             self._row_bands = [(policy, self.range_max_m, None)]
         else:
             self._row_bands = [(p, float(r), p.model_config.intruder_speed_range_mps)
-                               for p, r in zip(self._bands, self._band_range_m.tolist())]
+                               for p, r in zip(policy.bands, self._band_range_m.tolist())]
             self._band_index_one = policy.band_index_one
 
     @property

@@ -494,7 +494,7 @@ class AdvisoryCycle:
         if reasons:
             return self.invalid(t_c, bounded_reason(reasons))
         tracks, intruders, positions = self._statuses(t_c, (*own.position_at(t_c), own.altitude_known))
-        ids = [t.aircraft_id for t in tracks if t.status != TRACK_NOT_USED]
+        ids = [t.aircraft_id for t in tracks if t.in_decision]
         taus, assumed = (), ()
         if ids:
             rows, h, vz_own, vz_int = decision_rows_at(own, intruders, t_c, positions)
@@ -507,7 +507,7 @@ class AdvisoryCycle:
         else:  # no track the decision can use
             code, mode, q = COC, INITIAL_MODE, np.full(NUM_ACTIONS, np.nan)
         self.mode = int(mode)
-        degraded_by = tuple(t.aircraft_id for t in tracks if t.status == TRACK_NOT_USED and t.threat_possible)
+        degraded_by = tuple(t.aircraft_id for t in tracks if not t.in_decision and t.threat_possible)
         c = self.counters
         c.valid_cycles += 1
         c.degraded_cycles += bool(degraded_by)
