@@ -18,3 +18,7 @@ optimizer: adamax
 learning_rate: 0.002
 loss: mse
 model: {}
+# The network's bits depend on torch's thread count (its sums are split by thread): fixed to
+# one, so this command re-makes the shipped network bit for bit (tests/trainer/test_shipped_remake.py
+# guards its first steps).
+torch_threads: 1

@@ -121,6 +121,34 @@ def test_report_figures_are_the_simulated_outcomes_on_shared_noise():
     assert (paired["nmac_a"], paired["nmac_b"]) == (round(nmac["left_20"] * 3000), round(nmac["straight"] * 3000))
 
 
+class CloseRangePolicy(ConstantPolicy):
+    """STRAIGHT while the intruder is within range_m, else COC: alerts on some benign encounters."""
+
+    def __init__(self, range_m):
+        super().__init__(A["STRAIGHT"], "close")
+        self.range_m = range_m
+
+    def values(self, states):
+        q = np.zeros((len(states), 6))
+        q[np.arange(len(states)), np.where(np.asarray(states)[:, 0] < self.range_m, A["STRAIGHT"], A["COC"])] = 1.0
+        return q
+
+
+def test_a_nuisance_alert_is_an_alert_where_the_unequipped_pair_keeps_clear_of_a_loss_of_separation():
+    model = EncounterModel()
+    benign = EncounterSetConfig("benign", 2000, 6, miss_min_m=1500, miss_max_m=3000, start_inside_range=False)
+    close = Advisor(CloseRangePolicy(1000.0), coc_margin=0.0)
+    figures = evaluate_policies([close], model, [benign])["policies"]
+    enc = make_encounter_set(benign, model)
+    coc_clear = simulate(Advisor(CocPolicy()), model, enc.initial_states, enc.noise).min_separation_m >= model.config.r_min_m
+    alerted = alert_statistics(simulate(close, model, enc.initial_states, enc.noise).actions)["alerted"]
+    assert 0.02 < 1.0 - coc_clear.mean() < 0.5, "the pilots' noise brings some benign pairs within r_min"
+    assert figures["close"]["benign"]["coc_clear_share"] == pytest.approx(coc_clear.mean())
+    assert figures["close"]["benign"]["nuisance_alert_rate"] == pytest.approx(alerted[coc_clear].mean())
+    assert figures["close"]["benign"]["nuisance_alert_rate"] < figures["close"]["benign"]["false_alert_rate"]
+    assert figures["COC"]["benign"]["nuisance_alert_rate"] == 0.0
+
+
 def test_world_tracks_keep_the_relative_geometry():
     model = EncounterModel()
     enc = make_encounter_set(EncounterSetConfig("c", 50, 3), model)

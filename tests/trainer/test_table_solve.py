@@ -121,6 +121,36 @@ def test_killed_solve_resumes_to_the_same_table(tmp_path):
         solve(changed, tmp_path / "resumed", resume=True, progress=False)
 
 
+def test_a_mixture_of_intruder_kinds_is_the_share_weighted_mean_of_the_two_solves(tmp_path):
+    """QMDP over the intruder's kind: the table is share * Q(straight intruder) + (1 - share) *
+    Q(turning intruder), each kind solved as its own one-kind config would be."""
+    turning = EncounterModelConfig(intruder_bank_noise_deg=10.0)
+    config = SolveConfig(grid=TINY, model=turning, straight_intruder_share=0.3, tolerance=1e-6)
+    summary = solve(config, tmp_path / "mix", progress=False)
+    assert summary["converged"] and summary["straight_intruder_share"] == 0.3
+    solve(SolveConfig(grid=TINY, model=turning, tolerance=1e-6), tmp_path / "turning", progress=False)
+    solve(SolveConfig(grid=TINY, model=EncounterModelConfig(), tolerance=1e-6), tmp_path / "straight", progress=False)
+    mix, q_turning, q_straight = (load_table(tmp_path / name / "table.npz") for name in ("mix", "turning", "straight"))
+    np.testing.assert_array_equal(load_table(tmp_path / "mix" / "kind_turning" / "table.npz").q_values,
+                                  q_turning.q_values)
+    np.testing.assert_array_equal(load_table(tmp_path / "mix" / "kind_straight" / "table.npz").q_values,
+                                  q_straight.q_values)
+    expected = 0.3 * q_straight.q_values.astype(np.float64) + 0.7 * q_turning.q_values.astype(np.float64)
+    step = mix.metadata["storage"]["scale"]
+    np.testing.assert_allclose(mix.q_values, expected, atol=step)
+    assert mix.model_config.intruder_bank_noise_deg == 10.0
+    assert mix.metadata["solve_config"]["straight_intruder_share"] == 0.3
+    # resumed after both kinds are solved: the same table, nothing solved again
+    again = solve(config, tmp_path / "mix", resume=True, progress=False)
+    np.testing.assert_array_equal(load_table(tmp_path / "mix" / "table.npz").q_values, mix.q_values)
+    assert again["kinds"] == summary["kinds"]
+    with pytest.raises(ValueError, match="another config"):
+        solve(SolveConfig(grid=TINY, model=turning, straight_intruder_share=0.5), tmp_path / "mix", resume=True,
+              progress=False)
+    with pytest.raises(ValueError, match="needs a turning intruder"):
+        SolveConfig(grid=TINY, straight_intruder_share=0.3)
+
+
 @pytest.mark.parametrize("kind", ["coherent", "memoryless"])
 def test_solved_table_beats_coc_in_the_closed_loop(tmp_path, kind):
     config = SolveConfig(grid=TableGridConfig(n_xy=25, n_psi=19, n_v_own=2, n_v_int=2), policy_kind=kind)

@@ -17,6 +17,7 @@ Structure the solver exploits (all exact for the model):
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -77,6 +78,13 @@ class SolveConfig(DictConfig):
     """States per chunk while building the transition matrix (bounds the temporary memory)."""
     policy_kind: str = "coherent"
     """coherent (the advisory mode is part of the state, coherence costs apply) or memoryless (the paper's MDP)."""
+    straight_intruder_share: float = 0.0
+    """QMDP over the intruder's kind: the prior that it flies straight for the whole encounter
+    (the rest: the model's turning intruder). > 0 solves both kinds' tables (run folders
+    OUT/kind_straight and OUT/kind_turning) and stores share * Q_straight + (1 - share) *
+    Q_turning: a policy that weighs the threat of an intruder holding its course against one
+    that wanders, where the turning belief alone makes a slow threat from behind look likely
+    to wander off (docs/results.md, "The overtaking hole"). 0: the model's belief alone."""
     grid: TableGridConfig = field(default_factory=TableGridConfig)
     """Table resolution"""
     model: EncounterModelConfig = field(default_factory=EncounterModelConfig)
@@ -103,6 +111,10 @@ class SolveConfig(DictConfig):
                 problems.append(f"{name} must be >= 1")
         if not self.tolerance > 0:
             problems.append("tolerance must be > 0")
+        if not 0.0 <= self.straight_intruder_share < 1.0:
+            problems.append(f"straight_intruder_share must be in [0, 1) (got {self.straight_intruder_share})")
+        elif self.straight_intruder_share > 0 and not self.model.intruder_turns:
+            problems.append("straight_intruder_share needs a turning intruder in the model (its other kind)")
         if self.model.vertical:
             ratio = self.grid.tau_step_s / self.model.dt_s
             if abs(ratio - round(ratio)) > 1e-9 or abs(self.model.tau_max_s / self.grid.tau_step_s
@@ -291,8 +303,73 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def intruder_kinds(config: SolveConfig) -> dict[str, SolveConfig]:
+    """The two one-kind solves of a QMDP over the intruder's kind, by run-folder name."""
+    one_kind = dataclasses.replace(config, straight_intruder_share=0.0)
+    straight = dataclasses.replace(one_kind, model=dataclasses.replace(
+        config.model, intruder_bank_noise_deg=0.0, intruder_turn_start_prob=0.0))
+    return {"kind_straight": straight, "kind_turning": one_kind}
+
+
 def solve(config: SolveConfig, out_dir: Path, resume: bool = False, progress: bool = True) -> dict:
-    """Build, iterate to the tolerance (resume: from out_dir's checkpoint), write the table."""
+    """Build, iterate to the tolerance (resume: from out_dir's checkpoint), write the table;
+    with a straight_intruder_share, the two kinds' solves (each resumable in its own folder)
+    and their mixture."""
+    if config.straight_intruder_share > 0:
+        return _solve_kinds(config, out_dir, resume, progress)
+    return _solve_one(config, out_dir, resume, progress)
+
+
+def _solve_kinds(config: SolveConfig, out_dir: Path, resume: bool, progress: bool) -> dict:
+    folder = RunFolder(out_dir, config, "checkpoint.npz")
+    # the run's own checkpoint holds only its config (each kind checkpoints in its folder):
+    # what --resume and a refused second --out look for
+    config_json = json.dumps(config.to_dict())
+    if resume and folder.checkpoint_path.exists():
+        with np.load(folder.checkpoint_path, allow_pickle=False) as ck:
+            if _result_fields(json.loads(ck["config_json"].tobytes().decode())) != _result_fields(json.loads(config_json)):
+                raise ValueError(f"{folder.checkpoint_path} was written by another config; use another --out")
+    else:
+        folder.save_checkpoint(lambda tmp: np.savez(tmp, config_json=np.frombuffer(config_json.encode(), dtype=np.uint8)))
+    summaries = {}
+    for name, kind_config in intruder_kinds(config).items():
+        kind_dir = out_dir / name
+        if resume and (kind_dir / "table.npz").is_file() and (kind_dir / "summary.json").is_file():
+            summaries[name] = json.loads((kind_dir / "summary.json").read_text())
+            continue
+        if progress:
+            print(f"solving the {name.split('_')[1]} intruder's table ({kind_dir})", flush=True)
+        summaries[name] = _solve_one(kind_config, kind_dir, resume and (kind_dir / "checkpoint.npz").is_file(),
+                                     progress)
+    from acas_dqn_ros.core.table import load_table
+    share = config.straight_intruder_share
+    straight, turning = (load_table(out_dir / name / "table.npz") for name in ("kind_straight", "kind_turning"))
+    q = share * straight.q_values.astype(np.float64) + (1.0 - share) * turning.q_values.astype(np.float64)
+    del straight
+    first, second = summaries["kind_straight"], summaries["kind_turning"]
+    summary = dict(second)
+    summary.update({
+        "code_version": code_version(),
+        "straight_intruder_share": share,
+        "kinds": summaries,
+        "build_s": round(first["build_s"] + second["build_s"], 2),
+        "solve_s": round(first["solve_s"] + second["solve_s"], 2),
+        "total_s": round(first["total_s"] + second["total_s"], 2),
+        "sweeps": first["sweeps"] + second["sweeps"],
+        "final_residual": max(first["final_residual"] or 0.0, second["final_residual"] or 0.0),
+        "converged": bool(first["converged"] and second["converged"]),
+        "peak_rss_mb": round(max(_peak_rss_mb(), first["peak_rss_mb"], second["peak_rss_mb"]), 1),
+    })
+    summary.pop("table_file_mb", None)
+    table_path = save_table(out_dir / "table.npz", q, config.grid, config.model, quantize=config.quantize,
+                            outputs=turning.metadata["outputs"], solve_config=config.to_dict(), solve_summary=summary,
+                            residuals=turning.metadata.get("residuals", []))
+    summary["table_file_mb"] = round(table_path.stat().st_size / 2 ** 20, 2)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def _solve_one(config: SolveConfig, out_dir: Path, resume: bool, progress: bool) -> dict:
     folder = RunFolder(out_dir, config, "checkpoint.npz")
     if config.threads > 0:
         torch.set_num_threads(config.threads)

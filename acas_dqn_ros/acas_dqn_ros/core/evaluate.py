@@ -15,7 +15,8 @@ from .encounter_sets import EncounterSetConfig, make_encounter_set, world_model
 from .intruders import IntruderModel
 from .model import EncounterModel
 from .rollouts import PairRollout, fly
-from .statistics import GEOMETRY_CLASSES, alert_statistics, by_geometry, paired_nmac_test, risk_ratio, summarize
+from .statistics import (GEOMETRY_CLASSES, alert_statistics, by_geometry, loss_of_separation, paired_nmac_test,
+                         risk_ratio, summarize)
 
 
 def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list[EncounterSetConfig],
@@ -34,6 +35,7 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
     policies = list(advisors)
     if not any(p.name == "COC" for p in policies):
         policies = [coc] + policies
+    policies.sort(key=lambda p: p.name != "COC")  # COC first: the others' nuisance alerts read its flights
     report = {"model_config": model.config.to_dict(),
               "sets": {s.name: dataclasses.asdict(s) for s in sets}, "intruder_models": {}}
     worlds = {s.name: world_model(s, model) for s in sets}
@@ -45,6 +47,7 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
         for set_cfg, encounters in zip(sets, encounter_sets):
             world = worlds[set_cfg.name]
             separations = {}
+            coc_clear = None
             for policy in policies:
                 other = None
                 if intruder.kind == "equipped":
@@ -57,6 +60,17 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                 rollout = fly(policy, world, encounters, intruder, other)
                 separations[policy.name] = rollout.min_separation_m
                 summary = summarize(rollout, world)
+                if set_cfg.role == "nuisance":
+                    # an alert on an encounter that the unequipped pair (COC, flown first on
+                    # the same noise) flies clear of a loss of separation: a nuisance alert in
+                    # DO-365's sense; the benign set's straight-line miss of 1.5-3 km does not
+                    # hold while the pilots' bank noise turns both aircraft for minutes
+                    los = loss_of_separation(rollout, world)
+                    if policy.name == "COC":
+                        coc_clear = ~los
+                    alerted = alert_statistics(rollout.actions)["alerted"]
+                    summary["coc_clear_share"] = float(np.mean(coc_clear))
+                    summary["nuisance_alert_rate"] = float(np.mean(alerted[coc_clear])) if coc_clear.any() else 0.0
                 summary["coherent"] = policy.space.kind == "coherent"
                 summary["coc_margin"] = policy.coc_margin
                 if set_cfg.role == "conflict":
@@ -105,6 +119,7 @@ def format_report(report: dict) -> str:
             ("reversal rate", "conflict", "reversal_rate", "{:.3f}"),
             ("mean min sep (m)", "conflict", "mean_min_separation_m", "{:.0f}"),
             ("false-alert rate", "benign", "false_alert_rate", "{:.3f}"),
+            ("  nuisance (COC clear)", "benign", "nuisance_alert_rate", "{:.3f}"),
             ("benign P(NMAC)", "benign", "p_nmac", "{:.4f}"),
             ("vertical conflict NMAC RR", "vertical_conflict", "nmac_risk_ratio", "{:.4f}"),
             ("vertical conflict revers.", "vertical_conflict", "reversal_rate", "{:.3f}"),

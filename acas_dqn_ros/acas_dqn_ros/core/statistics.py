@@ -33,6 +33,13 @@ def alert_statistics(actions: np.ndarray) -> dict[str, np.ndarray]:
             "reversals": reversals, "reversal": reversals > 0}
 
 
+def loss_of_separation(rollout: Rollout, model: EncounterModel) -> np.ndarray:
+    """Per encounter: did the aircraft come within r_min_m horizontally while within
+    los_vertical_m vertically (co-altitude rollouts: within r_min_m)."""
+    sep = rollout.min_separation_m if rollout.min_separation_los_m is None else rollout.min_separation_los_m
+    return sep < model.config.r_min_m
+
+
 def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
     stats = alert_statistics(rollout.actions)
     sep = rollout.min_separation_m
@@ -40,8 +47,7 @@ def summarize(rollout: Rollout, model: EncounterModel) -> dict[str, float]:
     return {
         "encounters": int(len(sep)),
         "p_nmac": float(np.mean(sep < model.config.nmac_m)),
-        "p_los": float(np.mean((sep if rollout.min_separation_los_m is None else rollout.min_separation_los_m)
-                               < model.config.r_min_m)),
+        "p_los": float(np.mean(loss_of_separation(rollout, model))),
         "alert_rate": float(np.mean(stats["alerted"])),
         "alerts_per_encounter": float(np.mean(stats["onsets"])),
         "reversal_rate": float(np.mean(stats["reversal"])),
