@@ -61,26 +61,43 @@ if [ -n "$ros2_cli_dir" ]; then
 fi
 # Score tables are made here, not tracked (docs/results.md "Score table"): the default node's
 # envelope bands (slow 0-10 and fast 20-80 m/s traffic; issue 26) always, and the coherent table
-# (policy_type table; 26 MB) unless --no-table.
-tables=(coherent_slow coherent_fast)
-if [ "$make_table" = 1 ]; then tables+=(coherent); fi
-for table in "${tables[@]}"; do
-  if .venv/bin/python -c 'import sys; from acas_dqn_ros.core.policy import default_table_path
-sys.exit(not default_table_path(sys.argv[1]).is_file())' "$table"; then
-    continue
-  fi
-  echo "setup: making the $table score table (value iteration, 2-14 min here)"
-  mkdir -p runs
+# (policy_type table; 53 MB) unless --no-table. A table solved from another config than its
+# config/table/*.yaml of today is solved again. Two lanes (one torch thread each): the fast band
+# (the longest) beside the others one after the other.
+solve_table() {  # $1: the table's variant; its output in runs/table_$1.out
+  local table=$1 solve_run
   if [ -f "runs/table_$table/checkpoint.npz" ]; then
     solve_run=(--resume "runs/table_$table")
   else
     rm -rf "runs/table_$table"
     solve_run=(--config "config/table/$table.yaml" --out "runs/table_$table")
   fi
-  .venv/bin/acas-solve-table "${solve_run[@]}" --ship "$table" > "runs/table_$table.out" || {
-    echo "setup: acas-solve-table failed (runs/table_$table.out)" >&2; exit 1; }
-  tail -n 2 "runs/table_$table.out"
+  .venv/bin/acas-solve-table "${solve_run[@]}" --threads 1 --ship "$table" > "runs/table_$table.out" 2>&1 || {
+    echo "setup: acas-solve-table failed for the $table table (runs/table_$table.out)" >&2; return 1; }
+  echo "setup: $(tail -n 2 "runs/table_$table.out" | head -n 1)"
+}
+tables=(coherent_fast coherent_slow)
+if [ "$make_table" = 1 ]; then tables+=(coherent); fi
+todo=()
+for table in "${tables[@]}"; do
+  if .venv/bin/python -c 'import sys; from pathlib import Path
+from acas_dqn_ros.core.policy import default_table_path; from acas_trainer.table_solve import table_matches_config
+path = default_table_path(sys.argv[1])
+sys.exit(not (path.is_file() and table_matches_config(path, Path("config/table") / (sys.argv[1] + ".yaml"))))' "$table"; then
+    continue
+  fi
+  todo+=("$table")
 done
+if [ "${#todo[@]}" -gt 0 ]; then
+  mkdir -p runs
+  echo "setup: making the score tables ${todo[*]} (value iteration, two at a time, 5-17 min here)"
+  solve_table "${todo[0]}" &
+  first=$!
+  rest=0
+  for table in "${todo[@]:1}"; do solve_table "$table" || rest=1; done
+  wait "$first" || rest=1
+  [ "$rest" = 0 ] || exit 1
+fi
 touch .venv/COLCON_IGNORE  # a colcon workspace holding this repository skips the venv
 
 if [ "$install_only" = 1 ]; then

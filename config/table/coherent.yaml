@@ -11,8 +11,16 @@
 # the co-altitude table above; the layer at tau = k * 5 s is one backup of the layer before
 # with the separation penalty off; every second layer is stored (0, 10, ..., 40 s), and an
 # intruder more than 40 s from vertical closeness is no threat.
+# The overtaking hole (issue 26): the turning belief alone makes a slow threat from behind look
+# likely to wander off (its random walk spreads over the minute it takes to close), so the
+# policy held STRAIGHT. The table is a QMDP over the intruder's kind: with prior 0.3 it flies
+# straight all the way, else it banks at random as above (two solves, values mixed), and its
+# x-y grid is warped by asinh (core 500 m: nodes 62 m apart at the ownship, 150 m at 1 km, the
+# same 41 x 41 nodes), so the close geometries where a trailing threat is decided are resolved
+# (docs/results.md, "The overtaking hole fixed at its cause").
 seed: 0
 policy_kind: coherent
+straight_intruder_share: 0.3
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3
@@ -24,6 +32,7 @@ quantize: true
 grid:
   n_xy: 41
   xy_extent_m: 3000.0
+  xy_core_m: 500.0
   n_psi: 37
   n_v_own: 3
   n_v_int: 3

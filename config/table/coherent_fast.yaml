@@ -10,8 +10,12 @@
 # in place of the drone band's random bank of sd 10 deg every period: against manned traffic it
 # halves the NMAC risk ratio of that belief against a straight intruder and lowers it against
 # random-turn and manoeuvring ones too (docs/results.md, "Every aircraft a drone meets").
+# And, as the drone band (config/table/coherent.yaml), a QMDP over the intruder's kind: with
+# prior 0.3 it holds its course all the way (its solve has 3 successors, not 9: a third of the
+# time), else it manoeuvres as above.
 seed: 0
 policy_kind: coherent
+straight_intruder_share: 0.3
 gamma: 0.97
 noise_quadrature: sigma
 bank_points: 3

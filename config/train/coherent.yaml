@@ -33,3 +33,7 @@ model:
   tau_max_s: 40.0
   intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0
+# The network's bits depend on torch's thread count (its sums are split by thread): fixed to
+# one, so this command re-makes the shipped network bit for bit (tests/trainer/test_shipped_remake.py
+# guards its first steps).
+torch_threads: 1

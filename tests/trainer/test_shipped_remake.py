@@ -54,3 +54,42 @@ def test_the_documented_config_is_the_one_the_shipped_default_records(shipped_de
     documented = yaml.safe_load((REPO / "config" / "distill" / "coherent.yaml").read_text())
     recorded = shipped_default["train_config"]["distill"]
     assert {key: recorded[key] for key in documented} == documented
+
+
+# The Q-learning networks: `acas-train --config config/train/<preset>.yaml` re-makes each bit for bit.
+TRAINED = [("paper", "paper.yaml"), ("coherent_qlearning", "coherent.yaml")]
+
+
+def _shipped_network(name: str) -> dict:
+    from acas_dqn_ros.core.policy import _weights_dir
+    return torch.load(_weights_dir() / f"acas_dqn_{name}.pt", map_location="cpu", weights_only=True)
+
+
+@pytest.mark.parametrize("name,preset", TRAINED)
+def test_the_first_updates_of_each_shipped_q_learning_network_remake_bit_for_bit(name, preset, tmp_path):
+    from acas_trainer.config import TrainConfig
+    from acas_trainer.train import train
+
+    shipped = _shipped_network(name)
+    training = shipped["training"]
+    assert training["torch_threads"] == shipped["train_config"]["torch_threads"] == 1, \
+        "a bit-for-bit re-make needs the thread count fixed in the config"
+    config = TrainConfig.from_dict(shipped["train_config"])
+    config.eval_encounters = 0
+    threads = torch.get_num_threads()
+    try:
+        checksum = train(config, tmp_path / "first", progress=False, export=False, first_steps_only=True)
+    finally:
+        torch.set_num_threads(threads)
+    assert checksum == training["first_steps"]["sha256"], \
+        f"the first updates of acas_dqn_{name}.pt no longer re-make bit for bit (config/train/{preset})"
+
+
+@pytest.mark.parametrize("name,preset", TRAINED)
+def test_each_q_learning_preset_is_the_config_its_shipped_network_records(name, preset):
+    import yaml
+    from acas_trainer.config import TrainConfig
+
+    documented = TrainConfig.from_dict(yaml.safe_load((REPO / "config" / "train" / preset).read_text()))
+    recorded = TrainConfig.from_dict(_shipped_network(name)["train_config"])
+    assert documented.to_dict() == recorded.to_dict()

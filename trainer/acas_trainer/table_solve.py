@@ -488,6 +488,22 @@ def build_config(argv: list[str] | None = None) -> tuple[SolveConfig, argparse.N
     return config, args
 
 
+def table_matches_config(table_path: Path, config_path: Path) -> bool:
+    """Whether a solved table file was made from this config (every field that changes the
+    values; run-only fields aside), read from the table's own record: what ./setup.sh asks
+    before it keeps a table made by an earlier config."""
+    import yaml
+
+    try:
+        with np.load(table_path, allow_pickle=False) as data:
+            meta = json.loads(data["metadata_json"].tobytes().decode("utf-8"))
+        recorded = SolveConfig.from_dict(meta["solve_config"]).to_dict()
+    except (OSError, KeyError, ValueError, TypeError):
+        return False
+    wanted = SolveConfig.from_dict(yaml.safe_load(Path(config_path).read_text()) or {}).to_dict()
+    return _result_fields(json.loads(json.dumps(recorded))) == _result_fields(json.loads(json.dumps(wanted)))
+
+
 REPOSITORY_WEIGHTS_DIR = Path("acas_dqn_ros/acas_dqn_ros/weights")
 """The source tree's weights folder (relative to the repository root): what a later
 `pip install ./acas_dqn_ros` or colcon build installs."""
