@@ -74,7 +74,7 @@ solve_table() {  # $1: the table's variant; its output in runs/table_$1.out
   fi
   .venv/bin/acas-solve-table "${solve_run[@]}" --threads 1 --ship "$table" > "runs/table_$table.out" 2>&1 || {
     echo "setup: acas-solve-table failed for the $table table (runs/table_$table.out)" >&2; return 1; }
-  echo "setup: $(tail -n 2 "runs/table_$table.out" | head -n 1)"
+  echo "setup: the $table table: $(grep -m 1 "converged:" "runs/table_$table.out")"
 }
 tables=(coherent_fast coherent_slow)
 if [ "$make_table" = 1 ]; then tables+=(coherent); fi

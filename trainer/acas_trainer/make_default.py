@@ -5,7 +5,8 @@ The default node's policy is four products of four commands (docs/results.md):
 the coherent score table and the network distilled from it (the 10-20 m/s band), and the
 slow and fast envelope band tables. Only the distillation waits for another step (the
 coherent table), so on a machine of two cores they run as two lanes: the coherent table then
-the distillation, and the fast band then the slow band. Each step is the documented command
+the distillation in one, the fast band (the longest) in the other, and the slow band in the
+lane that frees first. Each step is the documented command
 itself, run as a child process with one thread (its log in the run folder), so what this
 makes is what the documented commands make one after the other; a killed run resumes every
 step from its checkpoint (--resume).
@@ -100,7 +101,12 @@ def latest_progress(log_path: Path) -> str:
     return lines[-1] if lines else ""
 
 
-def run_steps(steps: list[Step], out: Path, lanes: int, resume: bool, log=print,
+def say(line: str) -> None:
+    """A status line, out at once (a log file or a pipe buffers print's lines)."""
+    print(line, flush=True)
+
+
+def run_steps(steps: list[Step], out: Path, lanes: int, resume: bool, log=say,
               status_every_s: float = 30.0) -> float:
     """Run the steps, at most `lanes` at a time, each once its `after` steps are done, and
     every status_every_s log each running step's own progress bar; returns the wall time (s).
@@ -144,7 +150,7 @@ def run_steps(steps: list[Step], out: Path, lanes: int, resume: bool, log=print,
                 step.wall_s = time.monotonic() - step.started_s
                 if code != 0:
                     raise RuntimeError(f"{step.name} failed (exit {code}); its log: {out / (step.name + '.log')}; "
-                                       f"resume with acas-make-default --resume {out}")
+                                       f"resume with acas-make-default --resume --out {out}")
                 done.add(step.name)
                 log(f"[{time.monotonic() - start:7.1f} s] done {step.name} in {step.wall_s:.0f} s")
     finally:
