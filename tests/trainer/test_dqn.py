@@ -191,8 +191,11 @@ def test_config_defaults_are_the_documented_paper_preset():
     preset = yaml.safe_load((REPO_ROOT / "config" / "train" / "paper.yaml").read_text())
     defaults = TrainConfig().to_dict()
     for key, value in preset.items():
-        if key != "model":
+        # the preset fixes the thread count (a bit-for-bit re-make of the shipped network); a
+        # run's default uses every core
+        if key not in ("model", "torch_threads"):
             assert defaults[key] == value, key
+    assert preset["torch_threads"] == 1
 
 
 def test_coherent_training_learns_one_value_per_mode_and_resumes_exactly(tmp_path, tiny_config):

@@ -147,8 +147,32 @@ def test_a_mixture_of_intruder_kinds_is_the_share_weighted_mean_of_the_two_solve
     with pytest.raises(ValueError, match="another config"):
         solve(SolveConfig(grid=TINY, model=turning, straight_intruder_share=0.5), tmp_path / "mix", resume=True,
               progress=False)
-    with pytest.raises(ValueError, match="needs a turning intruder"):
-        SolveConfig(grid=TINY, straight_intruder_share=0.3)
+    # a straight model has one kind (a sweep over the intruder's bank noise reaches 0): one solve
+    solve(SolveConfig(grid=TINY, straight_intruder_share=0.3, tolerance=1e-6), tmp_path / "one", progress=False)
+    assert not (tmp_path / "one" / "kind_straight").exists()
+    np.testing.assert_array_equal(load_table(tmp_path / "one" / "table.npz").q_values, q_straight.q_values)
+
+
+def test_a_table_knows_whether_it_was_solved_from_a_config(tmp_path):
+    """What ./setup.sh asks before it keeps a table: the table's own record against the yaml
+    (run-only fields such as the thread count aside)."""
+    import yaml
+    from acas_trainer.table_solve import table_matches_config
+
+    config = SolveConfig(grid=TINY, tolerance=1e-4)
+    solve(config, tmp_path / "t", progress=False)
+    table = tmp_path / "t" / "table.npz"
+    written = tmp_path / "same.yaml"
+    written.write_text(yaml.safe_dump({"grid": {"n_xy": 7, "n_psi": 5, "n_v_own": 2, "n_v_int": 2},
+                                       "tolerance": 1e-4, "threads": 1}))
+    assert table_matches_config(table, written)
+    other = tmp_path / "other.yaml"
+    other.write_text(yaml.safe_dump({"grid": {"n_xy": 7, "n_psi": 5, "n_v_own": 2, "n_v_int": 2},
+                                     "tolerance": 1e-4, "gamma": 0.9}))
+    assert not table_matches_config(table, other)
+    (tmp_path / "broken.npz").write_bytes(b"not a table")
+    assert not table_matches_config(tmp_path / "broken.npz", written)
+    assert not table_matches_config(tmp_path / "missing.npz", written)
 
 
 @pytest.mark.parametrize("kind", ["coherent", "memoryless"])

@@ -84,7 +84,8 @@ class SolveConfig(DictConfig):
     OUT/kind_straight and OUT/kind_turning) and stores share * Q_straight + (1 - share) *
     Q_turning: a policy that weighs the threat of an intruder holding its course against one
     that wanders, where the turning belief alone makes a slow threat from behind look likely
-    to wander off (docs/results.md, "The overtaking hole"). 0: the model's belief alone."""
+    to wander off (docs/results.md, "The overtaking hole"). 0: the model's belief alone; with
+    a straight intruder in the model both kinds are one, and the solve is the one-kind solve."""
     grid: TableGridConfig = field(default_factory=TableGridConfig)
     """Table resolution"""
     model: EncounterModelConfig = field(default_factory=EncounterModelConfig)
@@ -113,8 +114,6 @@ class SolveConfig(DictConfig):
             problems.append("tolerance must be > 0")
         if not 0.0 <= self.straight_intruder_share < 1.0:
             problems.append(f"straight_intruder_share must be in [0, 1) (got {self.straight_intruder_share})")
-        elif self.straight_intruder_share > 0 and not self.model.intruder_turns:
-            problems.append("straight_intruder_share needs a turning intruder in the model (its other kind)")
         if self.model.vertical:
             ratio = self.grid.tau_step_s / self.model.dt_s
             if abs(ratio - round(ratio)) > 1e-9 or abs(self.model.tau_max_s / self.grid.tau_step_s
@@ -315,8 +314,8 @@ def solve(config: SolveConfig, out_dir: Path, resume: bool = False, progress: bo
     """Build, iterate to the tolerance (resume: from out_dir's checkpoint), write the table;
     with a straight_intruder_share, the two kinds' solves (each resumable in its own folder)
     and their mixture."""
-    if config.straight_intruder_share > 0:
-        return _solve_kinds(config, out_dir, resume, progress)
+    if config.straight_intruder_share > 0 and config.model.intruder_turns:
+        return _solve_kinds(config, out_dir, resume, progress)  # (a straight model has one kind: one solve)
     return _solve_one(config, out_dir, resume, progress)
 
 
