@@ -14,15 +14,12 @@ step from its checkpoint (--resume).
 from __future__ import annotations
 
 import argparse
-import hashlib
 import shutil
 import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import numpy as np
 
 from acas_dqn_ros.core.policy import default_table_path, default_weights_path
 
@@ -74,19 +71,16 @@ def command_of(step: Step, out: Path, resume: bool) -> list[str]:
 
 def product_digest(path: Path) -> str:
     """SHA-256 of what decides: a table's stored values, a network's tensors (not the records
-    of when and where it was made)."""
+    of when and where it was made): the checksums the trainers record."""
     if path.suffix == ".npz":
         from acas_dqn_ros.core.table import load_table
-        table = load_table(path)
-        stored = getattr(table.stored, "codes", table.stored)
-        return hashlib.sha256(np.ascontiguousarray(stored).tobytes()).hexdigest()
+
+        from .distill import table_codes_sha256
+        return table_codes_sha256(load_table(path))
     import torch
-    state = torch.load(path, map_location="cpu", weights_only=True)["state_dict"]
-    digest = hashlib.sha256()
-    for name in sorted(state):
-        digest.update(name.encode())
-        digest.update(state[name].contiguous().numpy().tobytes())
-    return digest.hexdigest()
+
+    from .train import state_dict_sha256
+    return state_dict_sha256(torch.load(path, map_location="cpu", weights_only=True)["state_dict"])
 
 
 def latest_progress(log_path: Path) -> str:

@@ -36,7 +36,7 @@ from acas_dqn_ros.core.advisor import MODE_ADVISORY, POLICY_KINDS, CoherenceCost
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import SHIPPED_TABLES, default_table_path
-from acas_dqn_ros.core.table import (TableGridConfig, UniformGrid, grid_points_to_states, save_table,
+from acas_dqn_ros.core.table import (TableGridConfig, UniformGrid, grid_points_to_states, load_table, save_table,
                                      states_to_grid_points)
 from tqdm import tqdm
 
@@ -340,11 +340,10 @@ def _solve_kinds(config: SolveConfig, out_dir: Path, resume: bool, progress: boo
             print(f"solving the {name.split('_')[1]} intruder's table ({kind_dir})", flush=True)
         summaries[name] = _solve_one(kind_config, kind_dir, resume and (kind_dir / "checkpoint.npz").is_file(),
                                      progress)
-    from acas_dqn_ros.core.table import load_table
-    share = config.straight_intruder_share
     straight, turning = (load_table(out_dir / name / "table.npz") for name in ("kind_straight", "kind_turning"))
-    q = share * straight.q_values.astype(np.float64) + (1.0 - share) * turning.q_values.astype(np.float64)
+    q = kind_mixture(straight, turning, config.straight_intruder_share)
     del straight
+    share = config.straight_intruder_share
     first, second = summaries["kind_straight"], summaries["kind_turning"]
     summary = dict(second)
     summary.update({
@@ -366,6 +365,14 @@ def _solve_kinds(config: SolveConfig, out_dir: Path, resume: bool, progress: boo
     summary["table_file_mb"] = round(table_path.stat().st_size / 2 ** 20, 2)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def kind_mixture(straight, turning, share: float) -> np.ndarray:
+    """The QMDP over the intruder's kind of two tables on one grid (float64):
+    share * Q_straight + (1 - share) * Q_turning."""
+    if straight.grid_config != turning.grid_config:
+        raise ValueError("the two kinds' tables are on different grids")
+    return share * straight.q_values.astype(np.float64) + (1.0 - share) * turning.q_values.astype(np.float64)
 
 
 def _solve_one(config: SolveConfig, out_dir: Path, resume: bool, progress: bool) -> dict:

@@ -81,8 +81,14 @@ the run that made a policy."""
 
 def network_sha256(network: torch.nn.Module) -> str:
     """SHA-256 of a network's parameters and buffers, by name, as stored (bit for bit)."""
+    return state_dict_sha256(network.state_dict())
+
+
+def state_dict_sha256(state: dict) -> str:
+    """SHA-256 of a state dict's tensors, by name in its order (a weights file's state_dict
+    gives its network's network_sha256)."""
     digest = hashlib.sha256()
-    for name, tensor in network.state_dict().items():
+    for name, tensor in state.items():
         digest.update(name.encode())
         digest.update(tensor.detach().contiguous().cpu().numpy().tobytes())
     return digest.hexdigest()
