@@ -88,6 +88,21 @@ def test_traffic_classes_fly_their_speeds_in_their_own_world():
         assert enc.initial_states[:, 0].max() <= traffic.start_range_m
 
 
+
+def test_the_ownship_speeds_of_a_set_can_be_chosen_for_every_class():
+    model = EncounterModel(EncounterModelConfig(own_speed_min_mps=8.0, own_speed_max_mps=30.0))
+    for name in INTRUDER_CLASSES:
+        cfg = default_sets(2000, 5, flat=True, intruder_class=name, own_speed_mps=(20.0, 30.0))[0]
+        world = world_model(cfg, model)
+        assert world.config.own_speed_range_mps == (20.0, 30.0)
+        assert world.config.intruder_speed_range_mps == INTRUDER_CLASSES[name].intruder_speed_mps
+        v = make_encounter_set(cfg, world).initial_states[:, 3]
+        assert 20.0 <= v.min() and v.max() <= 30.0 and v.max() - v.min() > 9.0
+    default = default_sets(10, 5, flat=True)[0]
+    assert default.own_speed_mps is None and default.traffic.own_speed_mps == (10.0, 20.0)
+    with pytest.raises(ValueError, match="own_speed_mps"):
+        default_sets(10, 5, own_speed_mps=(0.0, 30.0))
+
 def test_the_policy_of_today_gives_no_protection_against_manned_traffic_a_band_does():
     drone = BandPolicy(A["LEFT_20"], "drone")
     banded = BandedPolicy([BandPolicy(A["LEFT_20"], "drone2"), BandPolicy(A["LEFT_20"], "fast", (20.0, 80.0),

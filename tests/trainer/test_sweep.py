@@ -189,3 +189,22 @@ def test_the_eval_block_sets_the_evaluators_sets_and_the_trial_ids_follow(tmp_pa
     evaluate = trial_commands(then, tmp_path / "run", resume=False)[1]
     assert evaluate[evaluate.index("--min-closing-mps") + 1] == "5.0"
     assert evaluate[evaluate.index("--post-cpa-s") + 1] == "40.0"
+
+
+def test_the_eval_block_can_fly_another_traffic_class_and_ownship_speeds(tmp_path):
+    from acas_trainer.sweep.trial import trial_commands
+    text = TINY.read_text().replace("base_config: config/", f"base_config: {REPO}/config/")
+    wide = tmp_path / "wide.yaml"
+    wide.write_text(text.replace("eval: {encounters: 2000, seed: 12345}",
+                                 "eval: {encounters: 2000, seed: 12345, traffic: slow, own_speed_mps: [8, 30]}"))
+    now, wide_trial = load_study(TINY).trials()[0], load_study(wide).trials()[0]
+    assert "traffic" not in now["eval"] and "own_speed_mps" not in now["eval"]
+    assert wide_trial["eval"]["traffic"] == "slow" and wide_trial["eval"]["own_speed_mps"] == [8.0, 30.0]
+    assert wide_trial["id"] != now["id"]
+    evaluate = trial_commands(wide_trial, tmp_path / "run", resume=False)[1]
+    assert evaluate[evaluate.index("--traffic") + 1] == "slow"
+    assert evaluate[evaluate.index("--own-speed") + 1:evaluate.index("--own-speed") + 3] == ["8.0", "30.0"]
+    for bad in ("traffic: jets", "own_speed_mps: [30, 8]"):
+        wide.write_text(text.replace("eval: {encounters: 2000, seed: 12345}", f"eval: {{encounters: 2000, {bad}}}"))
+        with pytest.raises(ValueError, match="traffic|own_speed_mps"):
+            load_study(wide)

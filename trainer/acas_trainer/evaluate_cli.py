@@ -108,6 +108,10 @@ def main(argv: list[str] | None = None) -> int:
                              + "; ".join(f"{name} {c.intruder_speed_mps[0]:g}-{c.intruder_speed_mps[1]:g} m/s "
                                          f"({c.description})" for name, c in INTRUDER_CLASSES.items())
                              + f"; all: every one (default {DEFAULT_INTRUDER_CLASS}; ownship 10-20 m/s in each)")
+    parser.add_argument("--own-speed", type=float, nargs=2, default=None, metavar=("MIN_MPS", "MAX_MPS"),
+                        help="the ownship's ground speeds, drawn and flown, in every class's sets (default: the "
+                             "class's, 10-20 m/s); an ownship outside the policy's envelope is answered as its "
+                             "edge, as the node clamps speeds within its tolerance")
     parser.add_argument("--coc-margin", type=float, nargs="+", default=None, metavar="Q",
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
                              "paper); default: the advisory node's default for the policy's kind "
@@ -155,7 +159,8 @@ def main(argv: list[str] | None = None) -> int:
     reports = {}
     for traffic in classes:
         sets = default_sets(args.encounters, args.seed, tuple(args.t_cpa), tuple(args.conflict_miss),
-                            tuple(args.benign_miss), args.flat, args.min_closing_mps, args.post_cpa_s, traffic)
+                            tuple(args.benign_miss), args.flat, args.min_closing_mps, args.post_cpa_s, traffic,
+                            None if args.own_speed is None else tuple(args.own_speed))
         reports[traffic] = evaluate_policies(policies, model, sets, intruders, intruder_advisors)
         if len(classes) > 1:
             print(f"\n== traffic {traffic} ==")

@@ -106,15 +106,24 @@ class EncounterSetConfig:
     """separated: largest vertical separation (m)."""
     intruder_class: str = DEFAULT_INTRUDER_CLASS
     """The traffic (INTRUDER_CLASSES): speeds drawn and flown, and the start range."""
+    own_speed_mps: tuple[float, float] | None = None
+    """The ownship's ground speeds drawn and flown (m/s); None: the class's (10-20 m/s)."""
 
     @property
     def traffic(self) -> IntruderClass:
-        return INTRUDER_CLASSES[self.intruder_class]
+        traffic = INTRUDER_CLASSES[self.intruder_class]
+        if self.own_speed_mps is None:
+            return traffic
+        return dataclasses.replace(traffic, own_speed_mps=tuple(float(v) for v in self.own_speed_mps))
 
     def __post_init__(self) -> None:
         if self.intruder_class not in INTRUDER_CLASSES:
             raise ValueError(f"encounter set {self.name}: intruder_class must be one of {sorted(INTRUDER_CLASSES)} "
                              f"(got {self.intruder_class!r})")
+        if self.own_speed_mps is not None:
+            lo, hi = self.own_speed_mps
+            if not 0.0 < lo <= hi:
+                raise ValueError(f"encounter set {self.name}: own_speed_mps must be 0 < min <= max (got {lo}, {hi})")
         if not self.role:
             object.__setattr__(self, "role", "nuisance" if self.name in NUISANCE_SET_NAMES else "conflict")
         if self.role not in SET_ROLES or self.vertical not in SET_VERTICAL_KINDS:
@@ -126,16 +135,18 @@ def default_sets(n_encounters: int = 100_000, seed: int = 12345, t_cpa_s: tuple[
                  conflict_miss_m: tuple[float, float] = (0.0, 150.0), benign_miss_m: tuple[float, float] = (1500.0, 3000.0),
                  flat: bool = False, min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS,
                  post_cpa_s: float = DEFAULT_POST_CPA_S,
-                 intruder_class: str = DEFAULT_INTRUDER_CLASS) -> list[EncounterSetConfig]:
+                 intruder_class: str = DEFAULT_INTRUDER_CLASS,
+                 own_speed_mps: tuple[float, float] | None = None) -> list[EncounterSetConfig]:
     """The evaluator's default sets: co-altitude conflicts (miss under 150 m, closest approach
     40-80 s ahead), vertically converging conflicts (the same horizontal draw, the intruder
     climbing or descending through the ownship's altitude at closest approach), vertically
     separated traffic (the same horizontal conflicts 60-300 m above or below: any alert is a
     false alert) and benign encounters (miss 1500-3000 m, co-altitude); flat: the two
-    co-altitude sets only; intruder_class: the traffic (INTRUDER_CLASSES). acas-eval's flags set
-    the arguments."""
+    co-altitude sets only; intruder_class: the traffic (INTRUDER_CLASSES); own_speed_mps: the
+    ownship's speeds in place of the class's. acas-eval's flags set the arguments."""
     common = {"n_encounters": n_encounters, "t_cpa_min_s": t_cpa_s[0], "t_cpa_max_s": t_cpa_s[1],
-              "min_closing_mps": min_closing_mps, "post_cpa_s": post_cpa_s, "intruder_class": intruder_class}
+              "min_closing_mps": min_closing_mps, "post_cpa_s": post_cpa_s, "intruder_class": intruder_class,
+              "own_speed_mps": own_speed_mps}
     conflict_miss = {"miss_min_m": conflict_miss_m[0], "miss_max_m": conflict_miss_m[1]}
     sets = [EncounterSetConfig("conflict", seed=seed, **common, **conflict_miss)]
     if not flat:

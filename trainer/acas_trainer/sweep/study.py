@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from acas_dqn_ros.core.encounter_sets import DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S
+from acas_dqn_ros.core.encounter_sets import DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S, INTRUDER_CLASSES
 
 KINDS = {"table": ("acas_trainer.table_solve", "table.npz"), "train": ("acas_trainer.train", "weights.pt")}
 RESULT_FILE = "result.json"
@@ -34,6 +34,10 @@ class Study:
     """Intruder models every trial's policy is flown against (acas-eval --intruders)."""
     eval_flags: dict = field(default_factory=dict)
     """More of acas-eval's set choices: min_closing_mps, post_cpa_s (default: acas-eval's)."""
+    eval_traffic: str = ""
+    """The traffic class every trial is flown on (acas-eval --traffic; empty: acas-eval's)."""
+    eval_own_speed_mps: tuple[float, float] | None = None
+    """The ownship's speeds in the sets (acas-eval --own-speed; None: the class's)."""
     num_cpus: float = 1.0
     memory_mb: int = 2000
     retries: int = 1
@@ -65,9 +69,15 @@ class Study:
         return out
 
     def eval_sets(self) -> dict:
-        """The set choices every trial is flown on: the study's, else acas-eval's defaults."""
+        """The set choices every trial is flown on: the study's, else acas-eval's defaults
+        (traffic and own_speed_mps only when the study sets them, so earlier ids stay)."""
         defaults = {"min_closing_mps": DEFAULT_MIN_CLOSING_MPS, "post_cpa_s": DEFAULT_POST_CPA_S}
-        return {**defaults, **self.eval_flags}
+        sets = {**defaults, **self.eval_flags}
+        if self.eval_traffic:
+            sets["traffic"] = self.eval_traffic
+        if self.eval_own_speed_mps is not None:
+            sets["own_speed_mps"] = list(self.eval_own_speed_mps)
+        return sets
 
     def trials(self) -> list[dict]:
         out = []
@@ -134,12 +144,21 @@ def load_study(path: Path) -> Study:
     seeds = data.get("seeds", [0])
     if not isinstance(seeds, list) or not seeds:
         raise ValueError(f"{path}: seeds must be a non-empty list")
+    traffic = str(ev.get("traffic", "") or "")
+    if traffic and traffic not in INTRUDER_CLASSES:
+        raise ValueError(f"{path}: eval traffic must be one of {', '.join(INTRUDER_CLASSES)} (got {traffic!r})")
+    own_speed = ev.get("own_speed_mps")
+    if own_speed is not None:
+        if not (isinstance(own_speed, list) and len(own_speed) == 2 and 0 < float(own_speed[0]) <= float(own_speed[1])):
+            raise ValueError(f"{path}: eval own_speed_mps must be [MIN, MAX] with 0 < MIN <= MAX (got {own_speed!r})")
+        own_speed = (float(own_speed[0]), float(own_speed[1]))
     study = Study(name=str(data.get("name", Path(path).stem)), kind=data["kind"], base_config=base,
                   vary=dict(data["vary"]), seeds=[int(s) for s in seeds], search=search,
                   random_points=random_points, random_seed=random_seed, overrides=dict(data.get("overrides") or {}),
                   eval_encounters=int(ev.get("encounters", 20000)), eval_seed=int(ev.get("seed", 12345)),
                   eval_intruders=[str(m) for m in ev.get("intruders", ["straight"])],
                   eval_flags={k: float(ev[k]) for k in EVAL_SET_FLAGS if k in ev},
+                  eval_traffic=traffic, eval_own_speed_mps=own_speed,
                   num_cpus=float(resources.get("num_cpus", 1)), memory_mb=int(resources.get("memory_mb", 2000)),
                   retries=int(data.get("retries", 1)), timeout_s=float(data.get("timeout_s", 3600)),
                   description=str(data.get("description", "")).strip())

@@ -40,6 +40,10 @@ def trial_commands(trial: dict, run_dir: Path, resume: bool) -> list[list[str]]:
     for flag in ("min_closing_mps", "post_cpa_s"):
         if flag in ev:
             evaluate += [f"--{flag.replace('_', '-')}", str(ev[flag])]
+    if ev.get("traffic"):
+        evaluate += ["--traffic", str(ev["traffic"])]
+    if ev.get("own_speed_mps") is not None:
+        evaluate += ["--own-speed", *(str(v) for v in ev["own_speed_mps"])]
     return [cmd, evaluate]
 
 
