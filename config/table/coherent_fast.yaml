@@ -1,10 +1,11 @@
 # coherent_fast: the default's band for fast traffic (issue 26): light aircraft and
 # helicopters, intruder ground speed 20-80 m/s, climbing or descending at up to 10 m/s. The
 # coherent model and costs of config/table/coherent.yaml. Closing at up to 100 m/s, 60 s of
-# look-ahead needs 6 km: the state space reaches 6.5 km, on a grid warped by asinh (core
-# 500 m): nodes 60 m apart at the ownship, 150 m at 1 km, 450 m at 3 km, 1 km at 6 km, so the
-# near field stays as fine as the drone band's (150 m everywhere) where separation is decided.
-# Intruder speed nodes 20, 30, 45, 60 and 80 m/s.
+# look-ahead needs 6 km: the state space reaches 6.6 km (60 s at 30 + 80 m/s), on a grid warped
+# by asinh (core 500 m): nodes 60 m apart at the ownship, 150 m at 1 km, 450 m at 3 km, 1 km at
+# 6 km, so the near field stays as fine as the drone band's (150 m everywhere) where separation
+# is decided. Intruder speed nodes 20, 30, 45, 60 and 80 m/s; the ownship's envelope is the
+# drone band's (8-30 m/s on three nodes, 8, 15 and 30 m/s).
 # Belief: the evaluator's manoeuvring intruder (deliberate 15-deg turns starting with
 # probability 0.1 a period, mean 3 periods, 2 deg of noise), a manned pilot's way of turning,
 # in place of the drone band's random bank of sd 10 deg every period: against manned traffic it
@@ -26,10 +27,10 @@ max_sweeps: 2000
 quantize: true
 grid:
   n_xy: 51
-  xy_extent_m: 6500.0
+  xy_extent_m: 6600.0
   xy_core_m: 500.0
   n_psi: 37
-  n_v_own: 3
+  v_own_nodes_mps: [8.0, 15.0, 30.0]
   v_int_nodes_mps: [20.0, 30.0, 45.0, 60.0, 80.0]
   tau_step_s: 10.0
 costs:
@@ -45,7 +46,9 @@ model:
   intruder_turn_bank_deg: 15.0
   intruder_turn_periods: 3.0
   nmac_penalty: 10.0
+  own_speed_min_mps: 8.0
+  own_speed_max_mps: 30.0
   intruder_speed_min_mps: 20.0
   intruder_speed_max_mps: 80.0
   intruder_vertical_rate_max_mps: 10.0
-  range_max_m: 6500.0
+  range_max_m: 6600.0

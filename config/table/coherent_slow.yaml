@@ -2,7 +2,8 @@
 # paragliders and paramotors, intruder ground speed 0-10 m/s. The coherent model and costs of
 # config/table/coherent.yaml, its grid (the closing speed is at most 30 m/s, as in the drone
 # band), with intruder speed nodes 0, 5 and 10 m/s. The advisory node and the evaluator route an
-# intruder slower than 10 m/s to this table (core.policy.BandedPolicy).
+# intruder slower than 10 m/s to this table (core.policy.BandedPolicy). The ownship's envelope
+# and speed nodes are the drone band's (8-30 m/s on 8, 15, 30: config/table/coherent.yaml).
 seed: 0
 policy_kind: coherent
 gamma: 0.97
@@ -17,7 +18,7 @@ grid:
   n_xy: 41
   xy_extent_m: 3000.0
   n_psi: 37
-  n_v_own: 3
+  v_own_nodes_mps: [8.0, 15.0, 30.0]
   v_int_nodes_mps: [0.0, 5.0, 10.0]
   tau_step_s: 10.0
 costs:
@@ -30,5 +31,7 @@ model:
   tau_max_s: 40.0
   intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0
+  own_speed_min_mps: 8.0
+  own_speed_max_mps: 30.0
   intruder_speed_min_mps: 0.0
   intruder_speed_max_mps: 10.0

@@ -6,6 +6,9 @@
 # NMAC penalty. Altitude-aware as config/table/coherent.yaml: tau (s) is the sixth input, 30 % of
 # the drawn states at tau 0, and a state's separation penalty weighs the share of the period spent
 # vertically close (core/model.py sample_input_successors).
+# The ownship's envelope is the default's (issue 26): 8-30 m/s; it answers drone traffic
+# (intruders 10-20 m/s), and the default's band tables answer the rest beside it as beside the
+# distilled network (acas-eval NETWORK+SLOW+FAST).
 seed: 0
 policy_kind: coherent
 total_updates: 40000
@@ -33,6 +36,8 @@ model:
   tau_max_s: 40.0
   intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0
+  own_speed_min_mps: 8.0
+  own_speed_max_mps: 30.0
 # The network's bits depend on torch's thread count (its sums are split by thread): fixed to
 # one, so this command re-makes the shipped network bit for bit (tests/trainer/test_shipped_remake.py
 # guards its first steps).

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from acas_dqn_ros.core.actions import ACTION_NAMES
-from acas_dqn_ros.core.advisor import Advisor, output_space
+from acas_dqn_ros.core.advisor import INITIAL_MODE, Advisor, output_space
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.encounter_sets import INTRUDER_CLASSES, default_sets, make_encounter_set, world_model
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary
@@ -119,3 +119,33 @@ def test_the_policy_of_today_gives_no_protection_against_manned_traffic_a_band_d
     assert drone_figures["drone"]["conflict"] == drone_figures["banded"]["conflict"]  # same answers in the band
     text = format_class_summary(reports)
     assert "manned (intruder 30-80 m/s)" in text and "worst geometry NMAC RR" in text
+
+
+def _shipped_default_with_bands():
+    from acas_dqn_ros.core.policy import default_policy_path, envelope_band_paths, load_policy_file, with_bands
+
+    bands = envelope_band_paths("coherent")
+    if not all(b.exists() for b in bands):
+        pytest.skip("the band tables are made by ./setup.sh")
+    return with_bands(load_policy_file(default_policy_path("dqn", "coherent"), "dqn"), bands)
+
+
+@pytest.mark.parametrize("own_speed_mps", [8.0, 12.0, 20.0, 25.0, 30.0])
+def test_the_shipped_default_answers_an_ownship_of_8_to_30_mps(own_speed_mps):
+    """Issue 26's ownship envelope: a fixed-wing drone at 25-30 m/s and a slow one at 8 m/s get
+    the policy's answer, not an invalid advisory; a drone, a hovering drone and a light aircraft
+    head-on 30 s from contact get an alert, and the same traffic far aside gets COC."""
+    policy = _shipped_default_with_bands()
+    assert policy.model_config.own_speed_range_mps == (8.0, 30.0)
+    assert policy.model_config.accepted_speed_range("ownship") == (6.0, 32.0)
+    advisor = Advisor(policy)
+    for v_int in (0.0, 15.0, 60.0):
+        closing = own_speed_mps + v_int
+        ahead = np.array([[30.0 * closing, 0.0, np.pi, own_speed_mps, v_int]])
+        if v_int == 0.0:
+            ahead[0, 2] = 0.0  # hovering: its heading does not matter
+        code, _, _ = advisor.decide(ahead, INITIAL_MODE)
+        assert ACTION_NAMES[int(code[0])] != "COC", (own_speed_mps, v_int)
+        aside = np.array([[2500.0, np.pi / 2, 0.0, own_speed_mps, v_int]])
+        code, _, _ = advisor.decide(aside, INITIAL_MODE)
+        assert ACTION_NAMES[int(code[0])] == "COC", (own_speed_mps, v_int)

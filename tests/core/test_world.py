@@ -70,6 +70,17 @@ def test_every_shipped_scenario_loads():
     assert len(load_scenario("two_intruders").intruders) == 2
 
 
+
+def test_the_random_conflict_is_the_same_whatever_the_policys_envelope():
+    """Every process of a graph loads the scenario, some with the policy's model and some
+    without: its conflict is drawn from the evaluator's default traffic (both aircraft at 10-20
+    m/s), not from a policy's ownship envelope (8-30 m/s for the default)."""
+    plain = load_scenario("random_conflict")
+    wide = load_scenario("random_conflict", EncounterModel(EncounterModelConfig(own_speed_min_mps=8.0,
+                                                                                own_speed_max_mps=30.0)))
+    assert plain.ownship == wide.ownship and plain.intruders == wide.intruders
+    assert 10.0 <= plain.ownship.speed_mps <= 20.0
+
 def test_bad_scenario_is_a_clear_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="known: "):
         load_scenario("no_such_scenario")

@@ -89,9 +89,9 @@ def stamp_s(msg) -> float:
 
 BAD_FLOAT = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf))
 HUGE = st.one_of(st.floats(min_value=2e6, max_value=1e300), st.floats(min_value=-1e300, max_value=-2e6))
-# outside what the default node accepts: the ownship 10-20 m/s, intruders 0-80 m/s (the envelope
+# outside what the default node accepts: the ownship 8-30 m/s, intruders 0-80 m/s (the envelope
 # bands), each widened by speed_tolerance_mps (2)
-BAD_OWN_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=7.9), st.floats(min_value=22.1, max_value=1e9))
+BAD_OWN_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=5.9), st.floats(min_value=32.1, max_value=1e9))
 BAD_INTRUDER_SPEED = st.one_of(st.floats(min_value=-1e9, max_value=-0.1), st.floats(min_value=82.1, max_value=1e9))
 
 CASES = st.one_of(
@@ -397,7 +397,7 @@ def test_health_on_diagnostics(test_node, start_node):
     ok = next(s for s in mine if s.level == DiagnosticStatus.OK)
     values = {kv.key: kv.value for kv in ok.values}
     assert values["policy"] == "dqn:acas_dqn_coherent.pt" + SHIPPED_BANDS and values["policy_kind"] == "coherent"
-    assert values["envelope.own_speed_mps"] == "8..22" and values["envelope.intruder_speed_mps"] == "0..82"
+    assert values["envelope.own_speed_mps"] == "6..32" and values["envelope.intruder_speed_mps"] == "0..82"
     assert float(values["cycle_rate_hz_wall"]) > 0 and int(values["valid_cycles"]) > 0
     assert "input_age_s.ownship" in values and "input_age_s.intruder_1" in values
     rig.feed_ownship = False  # stale ownship: the node reports WARN with the reason

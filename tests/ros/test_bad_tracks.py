@@ -276,7 +276,7 @@ def fuzzed(rig, case):
     icao, corruption, bearing, rng, dz, track, speed, tslc = case
     if corruption in USABLE:
         # a usable report stays out of the threat's way, beyond every band's range (the fast band
-        # answers 6.5 km): the decision is the threat's
+        # answers 6.6 km): the decision is the threat's
         rng = max(rng, 12000.0)
     fields = {"time_since_last_contact_s": tslc}
     bad = {"latitude": {"latitude_deg": math.nan}, "longitude": {"longitude_deg": 1e300},

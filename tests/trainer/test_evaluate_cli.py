@@ -43,3 +43,17 @@ def test_the_closing_speed_floor_and_the_flight_length_are_flags_the_report_reco
     before, _ = runs["before"]
     assert before["sets"]["conflict"]["min_closing_mps"] == 5.0 and before["sets"]["conflict"]["post_cpa_s"] == 40.0
     assert before["excluded_nmac_at_start"] == {"conflict": 0, "benign": 0}
+
+
+def test_the_ownship_speeds_are_a_flag_the_report_records(tmp_path):
+    out = tmp_path / "fast_ownship.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
+                           "--encounters", "800", "--flat", "--intruders", "straight", "--own-speed", "22", "30",
+                           "--json", str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    report = json.loads(out.read_text())
+    assert report["sets"]["conflict"]["own_speed_mps"] == [22.0, 30.0]
+    assert report["policies"]["acas_dqn_coherent"]["conflict"]["alert_rate"] > 0.5
+    bad = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
+                          "--encounters", "100", "--own-speed", "30", "8"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and "own_speed_mps" in bad.stderr

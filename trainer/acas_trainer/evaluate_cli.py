@@ -38,6 +38,8 @@ def _policy_name(path: Path) -> str:
     return path.parent.name if path.stem in ("weights", "table") else path.stem
 
 
+CLASS_WORLD_FIELDS = {"own_speed_min_mps", "own_speed_max_mps", "range_max_m"}
+"""Fields every set's world takes from its traffic class (IntruderClass.world), whatever the policy's."""
 REWARD_FIELDS = {"r_min_m", "smoothing_c_m", "separation_weight", "nmac_penalty", "nmac_smoothing_m",
                  "bank_penalty_per_deg2", "alert_penalty"}
 
@@ -107,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="the intruder classes to fly, each on its own sets, reported side by side: "
                              + "; ".join(f"{name} {c.intruder_speed_mps[0]:g}-{c.intruder_speed_mps[1]:g} m/s "
                                          f"({c.description})" for name, c in INTRUDER_CLASSES.items())
-                             + f"; all: every one (default {DEFAULT_INTRUDER_CLASS}; ownship 10-20 m/s in each)")
+                             + f"; all: every one (default {DEFAULT_INTRUDER_CLASS}; ownship 10-20 m/s in each, see --own-speed)")
     parser.add_argument("--own-speed", type=float, nargs=2, default=None, metavar=("MIN_MPS", "MAX_MPS"),
                         help="the ownship's ground speeds, drawn and flown, in every class's sets (default: the "
                              "class's, 10-20 m/s); an ownship outside the policy's envelope is answered as its "
@@ -126,6 +128,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plot", type=Path, default=None, metavar="PNG",
                         help="plot every policy's NMAC risk ratio and reversal rate against each intruder model")
     args = parser.parse_args(argv)
+    if args.own_speed is not None and not 0.0 < args.own_speed[0] <= args.own_speed[1]:
+        parser.error(f"--own-speed must be MIN MAX with 0 < MIN <= MAX (own_speed_mps; got {args.own_speed[0]:g} "
+                     f"{args.own_speed[1]:g})")
     try:
         policies = [load_advisor(p, m) for p in args.weights for m in (args.coc_margin or [None])]
         intruders = intruder_models(args.intruders, args.intruder_policy)
@@ -138,16 +143,17 @@ def main(argv: list[str] | None = None) -> int:
     differ = sorted({k for p in policies for k, v in p.model_config.to_dict().items() if first.get(k) != v})
     if differ:
         # what a policy believes about the intruder only shaped it: the intruder flown is the
-        # --intruders model's, and the reward fields only enter mean_total_reward
-        belief = {k for k in differ if k.startswith("intruder_") or k in REWARD_FIELDS
+        # --intruders model's, the reward fields only enter mean_total_reward, and every set's
+        # world takes the speeds and the range from its traffic class
+        belief = {k for k in differ if k.startswith("intruder_") or k in REWARD_FIELDS or k in CLASS_WORLD_FIELDS
                   or k in ("tau_max_s", "vertical_threshold_m")}
         if set(differ) - belief:
             print(f"acas-eval: warning: the policies were made for different encounter models ({', '.join(differ)}); "
                   "flying the first one's", file=sys.stderr)
         else:
-            print(f"acas-eval: note: the policies were made for different intruder beliefs or rewards "
-                  f"({', '.join(differ)}); every one flies the same dynamics and intruder models, and "
-                  "mean_total_reward is the first one's reward", file=sys.stderr)
+            print(f"acas-eval: note: the policies were made for different intruder beliefs, rewards "
+                  f"or envelopes ({', '.join(differ)}); every one flies the same dynamics, traffic and intruder "
+                  "models, and mean_total_reward is the first one's reward", file=sys.stderr)
     model = EncounterModel(policies[0].model_config)
     classes = list(INTRUDER_CLASSES) if "all" in args.traffic else list(dict.fromkeys(args.traffic))
     names = [p.name for p in policies]

@@ -18,7 +18,7 @@ import yaml
 from .actions import COC
 from .advisor import INITIAL_MODE, Advisor
 from .config import EncounterModelConfig
-from .encounter_sets import EncounterSetConfig, make_encounter_set
+from .encounter_sets import EncounterSetConfig, make_encounter_set, world_model
 from .intruders import INTRUDER_KINDS, IntruderModel
 from .model import EncounterModel
 from .timing import PeriodClock
@@ -131,9 +131,11 @@ def _aircraft(spec: dict, where: str,
 
 
 def random_conflict(seed: int, model: EncounterModel, t_cpa_s=(40.0, 80.0), miss_m=(0.0, 150.0)):
-    """One conflict drawn like the evaluator's, ownship at the origin heading east."""
-    enc = make_encounter_set(EncounterSetConfig("random", 1, int(seed), float(t_cpa_s[0]), float(t_cpa_s[1]),
-                                                float(miss_m[0]), float(miss_m[1])), model)
+    """One conflict drawn like the evaluator's (its default traffic class: both aircraft at
+    10-20 m/s, whatever the policy's envelope), ownship at the origin heading east."""
+    cfg = EncounterSetConfig("random", 1, int(seed), float(t_cpa_s[0]), float(t_cpa_s[1]), float(miss_m[0]),
+                             float(miss_m[1]))
+    enc = make_encounter_set(cfg, world_model(cfg, model))
     r, theta, psi, v_own, v_int = enc.initial_states[0]
     own = AircraftSpec("ownship", 0.0, 0.0, 0.0, float(v_own))
     intruder = AircraftSpec("intruder_1", float(r * np.cos(theta)), float(r * np.sin(theta)),
