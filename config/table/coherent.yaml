@@ -18,11 +18,11 @@
 # x-y grid is warped by asinh (core 500 m: nodes 62 m apart at the ownship, 150 m at 1 km, the
 # same 41 x 41 nodes), so the close geometries where a trailing threat is decided are resolved
 # (docs/results.md, "The overtaking hole fixed at its cause").
-# The ownship's envelope (issue 26): 8-30 m/s, on three speed nodes, 8, 15 and 30 m/s, as many
-# as the 10-20 m/s of before (a 20-deg bank turns 128 deg in a period at 8 m/s and 34 deg at 30).
-# Five or eight nodes flew no better (config/studies/own_speed_nodes.yaml; docs/results.md, "The
-# ownship's envelope"). The state space's 3 km is 60 s of look-ahead at the largest closure
-# (30 + 20 m/s).
+# The ownship's envelope (issue 26) is 8-30 m/s in the slow and fast bands; this band (the
+# table and the shipped network distilled from it) stays 10-20 m/s and answers a faster or
+# slower ownship as its edge: a table solved over 8-30 m/s flew no better (5 or 3 speed nodes,
+# config/studies/own_speed_nodes.yaml) and the network distilled from it flew worse against
+# turning drones (docs/results.md, "The ownship's envelope").
 seed: 0
 policy_kind: coherent
 straight_intruder_share: 0.3
@@ -39,7 +39,7 @@ grid:
   xy_extent_m: 3000.0
   xy_core_m: 500.0
   n_psi: 37
-  v_own_nodes_mps: [8.0, 15.0, 30.0]
+  n_v_own: 3
   n_v_int: 3
   tau_step_s: 10.0
 costs:
@@ -52,5 +52,3 @@ model:
   tau_max_s: 40.0
   intruder_bank_noise_deg: 10.0
   nmac_penalty: 10.0
-  own_speed_min_mps: 8.0
-  own_speed_max_mps: 30.0

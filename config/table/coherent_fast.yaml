@@ -4,8 +4,8 @@
 # look-ahead needs 6 km: the state space reaches 6.6 km (60 s at 30 + 80 m/s), on a grid warped
 # by asinh (core 500 m): nodes 60 m apart at the ownship, 150 m at 1 km, 450 m at 3 km, 1 km at
 # 6 km, so the near field stays as fine as the drone band's (150 m everywhere) where separation
-# is decided. Intruder speed nodes 20, 30, 45, 60 and 80 m/s; the ownship's envelope is the
-# drone band's (8-30 m/s on three nodes, 8, 15 and 30 m/s).
+# is decided. Intruder speed nodes 20, 30, 45, 60 and 80 m/s; the ownship's envelope 8-30 m/s
+# on three nodes, 8, 15 and 30 m/s (issue 26).
 # Belief: the evaluator's manoeuvring intruder (deliberate 15-deg turns starting with
 # probability 0.1 a period, mean 3 periods, 2 deg of noise), a manned pilot's way of turning,
 # in place of the drone band's random bank of sd 10 deg every period: against manned traffic it

@@ -3,7 +3,8 @@
 # config/table/coherent.yaml, its grid (the closing speed is at most 30 m/s, as in the drone
 # band), with intruder speed nodes 0, 5 and 10 m/s. The advisory node and the evaluator route an
 # intruder slower than 10 m/s to this table (core.policy.BandedPolicy). The ownship's envelope
-# and speed nodes are the drone band's (8-30 m/s on 8, 15, 30: config/table/coherent.yaml).
+# is 8-30 m/s on speed nodes 8, 15 and 30 m/s (issue 26; the drone band keeps 10-20 m/s and
+# answers a faster or slower ownship as its edge: config/table/coherent.yaml).
 seed: 0
 policy_kind: coherent
 gamma: 0.97

@@ -58,6 +58,27 @@ def test_each_intruder_is_answered_by_its_speed_band():
     assert [ACTION_NAMES[c] for c in codes] == ["COC", "LEFT_20", "COC"]  # a 250 m/s jet is beyond the envelope
 
 
+
+def test_each_band_answers_the_ownship_inside_its_own_speeds():
+    """The banded envelope is the bands' union for the ownship too; a band made for 10-20 m/s
+    (the shipped drone band) answers a 25 m/s or an 8 m/s ownship as its edge, in the array
+    path and in the per-row path of an advisory cycle alike."""
+    main = BandPolicy(A["LEFT_10"], "drone")
+    fast = BandPolicy(A["LEFT_20"], "fast", (20.0, 80.0), range_max_m=6600.0, own_speed_min_mps=8.0,
+                      own_speed_max_mps=30.0)
+    banded = BandedPolicy([main, fast])
+    assert banded.model_config.own_speed_range_mps == (8.0, 30.0)
+    assert [b["own_speed_mps"] for b in banded.metadata["bands"]] == [[10.0, 20.0], [8.0, 30.0]]
+    advisor = Advisor(banded, coc_margin=0.0)
+    for v_own in (8.0, 25.0, 31.0):
+        states = np.array([[1000.0, 0.0, np.pi, v_own, 15.0], [1000.0, 0.0, np.pi, v_own, 60.0]])
+        advisor.decide(states, 7)
+        assert main.seen[-1][:, 3].tolist() == [min(max(v_own, 10.0), 20.0)]
+        assert fast.seen[-1][:, 3].tolist() == [min(max(v_own, 8.0), 30.0)]
+        advisor.decide_fused_rows(states.tolist(), 7)
+        assert main.seen[-1][:, 3].tolist() == [min(max(v_own, 10.0), 20.0)]
+        assert fast.seen[-1][:, 3].tolist() == [min(max(v_own, 8.0), 30.0)]
+
 def test_bands_that_do_not_fit_together_are_refused():
     main = BandPolicy(A["LEFT_10"], "drone")
     with pytest.raises(WeightsFileError, match="must meet"):
@@ -134,14 +155,14 @@ def _shipped_default_with_bands():
 def test_the_shipped_default_answers_an_ownship_of_8_to_30_mps(own_speed_mps):
     """Issue 26's ownship envelope: a fixed-wing drone at 25-30 m/s and a slow one at 8 m/s get
     the policy's answer, not an invalid advisory; a drone, a hovering drone and a light aircraft
-    head-on 30 s from contact get an alert, and the same traffic far aside gets COC."""
+    head-on 25 s from contact get an alert, and the same traffic far aside gets COC."""
     policy = _shipped_default_with_bands()
     assert policy.model_config.own_speed_range_mps == (8.0, 30.0)
     assert policy.model_config.accepted_speed_range("ownship") == (6.0, 32.0)
     advisor = Advisor(policy)
     for v_int in (0.0, 15.0, 60.0):
         closing = own_speed_mps + v_int
-        ahead = np.array([[30.0 * closing, 0.0, np.pi, own_speed_mps, v_int]])
+        ahead = np.array([[25.0 * closing, 0.0, np.pi, own_speed_mps, v_int]])
         if v_int == 0.0:
             ahead[0, 2] = 0.0  # hovering: its heading does not matter
         code, _, _ = advisor.decide(ahead, INITIAL_MODE)

@@ -265,9 +265,9 @@ class Advisor:
         # what decide_fused's per-row path reads: the policy of each band (one for a plain
         # policy), each band's modelled range and speeds
         if self._band_of is None:
-            self._row_bands = [(policy, self.range_max_m, None)]
+            self._row_bands = [(policy, self.range_max_m, None, None)]
         else:
-            self._row_bands = [(p, float(r), p.model_config.intruder_speed_range_mps)
+            self._row_bands = [(p, float(r), p.model_config.intruder_speed_range_mps, p.model_config.own_speed_range_mps)
                                for p, r in zip(policy.bands, self._band_range_m.tolist())]
             self._band_index_one = policy.band_index_one
 
@@ -415,10 +415,13 @@ class Advisor:
             if tau_max is not None and not (taus[k] <= tau_max or taus[k] != taus[k]):  # NaN: co-altitude
                 continue
             v_int = min(max(v_int, int_lo), int_hi)
+            v_own = min(max(row[V_OWN], own_lo), own_hi)
             if banded:
                 b_lo, b_hi = self._row_bands[b][2]
                 v_int = min(max(v_int, b_lo), b_hi)
-            clipped[k] = [row[RANGE], row[THETA], row[PSI], min(max(row[V_OWN], own_lo), own_hi), v_int]
+                b_lo, b_hi = self._row_bands[b][3]
+                v_own = min(max(v_own, b_lo), b_hi)
+            clipped[k] = [row[RANGE], row[THETA], row[PSI], v_own, v_int]
             by_band.setdefault(b, []).append(k)
         if not by_band:
             return COC, INITIAL_MODE, None

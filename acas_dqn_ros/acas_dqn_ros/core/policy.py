@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .actions import COC, NUM_ACTIONS, STATE_DIM, V_INT
+from .actions import COC, NUM_ACTIONS, STATE_DIM, V_INT, V_OWN
 from .advisor import OutputSpace, output_space, output_space_from_metadata
 from .weights_file import WeightsFileError, load_weights, model_config_of
 from .config import EncounterModelConfig
@@ -139,9 +139,11 @@ class CocPolicy:
         return q
 
 
-BAND_SHARED_FIELDS = ("dt_s", "gravity_mps2", "own_speed_min_mps", "own_speed_max_mps", "tau_max_s",
-                      "vertical_threshold_m", "nmac_m", "nmac_vertical_m", "r_min_m")
-"""Fields every band of a BandedPolicy must share: one ownship, one period, one NMAC."""
+BAND_SHARED_FIELDS = ("dt_s", "gravity_mps2", "tau_max_s", "vertical_threshold_m", "nmac_m", "nmac_vertical_m",
+                      "r_min_m")
+"""Fields every band of a BandedPolicy must share: one period, one NMAC. The ownship's speed
+envelope may differ between bands (the banded envelope is their union; each band answers an
+ownship outside its own as its edge)."""
 
 
 class BandedPolicy:
@@ -150,8 +152,10 @@ class BandedPolicy:
     inputs: an intruder goes to the band whose range holds its ground speed (a speed on a
     boundary to the main policy, the first given, else to the slower band), and its values
     are that band's. The bands share the output
-    space, the costs and the ownship, so the Advisor fuses values of intruders of different
-    bands as it fuses those of one policy. The envelope (model_config) is the bands' union."""
+    space, the costs, the period and the NMAC, so the Advisor fuses values of intruders of
+    different bands as it fuses those of one policy. The envelope (model_config) is the bands'
+    union, the ownship's speeds too: a band answers an ownship outside its own speeds as its
+    edge (the shipped drone band's network 10-20 m/s, its tables 8-30)."""
 
     def __init__(self, bands: list, name: str | None = None):
         if not bands:
@@ -183,6 +187,8 @@ class BandedPolicy:
         self.output_space = first.output_space
         self.model_config = dataclasses.replace(
             first.model_config, intruder_speed_max_mps=bands[-1].model_config.intruder_speed_max_mps,
+            own_speed_min_mps=min(p.model_config.own_speed_min_mps for p in bands),
+            own_speed_max_mps=max(p.model_config.own_speed_max_mps for p in bands),
             intruder_vertical_rate_max_mps=max(p.model_config.intruder_vertical_rate_max_mps for p in bands),
             range_max_m=max(p.model_config.range_max_m for p in bands))
         self._upper_mps = np.array([p.model_config.intruder_speed_max_mps for p in bands])
@@ -190,6 +196,7 @@ class BandedPolicy:
         self.band_range_max_m = np.array([p.model_config.range_max_m for p in bands])
         """The modelled range of each band (m): beyond it an intruder of that band is no threat."""
         self.metadata = {"bands": [{"name": p.name, "intruder_speed_mps": list(p.model_config.intruder_speed_range_mps),
+                                    "own_speed_mps": list(p.model_config.own_speed_range_mps),
                                     "range_max_m": p.model_config.range_max_m} for p in bands]}
 
     @property
@@ -236,6 +243,7 @@ class BandedPolicy:
         policy = self.bands[i]
         s = states.copy()
         s[:, V_INT] = np.clip(s[:, V_INT], *policy.model_config.intruder_speed_range_mps)
+        s[:, V_OWN] = np.clip(s[:, V_OWN], *policy.model_config.own_speed_range_mps)
         return policy.values(s, tau) if self.vertical else policy.values(s)
 
 
