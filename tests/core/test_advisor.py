@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, STRAIGHT
 from acas_dqn_ros.core.advisor import (
+    DEFAULT_REVERSAL_MARGIN,
     INITIAL_MODE,
     MODE_ADVISORY,
     MODE_NAMES,
@@ -16,6 +17,7 @@ from acas_dqn_ros.core.advisor import (
     CoherenceCosts,
     mode_by_name,
     mode_of,
+    online_costs,
     output_space,
 )
 from acas_dqn_ros.core.config import EncounterModelConfig
@@ -87,20 +89,50 @@ def test_memoryless_advisor_is_argmax_with_the_coc_margin():
     assert Advisor(TablePolicy(q, "memoryless")).coc_margin == 0.08  # the node's default for the kind
 
 
-def test_coherent_advisor_adds_costs_once_for_several_intruders():
+@pytest.mark.parametrize("reversal_margin", [0.0, 0.7])
+def test_coherent_advisor_adds_costs_once_for_several_intruders(reversal_margin):
     g = np.linspace(-1.0, -0.1, NUM_MODES)
     policy = TablePolicy(g, "coherent")
-    advisor = Advisor(policy, 0.0)
+    advisor = Advisor(policy, 0.0, reversal_margin=reversal_margin)
     space = advisor.space
     one = np.array([[1000.0, 0.5, 3.0, 15.0, 15.0]])
     for mode in range(NUM_MODES):
+        online = online_costs(0.0, reversal_margin)[mode]
         code, next_mode, q = advisor.decide(one, mode)
         code_f, next_f, q_f = advisor.decide_fused(one, mode)
         assert code[0] == code_f and next_mode[0] == next_f
         np.testing.assert_allclose(q[0], q_f)
-        np.testing.assert_allclose(q_f, space.rewards[mode] + g[space.column[mode]])
+        np.testing.assert_allclose(q_f, space.rewards[mode] + g[space.column[mode]] + online)
         _, _, q_two = advisor.decide_fused(np.repeat(one, 2, axis=0), mode, "max_sum")
-        np.testing.assert_allclose(q_two, space.rewards[mode] + 2 * g[space.column[mode]])
+        np.testing.assert_allclose(q_two, space.rewards[mode] + 2 * g[space.column[mode]] + online)
+        many = np.repeat(one, 80, axis=0)  # beyond FUSED_ROWS_UP_TO: the array path, the same costs
+        np.testing.assert_allclose(advisor.decide_fused(many, mode)[2], space.rewards[mode] + 80 * g[space.column[mode]]
+                                   + online)
+
+
+def test_the_reversal_margin_charges_only_a_turn_against_the_last_sense():
+    m = {n: i for i, n in enumerate(MODE_NAMES)}
+    costs = online_costs(0.05, 0.7)
+    assert costs[m["LEFT_10"], A["RIGHT_20"]] == pytest.approx(-0.7)
+    assert costs[m["STRAIGHT/left"], A["RIGHT_10"]] == pytest.approx(-0.7)  # through STRAIGHT
+    assert costs[m["COC/right"], A["LEFT_20"]] == pytest.approx(-0.7)  # and through COC
+    assert costs[m["LEFT_10"], A["LEFT_20"]] == 0.0 and costs[m["LEFT_10"], A["STRAIGHT"]] == 0.0
+    assert (costs[m["COC/none"], :COC] == 0.0).all() and (costs[m["STRAIGHT/none"], :COC] == 0.0).all()
+    assert np.all(costs[:, COC] == pytest.approx(0.05))
+    # the margin is on top of the policy's own reversal cost, where that cost is charged
+    against = costs[:, :COC] < 0
+    assert (CoherenceCosts().reward_table()[:, :COC][against] <= -1.0).all()
+    g = np.zeros(NUM_MODES)
+    g[m["RIGHT_10"]] = 1.5  # turning right is worth 1.5 against the policy's reversal cost of 1
+    one = np.array([[1000.0, 0.5, 3.0, 15.0, 15.0]])
+    assert Advisor(TablePolicy(g, "coherent"), 0.0, reversal_margin=0.0).decide(one, m["LEFT_10"])[0][0] == A["RIGHT_10"]
+    assert Advisor(TablePolicy(g, "coherent"), 0.0, reversal_margin=1.0).decide(one, m["LEFT_10"])[0][0] != A["RIGHT_10"]
+    assert Advisor(TablePolicy(g, "coherent"), 0.0).reversal_margin == 0.0  # the default: none
+    with pytest.raises(ValueError, match="reversal_margin must be >= 0"):
+        Advisor(TablePolicy(g, "coherent"), 0.0, reversal_margin=-0.1)
+    with pytest.raises(ValueError, match="memoryless policy has no advisory mode"):
+        Advisor(TablePolicy(np.zeros(6), "memoryless"), 0.0, reversal_margin=0.5)
+    assert Advisor(TablePolicy(np.zeros(6), "memoryless")).reversal_margin == 0.0
 
 
 def test_out_of_range_gives_coc_and_resets_the_mode():
@@ -196,3 +228,34 @@ def test_the_per_row_fused_decision_is_the_array_one_bit_for_bit(which, monkeypa
             assert q is None
         else:
             assert q is not None and np.array_equal(q, q_a, equal_nan=True) and q.tobytes() == q_a.tobytes(), (case, q, q_a)
+
+
+def test_a_banded_policys_reversal_margin_is_its_main_bands():
+    """The margin corrects the main band's network: charged against its intruders only, in
+    the array path and in a cycle's per-row path alike; a cycle that answers an intruder of
+    another band flies that band's own costs."""
+    from acas_dqn_ros.core.policy import BandedPolicy, default_policy_path, envelope_band_paths, load_policy_file
+
+    main = load_policy_file(default_policy_path("dqn", "coherent"))
+    bands = [load_policy_file(p, "table") for p in envelope_band_paths("coherent")]
+    policy = BandedPolicy([main] + bands)
+    assert Advisor(policy).reversal_margin == DEFAULT_REVERSAL_MARGIN == 0.0
+    advisor = Advisor(policy, 0.0, reversal_margin=1.0)
+    mode = MODE_NAMES.index("LEFT_10")
+    drone = [1500.0, 0.3, 3.0, 15.0, 15.0]
+    manned = [2500.0, -0.4, 2.8, 15.0, 50.0]
+    rows = np.array([drone, manned])
+    q = advisor.q_values(rows, mode)
+    greedy = Advisor(policy, 0.0, reversal_margin=0.0).q_values(rows, mode)
+    against = online_costs(0.0, 1.0)[mode] < 0
+    np.testing.assert_allclose(q[0], greedy[0] + np.where(against, -1.0, 0.0))
+    np.testing.assert_allclose(q[1], greedy[1])
+    for path in ("rows", "array"):
+        fused = (advisor.decide_fused_rows(rows.tolist(), mode) if path == "rows"
+                 else advisor.decide_fused(np.repeat(rows, 40, axis=0), mode))[2]
+        plain = (Advisor(policy, 0.0, reversal_margin=0.0).decide_fused_rows(rows.tolist(), mode) if path == "rows"
+                 else Advisor(policy, 0.0, reversal_margin=0.0).decide_fused(np.repeat(rows, 40, axis=0), mode))[2]
+        np.testing.assert_allclose(fused, plain)  # a manned intruder among them: no margin
+    np.testing.assert_allclose(advisor.decide_fused_rows([drone], mode)[2],
+                               Advisor(policy, 0.0, reversal_margin=0.0).decide_fused_rows([drone], mode)[2]
+                               + np.where(against, -1.0, 0.0))

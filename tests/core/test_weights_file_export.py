@@ -139,10 +139,10 @@ def test_coherent_exports_are_the_advisor(tmp_path):
     network = QNetwork([32, 32], model.state_mean, model.state_range, NUM_MODES)
     space = output_space("coherent")
     policy = QNetworkPolicy(network, model.config, "coh", {}, space)
-    margin = 0.05
-    advisor = Advisor(policy, margin)
+    margin, reversal_margin = 0.05, 0.7
+    advisor = Advisor(policy, margin, reversal_margin=reversal_margin)
     onnx_path = export_onnx(network, tmp_path / "c.onnx", space=space, coc_margin=margin,
-                            range_max_m=model.config.range_max_m)
+                            range_max_m=model.config.range_max_m, reversal_margin=reversal_margin)
     rng = np.random.default_rng(5)
     n = 2000
     states = model.random_states(n, rng)
@@ -163,7 +163,7 @@ def test_coherent_exports_are_the_advisor(tmp_path):
         path = export_nnet(network, tmp_path / f"m{mode}.nnet", model.state_low, model.state_high,
                            space=space, mode=mode)
         inside = states[50:]
-        np.testing.assert_allclose(NNetModel(path).evaluate(inside), Advisor(policy, 0.0).q_values(inside, mode),
+        np.testing.assert_allclose(NNetModel(path).evaluate(inside), Advisor(policy, 0.0, reversal_margin=0.0).q_values(inside, mode),
                                    atol=1e-5)
     assert MODE_NAMES[int(mode_of(MODE_ADVISORY[3], MODE_SENSE[3]))] == MODE_NAMES[3]
 

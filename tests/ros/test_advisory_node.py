@@ -385,6 +385,36 @@ def test_a_refused_parameter_set_changes_nothing(rclpy_context):
         torch.set_num_threads(threads)
 
 
+def test_the_reversal_margin_is_a_runtime_parameter(rclpy_context):
+    """reversal_margin: an online cost against a reversal (default none); a set changes the
+    decision rule and keeps the other margin; a memoryless policy refuses any but 0."""
+    from acas_dqn_ros.core.advisor import DEFAULT_REVERSAL_MARGIN
+    from acas_dqn_ros.nodes.advisory_node import AdvisoryNode
+    from rclpy.parameter import Parameter
+
+    threads = torch.get_num_threads()
+    node = AdvisoryNode(context=rclpy_context, parameter_overrides=[Parameter("use_sim_time", value=False)])
+    try:
+        assert node.get_parameter("reversal_margin").value == DEFAULT_REVERSAL_MARGIN == 0.0 \
+            == node.cycle.advisor.reversal_margin
+        assert node.set_parameters_atomically([Parameter("reversal_margin", value=0.25)]).successful
+        assert node.set_parameters_atomically([Parameter("coc_margin", value=0.1)]).successful
+        assert node.cycle.advisor.reversal_margin == 0.25 and node.cycle.advisor.coc_margin == 0.1
+        refused = node.set_parameters_atomically([Parameter("reversal_margin", value=-1.0)])
+        assert not refused.successful and node.cycle.advisor.reversal_margin == 0.25
+    finally:
+        node.destroy_node()
+    node = AdvisoryNode(context=rclpy_context, parameter_overrides=[
+        Parameter("use_sim_time", value=False), Parameter("policy_variant", value="paper")])
+    try:
+        assert node.cycle.advisor.space.kind == "memoryless" and node.get_parameter("reversal_margin").value == 0.0
+        refused = node.set_parameters_atomically([Parameter("reversal_margin", value=0.5)])
+        assert not refused.successful and "memoryless" in refused.reason and node.cycle.advisor.reversal_margin == 0.0
+    finally:
+        node.destroy_node()
+        torch.set_num_threads(threads)
+
+
 def test_health_on_diagnostics(test_node, start_node):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
@@ -398,6 +428,7 @@ def test_health_on_diagnostics(test_node, start_node):
     values = {kv.key: kv.value for kv in ok.values}
     assert values["policy"] == "dqn:acas_dqn_coherent.pt" + SHIPPED_BANDS and values["policy_kind"] == "coherent"
     assert values["envelope.own_speed_mps"] == "6..32" and values["envelope.intruder_speed_mps"] == "0..82"
+    assert values["coc_margin"] == "0" and values["reversal_margin"] == "0"
     assert float(values["cycle_rate_hz_wall"]) > 0 and int(values["valid_cycles"]) > 0
     assert "input_age_s.ownship" in values and "input_age_s.intruder_1" in values
     rig.feed_ownship = False  # stale ownship: the node reports WARN with the reason

@@ -57,3 +57,22 @@ def test_the_ownship_speeds_are_a_flag_the_report_records(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
                           "--encounters", "100", "--own-speed", "30", "8"], capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and "own_speed_mps" in bad.stderr
+
+
+def test_the_reversal_margin_is_a_flag_each_policy_flies_with(tmp_path):
+    """--reversal-margin flies each coherent policy with each margin on the same encounters;
+    the default is the node's (0: none), a memoryless policy keeps 0, and a margin that
+    charges reversals more never reverses more."""
+    out = tmp_path / "margins.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
+                           str(default_weights_path("paper")), "--encounters", "3000", "--flat", "--intruders",
+                           "straight", "--reversal-margin", "0", "1", "--json", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    policies = json.loads(out.read_text())["policies"]
+    assert set(policies) == {"COC", "acas_dqn_coherent", "acas_dqn_coherent+rev1", "acas_dqn_paper"}
+    assert policies["acas_dqn_coherent"]["conflict"]["reversal_margin"] == 0.0
+    assert policies["acas_dqn_coherent+rev1"]["conflict"]["reversal_margin"] == 1.0
+    assert policies["acas_dqn_paper"]["conflict"]["reversal_margin"] == 0.0
+    assert (policies["acas_dqn_coherent+rev1"]["conflict"]["reversal_rate"]
+            <= policies["acas_dqn_coherent"]["conflict"]["reversal_rate"])

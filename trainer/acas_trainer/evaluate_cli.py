@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor
+from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, DEFAULT_REVERSAL_MARGIN, Advisor
 from acas_dqn_ros.core.weights_file import WeightsFileError
 from acas_dqn_ros.core.encounter_sets import (DEFAULT_INTRUDER_CLASS, DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S,
                                               INTRUDER_CLASSES, default_sets)
@@ -17,20 +17,25 @@ from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import load_policy_file, with_bands
 
 
-def load_advisor(path: Path, coc_margin: float | None = None) -> Advisor:
+def load_advisor(path: Path, coc_margin: float | None = None, reversal_margin: float | None = None) -> Advisor:
     """A DQN weights file (.pt) or a score table (.npz) with the decision rule, or several
-    joined by + (a BandedPolicy: each answers the intruders of its speed band); coc_margin
-    None is the advisory node's default for the policy's kind. Named after its run folder
-    or file, plus the margin when it is not the default."""
+    joined by + (a BandedPolicy: each answers the intruders of its speed band); a margin None
+    is the advisory node's default for the policy's kind. Named after its run folder or file,
+    plus each margin that is not the default."""
     parts = [Path(p) for p in str(path).split("+")]
     if len(parts) > 1:
         policy = with_bands(load_policy_file(parts[0], name=_policy_name(parts[0])), parts[1:],
                             name=_policy_name(parts[0]) + "+bands")
     else:
         policy = load_policy_file(path, name=_policy_name(path))
-    advisor = Advisor(policy, coc_margin)
-    if coc_margin is not None and coc_margin != DEFAULT_COC_MARGIN[policy.output_space.kind]:
+    kind = policy.output_space.kind
+    if reversal_margin is not None and kind != "coherent":
+        reversal_margin = None  # a memoryless policy has no mode: its only margin is 0
+    advisor = Advisor(policy, coc_margin, reversal_margin=reversal_margin)
+    if coc_margin is not None and coc_margin != DEFAULT_COC_MARGIN[kind]:
         advisor.name = f"{advisor.name}+coc{coc_margin:g}"
+    if reversal_margin is not None and reversal_margin != DEFAULT_REVERSAL_MARGIN:
+        advisor.name = f"{advisor.name}+rev{reversal_margin:g}"
     return advisor
 
 
@@ -118,6 +123,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
                              "paper); default: the advisory node's default for the policy's kind "
                              f"({', '.join(f'{k} {v:g}' for k, v in DEFAULT_COC_MARGIN.items())})")
+    parser.add_argument("--reversal-margin", type=float, nargs="+", default=None, metavar="Q",
+                        help="evaluate each coherent policy with these online costs against a reversal (Q units on "
+                             "top of the policy's own reversal cost, against the intruders of its main band; 0: the "
+                             "policy's costs alone, the advisory node's default)")
     parser.add_argument("--intruders", nargs="+", default=None, metavar="MODEL",
                         help="intruder models to fly every policy against, on the same encounters and noise "
                              f"(default: all of {', '.join(m.name for m in default_intruder_models())}; also "
@@ -132,7 +141,14 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--own-speed must be MIN MAX with 0 < MIN <= MAX (own_speed_mps; got {args.own_speed[0]:g} "
                      f"{args.own_speed[1]:g})")
     try:
-        policies = [load_advisor(p, m) for p in args.weights for m in (args.coc_margin or [None])]
+        policies = []
+        for p in args.weights:
+            for m in args.coc_margin or [None]:
+                for r in args.reversal_margin or [None]:
+                    advisor = load_advisor(p, m, r)
+                    if r is not None and advisor.space.kind != "coherent" and r != (args.reversal_margin or [None])[0]:
+                        continue  # a memoryless policy has one reversal margin (0): flown once
+                    policies.append(advisor)
         intruders = intruder_models(args.intruders, args.intruder_policy)
         intruder_advisors = ({str(args.intruder_policy): load_advisor(args.intruder_policy)}
                              if args.intruder_policy else {})

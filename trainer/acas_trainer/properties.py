@@ -261,9 +261,9 @@ class VerifiablePolicy:
 
     def q_map(self, mode: int) -> tuple[np.ndarray, np.ndarray]:
         """Q(s, mode, .) = matrix @ y + offset with y the network's outputs, the decision rule's
-        COC margin included."""
+        online costs (COC margin, reversal margin) included."""
         matrix, offset = self.advisor.space.q_map(mode)
-        return matrix, offset + self.advisor.margin_by_action
+        return matrix, offset + self.advisor.margin_in(mode)
 
     def to_raw(self, x_norm: np.ndarray) -> np.ndarray:
         return denormalize_states(np.asarray(x_norm), self.state_mean, self.state_range)

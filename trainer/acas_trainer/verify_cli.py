@@ -269,6 +269,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="also count violations among this many uniform samples per property (e.g. 1000000)")
     parser.add_argument("--symmetry-samples", type=int, default=0, help="check left/right symmetry on this many states")
     parser.add_argument("--coc-margin", type=float, default=None, help="decision rule margin (default: the node's)")
+    parser.add_argument("--reversal-margin", type=float, default=None,
+                        help="decision rule's online reversal cost (default: the node's)")
     parser.add_argument("--json", type=Path, default=None, help="write the report here")
     parser.add_argument("--markdown", type=Path, default=None, help="write the results table here")
     parser.add_argument("--plot", type=Path, default=None, help="draw the counterexamples on policy maps (PNG)")
@@ -280,7 +282,7 @@ def main(argv: list[str] | None = None) -> int:
     import torch
     torch.set_num_threads(1)  # many small batches: threads only add overhead
     try:
-        advisor = load_advisor(args.policy, args.coc_margin)
+        advisor = load_advisor(args.policy, args.coc_margin, args.reversal_margin)
         from acas_dqn_ros.core.table import ScoreTablePolicy
         policy = VerifiableTable(advisor) if isinstance(advisor.policy, ScoreTablePolicy) else VerifiablePolicy(advisor)
         props = load_properties(args.properties or default_property_files())
@@ -316,7 +318,8 @@ def main(argv: list[str] | None = None) -> int:
         relus = policy.network.n_relus
         what = f"hidden {arch}, {relus} ReLUs"
     print(f"acas-verify: {advisor.name} ({policy.kind}, {what}, COC margin "
-          f"{advisor.coc_margin:g}): {len(props)} properties, {args.time_limit_s:g} s limit each", flush=True)
+          f"{advisor.coc_margin:g}, reversal margin {advisor.reversal_margin:g}): {len(props)} properties, "
+          f"{args.time_limit_s:g} s limit each", flush=True)
     results = []
     bar = tqdm(props, unit="property", dynamic_ncols=True, file=sys.stderr)
     for prop in bar:
@@ -337,7 +340,8 @@ def main(argv: list[str] | None = None) -> int:
                    f"{r['milps']:5d} MILPs  {r['claim']}{sampled}{extra}", file=sys.stdout)
     bar.close()
     report = {"policy": str(args.policy), "name": advisor.name, "kind": policy.kind, "hidden_sizes": arch,
-              "relus": relus, "coc_margin": advisor.coc_margin, "time_limit_s": args.time_limit_s,
+              "relus": relus, "coc_margin": advisor.coc_margin,
+              "reversal_margin": advisor.reversal_margin, "time_limit_s": args.time_limit_s,
               "samples_per_property": args.samples or None, "properties": results}
     if args.symmetry_samples:
         report["symmetry"] = symmetry_agreement(policy, args.symmetry_samples, low, high, args.seed)

@@ -47,7 +47,7 @@ class VerifiableTable:
 
     def q_map(self, mode: int) -> tuple[np.ndarray, np.ndarray]:
         matrix, offset = self.advisor.space.q_map(mode)
-        return matrix, offset + self.advisor.margin_by_action
+        return matrix, offset + self.advisor.margin_in(mode)
 
     def decide(self, raw_states: np.ndarray, mode: int):
         raw = np.asarray(raw_states).reshape(-1, self.input_dim)

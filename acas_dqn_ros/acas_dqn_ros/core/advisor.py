@@ -20,7 +20,8 @@ one per advisory, and no coherence rewards.
 
 `Advisor` is the one decision rule every part calls (evaluator, scenario runner, acas-sim,
 plots, advisory node): policy values, fusion over intruders, coherence rewards added once,
-the online COC margin, COC beyond the modelled range, and the mode update.
+the online costs (the COC margin, the reversal margin), COC beyond the modelled range, and
+the mode update.
 """
 from __future__ import annotations
 
@@ -220,6 +221,29 @@ DEFAULT_COC_MARGIN = {"coherent": 0.0, "memoryless": 0.08}
 more than this many Q units. The memoryless policy needs it against nuisance alerts (chosen
 on a tuning set, seed 999); the coherent policy prices alerting in its costs already."""
 
+DEFAULT_REVERSAL_MARGIN = 0.0
+"""The default online cost against a reversal: none, the policy's own costs alone. A coherent
+policy may be flown with a `reversal_margin`: a turn against the encounter's last turn sense is
+then charged that many Q units on top of the reversal cost the policy was made with (ACAS X's
+online costs). Measured on the shipped default (docs/results.md, "Reversals: an online cost
+against them"): 1.0 takes its reversals per drone conflict from 0.019 to 0.006 but lets
+through 6 % more NMACs against straight drones and 6 % more against drones that turn at random
+(paired p = 0.002 and 0.003), 26 % more against those on the sets of before: a reversal is
+also how a policy answers an intruder that turns, so the default keeps the NMACs and leaves
+the margin to the operator."""
+
+
+def online_costs(coc_margin: float, reversal_margin: float) -> np.ndarray:
+    """(NUM_MODES, 6): the decision rule's online costs, added to Q(s, p, a): coc_margin on COC
+    in every mode, minus reversal_margin on a turn against mode p's last turn sense."""
+    costs = np.zeros((NUM_MODES, NUM_ACTIONS))
+    costs[:, COC] = coc_margin
+    sense = TURN_SENSE[np.arange(NUM_ACTIONS)]
+    against = (sense[None, :] != 0) & (MODE_SENSE[:, None] != 0) & (sense[None, :] != MODE_SENSE[:, None])
+    costs[against] -= reversal_margin
+    return costs
+
+
 FUSION_MODES = ("max_sum", "max_min")
 
 
@@ -242,7 +266,7 @@ class Advisor:
     """
 
     def __init__(self, policy, coc_margin: float | None = None, fusion: str = "max_sum",
-                 name: str | None = None):
+                 name: str | None = None, reversal_margin: float | None = None):
         self.policy = policy
         self.name = name or policy.name
         self.space: OutputSpace = policy.output_space
@@ -260,8 +284,19 @@ class Advisor:
         if fusion not in FUSION_MODES:
             raise ValueError(f"unknown fusion mode {fusion!r}; expected one of {FUSION_MODES}")
         self.fusion = fusion
-        self._margin = np.zeros(NUM_ACTIONS)
-        self._margin[COC] = self.coc_margin
+        self.reversal_margin = DEFAULT_REVERSAL_MARGIN if reversal_margin is None else float(reversal_margin)
+        if not self.reversal_margin >= 0:
+            raise ValueError(f"reversal_margin must be >= 0 (got {reversal_margin})")
+        if self.reversal_margin and self.space.kind != "coherent":
+            raise ValueError(f"reversal_margin {self.reversal_margin:g}: a {self.space.kind} policy has no advisory "
+                             "mode to reverse against; only 0")
+        self._margin = online_costs(self.coc_margin, self.reversal_margin)
+        """(NUM_MODES, 6): the online costs added to Q(s, p, .) in each mode p."""
+        self._margin_no_reversal = online_costs(self.coc_margin, 0.0)
+        self._reversal_band = getattr(policy, "main_band", None)
+        """A banded policy's reversal margin is its main band's (the network, whose fit reverses
+        more often than the tables it was distilled from): charged when every intruder answered
+        is that band's; None: every intruder."""
         # what decide_fused's per-row path reads: the policy of each band (one for a plain
         # policy), each band's modelled range and speeds
         if self._band_of is None:
@@ -275,10 +310,17 @@ class Advisor:
     def model_config(self):
         return self.policy.model_config
 
-    @property
-    def margin_by_action(self) -> np.ndarray:
-        """The online COC margin as the (6,) vector added to Q."""
-        return self._margin.copy()
+    def margin_in(self, mode: int) -> np.ndarray:
+        """The online costs (COC margin, reversal margin) as the (6,) vector added to Q in mode
+        (a banded policy: against intruders of its main band)."""
+        return self._margin[int(mode)].copy()
+
+    def _online(self, modes, bands) -> np.ndarray:
+        """The online costs of rows in modes whose intruders are of bands (None: not banded)."""
+        if bands is None or self._reversal_band is None:
+            return self._margin[modes]
+        main = np.asarray(bands) == self._reversal_band
+        return np.where(main[..., None], self._margin[modes], self._margin_no_reversal[modes])
 
     @property
     def vertical(self) -> bool:
@@ -324,8 +366,11 @@ class Advisor:
         return inside, band
 
     def q_values(self, states: np.ndarray, modes, tau_s=None) -> np.ndarray:
-        """Q(s, p, .) (N, 6) with the coherence rewards and the COC margin, one intruder per row."""
-        return self.space.q_from_values(self._values(states, tau_s), modes) + self._margin
+        """Q(s, p, .) (N, 6) with the coherence rewards and the online costs, one intruder per row."""
+        states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
+        modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), states.shape[:1])
+        bands = None if self._band_of is None else self._band_of(states[:, V_INT])
+        return self.space.q_from_values(self._values(states, tau_s, bands), modes) + self._online(modes, bands)
 
     def _values(self, states: np.ndarray, tau_s, band=None) -> np.ndarray:
         # speeds just outside the envelope are answered as its edge (as the node clamps them);
@@ -371,7 +416,7 @@ class Advisor:
         for a 3-D policy (None: all co-altitude).
 
         The policy values of the intruders it answers (`threat`) are fused (per output, then
-        arranged per advisory), the coherence rewards and the margin added once.
+        arranged per advisory), the coherence rewards and the online costs added once.
         Returns (code, next_mode, fused Q (6,) or None when no intruder is a threat)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
         if len(states) <= FUSED_ROWS_UP_TO:
@@ -387,7 +432,9 @@ class Advisor:
             if tau_s is not None:
                 tau_s = np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
         values = np.asarray(self._values(states, tau_s, band), dtype=np.float64).reshape(-1, self.space.n_outputs)
-        q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + self._margin
+        main = band is None or self._reversal_band is None or bool((band == self._reversal_band).all())
+        online = self._margin[mode] if main else self._margin_no_reversal[mode]
+        q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + online
         code = int(np.argmax(q))  # as _choose: the first best advisory
         return code, int(NEXT_MODE[mode, code]), q
 
@@ -437,7 +484,9 @@ class Advisor:
                 values[[at[k] for k in ks]] = self._row_values(
                     b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks])
         values = np.asarray(values, dtype=np.float64).reshape(-1, n_outputs)
-        q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + self._margin
+        main = not banded or self._reversal_band is None or list(by_band) == [self._reversal_band]
+        online = self._margin[mode] if main else self._margin_no_reversal[mode]
+        q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + online
         code = int(np.argmax(q))
         return code, int(NEXT_MODE[mode, code]), q
 

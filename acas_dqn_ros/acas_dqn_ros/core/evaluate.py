@@ -73,6 +73,7 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                     summary["nuisance_alert_rate"] = float(np.mean(alerted[coc_clear])) if coc_clear.any() else 0.0
                 summary["coherent"] = policy.space.kind == "coherent"
                 summary["coc_margin"] = policy.coc_margin
+                summary["reversal_margin"] = policy.reversal_margin
                 if set_cfg.role == "conflict":
                     summary["by_geometry"] = by_geometry(rollout, encounters.initial_states, model.config.nmac_m)
                 if isinstance(rollout, PairRollout) and intruder.kind == "equipped":

@@ -10,7 +10,7 @@ import numpy as np
 
 from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS
 from .network import denormalize_states, normalize_states, relu_mlp_forward
-from .advisor import MODE_LOOKUP, OutputSpace, output_space
+from .advisor import MODE_LOOKUP, OutputSpace, online_costs, output_space
 from .network import QNetwork
 from .vertical import TAU_INPUT_NAME, VERTICAL_INPUT_NAMES
 
@@ -101,15 +101,16 @@ def save_onnx(nodes, inits, inputs, outputs, graph_name: str, metadata: dict, pa
 
 def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | None = None,
                 space: OutputSpace | None = None, coc_margin: float = 0.0, range_max_m: float = 3000.0,
-                vertical: tuple[float, float] | None = None) -> Path:
+                vertical: tuple[float, float] | None = None, reversal_margin: float = 0.0) -> Path:
     """Write an ONNX model of a policy and its decision rule (core.advisor.Advisor).
 
     Memoryless (the paper's contract): input `state` float32 [N, 5] raw SI units; outputs
     `q_values` float32 [N, 6] (the network's Q-values, highest best) and `advisory` int64 [N].
     Coherent: inputs `state`, `prev_advisory` int64 [N] (0-5) and `last_sense` int64 [N] (+1
-    left, -1 right, 0 none); outputs `q_values` [N, 6] with the coherence costs and the COC
-    margin included, and `advisory` [N]. In both, `advisory` is what the advisory node issues
-    for those inputs with coc_margin: argmax, and COC beyond range_max_m or for a non-finite
+    left, -1 right, 0 none); outputs `q_values` [N, 6] with the coherence costs and the online
+    costs (COC margin, reversal margin) included, and `advisory` [N]. In both, `advisory` is
+    what the advisory node issues for those inputs with these online costs: argmax, and COC
+    beyond range_max_m or for a non-finite
     range. The graph is built node by node (no tracing exporter), exactly the arithmetic of
     the network and the advisor.
 
@@ -132,6 +133,8 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
                                   "q_values" if space.kind == "memoryless" else "g_values",
                                   "net_input" if vertical is not None else "state")
     nodes, inits = pre_nodes + nodes, pre_inits + inits
+    if reversal_margin and space.kind != "coherent":
+        raise ValueError("a reversal margin needs a coherent policy (the mode is its input)")
     margin = np.zeros(NUM_ACTIONS, dtype=np.float32)
     margin[COC] = coc_margin
     n_state = STATE_DIM + (len(VERTICAL_INPUT_NAMES) if vertical is not None else 0)
@@ -146,7 +149,8 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
                   numpy_helper.from_array(np.array(1, dtype=np.int64), "one"),
                   numpy_helper.from_array(MODE_LOOKUP.reshape(-1).astype(np.int64), "mode_lookup"),
                   numpy_helper.from_array(space.column.astype(np.int64), "mode_columns"),
-                  numpy_helper.from_array((space.rewards + margin).astype(np.float32), "mode_rewards")]
+                  numpy_helper.from_array((space.rewards + online_costs(coc_margin, reversal_margin)).astype(np.float32),
+                                          "mode_rewards")]
         nodes += [helper.make_node("Mul", ["prev_advisory", "three"], ["prev3"]),
                   helper.make_node("Add", ["last_sense", "one"], ["sense1"]),
                   helper.make_node("Add", ["prev3", "sense1"], ["mode_key"]),
@@ -177,9 +181,10 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
         "state_units": json.dumps(state_units),
         "policy_kind": space.kind,
         "output": ("Q-value per action in action_order, highest is best; advisory: the decision with "
-                   f"coc_margin {coc_margin} and COC beyond {range_max_m} m"),
+                   f"coc_margin {coc_margin}, reversal_margin {reversal_margin} and COC beyond {range_max_m} m"),
         "sign_convention": "positive bank is a left turn; theta counter-clockwise from the ownship heading",
         "coc_margin": json.dumps(coc_margin),
+        "reversal_margin": json.dumps(reversal_margin),
         "outputs": json.dumps(space.metadata()),
     }
     if vertical is not None:

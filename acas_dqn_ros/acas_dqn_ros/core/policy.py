@@ -203,6 +203,11 @@ class BandedPolicy:
     def vertical(self) -> bool:
         return bool(getattr(self.bands[0], "vertical", False))
 
+    @property
+    def main_band(self) -> int:
+        """The index in `bands` of the main policy (the first given)."""
+        return self._main
+
     def band_index(self, v_int_mps: np.ndarray) -> np.ndarray:
         """The band of each intruder speed (beyond the envelope: the nearest band)."""
         v = np.asarray(v_int_mps, dtype=np.float64)

@@ -53,6 +53,7 @@ def diagnostic_status(name: str, policy_name: str, cycle: AdvisoryCycle, rate: C
               "advisory_period_s": f"{cycle.clock.period_s:g}", "valid_cycles": str(c.valid_cycles),
               "invalid_cycles": str(c.invalid_cycles), "last_invalid_reason": c.last_invalid_reason[:500],
               "intruders": str(len(cycle.tracks)), "coc_margin": f"{cycle.advisor.coc_margin:g}",
+              "reversal_margin": f"{cycle.advisor.reversal_margin:g}",
               "fusion": cycle.advisor.fusion, "degraded_cycles": str(c.degraded_cycles),
               "degraded_by": ", ".join(c.last_degraded_by)[:500],
               "tracks_used": str(c.tracks_by_status[0]), "tracks_coasting": str(c.tracks_by_status[1]),

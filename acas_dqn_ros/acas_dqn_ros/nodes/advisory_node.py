@@ -29,6 +29,7 @@ from .advisory_params import (
     RUNTIME_LIMITS,
     declare_advisory_params,
     declare_coc_margin,
+    declare_reversal_margin,
     watch_runtime_changes,
 )
 
@@ -84,7 +85,9 @@ class AdvisoryAdapter:
         bands = band_paths(p.envelope_bands, p.weights_path, p.policy_variant)
         try:
             policy = with_bands(policy, bands)
-            advisor = Advisor(policy, declare_coc_margin(self, policy.output_space.kind), p.fusion)
+            kind = policy.output_space.kind
+            advisor = Advisor(policy, declare_coc_margin(self, kind), p.fusion,
+                              reversal_margin=declare_reversal_margin(self))
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use envelope_bands {', '.join(bands)}: {exc}") from exc
         dt_s = policy.model_config.dt_s
@@ -109,7 +112,8 @@ class AdvisoryAdapter:
         ]
         self.get_logger().info(
             f"advisory node ready: {self.policy_name} ({policy.output_space.kind}), period {clock.period_s} s, "
-            f"fusion {advisor.fusion}, COC margin {advisor.coc_margin}, frame {p.limits.frame_id!r}, "
+            f"fusion {advisor.fusion}, COC margin {advisor.coc_margin}, reversal margin {advisor.reversal_margin}, "
+            f"frame {p.limits.frame_id!r}, "
             f"starting in mode {MODE_NAMES[self.cycle.mode]}")
 
     def _apply_param(self, name: str, value) -> None:
@@ -119,8 +123,11 @@ class AdvisoryAdapter:
         self._take_held()  # held states were sent under the limits before the change
         if name == "fusion_mode":
             cycle.advisor.fusion = value
-        elif name == "coc_margin":
-            cycle.advisor = Advisor(cycle.advisor.policy, float(value), cycle.advisor.fusion)
+        elif name in ("coc_margin", "reversal_margin"):
+            old = cycle.advisor
+            margins = {"coc_margin": old.coc_margin, "reversal_margin": old.reversal_margin, name: float(value)}
+            cycle.advisor = Advisor(old.policy, margins["coc_margin"], old.fusion,
+                                    reversal_margin=margins["reversal_margin"])
         elif name in RUNTIME_LIMITS:
             setattr(cycle.limits, name, float(value))
 

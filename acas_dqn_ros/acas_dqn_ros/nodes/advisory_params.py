@@ -9,6 +9,7 @@ from rcl_interfaces.msg import SetParametersResult
 from ..common import EXECUTOR_KINDS, StartupError, declare, reject_runtime_changes
 from ..core.advisor import (
     DEFAULT_COC_MARGIN,
+    DEFAULT_REVERSAL_MARGIN,
     FUSION_MODES,
     INITIAL_MODE,
     MODE_NAMES,
@@ -20,7 +21,7 @@ from ..core.shipped import POLICY_TYPES, POLICY_VARIANTS
 RUNTIME_LIMITS = ("max_state_age_s", "max_wait_s", "coast_limit_s", "intruder_timeout_s", "proximity_range_m",
                   "proximity_vertical_m")
 """The CycleLimits fields `ros2 param set` may change (checked together: the ages keep their order)."""
-RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin") + RUNTIME_LIMITS
+RUNTIME_PARAMETERS = ("fusion_mode", "coc_margin", "reversal_margin") + RUNTIME_LIMITS
 """What `ros2 param set` may change on a running node."""
 
 
@@ -109,6 +110,20 @@ def declare_coc_margin(node, kind: str) -> float:
         raise StartupError(f"advisory_node: {exc}") from exc
 
 
+def declare_reversal_margin(node) -> float:
+    """reversal_margin (a memoryless policy takes only 0: its contract has no mode; the
+    Advisor refuses any other)."""
+    if node.has_parameter("reversal_margin"):
+        return float(node.get_parameter("reversal_margin").value)
+    try:
+        return declare(node, "reversal_margin", DEFAULT_REVERSAL_MARGIN, "online cost against a reversal: a turn "
+                       "against the encounter's last turn sense is charged this much Q on top of the policy's own "
+                       "reversal cost, against the intruders the main policy answers (0: the policy's costs alone; "
+                       "a memoryless policy: 0 only)", min_value=0.0, max_value=10.0)
+    except ValueError as exc:
+        raise StartupError(f"advisory_node: {exc}") from exc
+
+
 def watch_runtime_changes(node, apply) -> None:
     """Refuse changes of fixed parameters, check the changeable ones, then call
     apply(name, value) for each parameter of an accepted set."""
@@ -119,6 +134,11 @@ def watch_runtime_changes(node, apply) -> None:
             if p.name == "fusion_mode" and p.value not in FUSION_MODES:
                 return SetParametersResult(successful=False, reason=f"fusion_mode must be one of {FUSION_MODES}")
         cycle = getattr(node, "cycle", None)
+        for p in params:
+            if (p.name == "reversal_margin" and cycle is not None and float(p.value) != 0.0
+                    and cycle.advisor.space.kind != "coherent"):
+                return SetParametersResult(successful=False, reason="reversal_margin: a memoryless policy has no "
+                                           "advisory mode to reverse against; only 0")
         changes = {p.name: float(p.value) for p in params if p.name in RUNTIME_LIMITS}
         if cycle is not None and changes:
             problems = cycle.limits.problems(**changes)
