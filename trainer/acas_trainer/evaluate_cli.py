@@ -142,13 +142,13 @@ def main(argv: list[str] | None = None) -> int:
                      f"{args.own_speed[1]:g})")
     try:
         policies = []
+        reversal_margins = args.reversal_margin or [None]
         for p in args.weights:
             for m in args.coc_margin or [None]:
-                for r in args.reversal_margin or [None]:
-                    advisor = load_advisor(p, m, r)
-                    if r is not None and advisor.space.kind != "coherent" and r != (args.reversal_margin or [None])[0]:
-                        continue  # a memoryless policy has one reversal margin (0): flown once
-                    policies.append(advisor)
+                first = load_advisor(p, m, reversal_margins[0])
+                policies.append(first)
+                if first.space.kind == "coherent":  # a memoryless policy has one reversal margin, 0
+                    policies += [load_advisor(p, m, r) for r in reversal_margins[1:]]
         intruders = intruder_models(args.intruders, args.intruder_policy)
         intruder_advisors = ({str(args.intruder_policy): load_advisor(args.intruder_policy)}
                              if args.intruder_policy else {})

@@ -315,6 +315,11 @@ class Advisor:
         (a banded policy: against intruders of its main band)."""
         return self._margin[int(mode)].copy()
 
+    def _fused_online(self, mode: int, all_main: bool) -> np.ndarray:
+        """The online costs of a fused decision in mode: the reversal margin only when every
+        intruder answered is of the main band (or the policy is not banded)."""
+        return self._margin[mode] if all_main or self._reversal_band is None else self._margin_no_reversal[mode]
+
     def _online(self, modes, bands) -> np.ndarray:
         """The online costs of rows in modes whose intruders are of bands (None: not banded)."""
         if bands is None or self._reversal_band is None:
@@ -432,8 +437,7 @@ class Advisor:
             if tau_s is not None:
                 tau_s = np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
         values = np.asarray(self._values(states, tau_s, band), dtype=np.float64).reshape(-1, self.space.n_outputs)
-        main = band is None or self._reversal_band is None or bool((band == self._reversal_band).all())
-        online = self._margin[mode] if main else self._margin_no_reversal[mode]
+        online = self._fused_online(mode, band is None or bool((band == self._reversal_band).all()))
         q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + online
         code = int(np.argmax(q))  # as _choose: the first best advisory
         return code, int(NEXT_MODE[mode, code]), q
@@ -484,8 +488,7 @@ class Advisor:
                 values[[at[k] for k in ks]] = self._row_values(
                     b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks])
         values = np.asarray(values, dtype=np.float64).reshape(-1, n_outputs)
-        main = not banded or self._reversal_band is None or list(by_band) == [self._reversal_band]
-        online = self._margin[mode] if main else self._margin_no_reversal[mode]
+        online = self._fused_online(mode, not banded or list(by_band) == [self._reversal_band])
         q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + online
         code = int(np.argmax(q))
         return code, int(NEXT_MODE[mode, code]), q

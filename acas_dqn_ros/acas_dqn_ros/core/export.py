@@ -110,9 +110,8 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     left, -1 right, 0 none); outputs `q_values` [N, 6] with the coherence costs and the online
     costs (COC margin, reversal margin) included, and `advisory` [N]. In both, `advisory` is
     what the advisory node issues for those inputs with these online costs: argmax, and COC
-    beyond range_max_m or for a non-finite
-    range. The graph is built node by node (no tracing exporter), exactly the arithmetic of
-    the network and the advisor.
+    beyond range_max_m or for a non-finite range. The graph is built node by node (no tracing
+    exporter), exactly the arithmetic of the network and the advisor.
 
     Altitude-aware (vertical = (vertical_threshold_m, tau_max_s)): `state` is [N, 8], the five
     horizontal states then h_m (intruder minus ownship altitude, m, up), vz_own_mps and
