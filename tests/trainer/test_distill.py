@@ -109,3 +109,42 @@ def test_the_seam_share_draws_head_on_states_and_none_keeps_the_stream():
     np.testing.assert_array_equal(seam[400:, [RANGE]][:1600], plain[400:2000, [RANGE]])
     with pytest.raises(ValueError, match="seam_fraction"):
         DistillConfig(near_fraction=0.2, seam_fraction=0.3)
+
+
+def test_the_decision_term_is_the_advisors_choice_in_every_mode():
+    """The decision term compares Q(s, p, .) = rewards[p] + G(s, column[p]) of every mode, as the
+    advisor decides: zero for the table's own outputs and for outputs shifted by a constant (the
+    same advisories), positive where the best advisory differs, and its agreement counts it."""
+    from acas_dqn_ros.core.advisor import NUM_MODES, output_space
+
+    space = output_space("coherent")
+    term = distill_module.DecisionTerm(space, 0.1)
+    rng = np.random.default_rng(3)
+    table_outputs = torch.from_numpy(rng.normal(0.0, 1.0, (64, NUM_MODES)).astype(np.float32))
+    q_table = term.q(table_outputs)
+    assert q_table.shape == (64, NUM_MODES, 6)
+    expected = space.q_from_values(table_outputs.numpy(), 3)
+    np.testing.assert_allclose(q_table[:, 3].numpy(), expected, rtol=1e-6, atol=1e-6)
+    assert float(term.loss(q_table, q_table)) == pytest.approx(0.0, abs=1e-6)
+    assert float(term.loss(term.q(table_outputs + 5.0), q_table)) == pytest.approx(0.0, abs=1e-5)
+    assert term.agreement(term.q(table_outputs + 5.0), q_table) == 1.0
+    flipped = term.q(-table_outputs)
+    assert float(term.loss(flipped, q_table)) > 1.0 and term.agreement(flipped, q_table) < 0.6
+
+
+def test_a_distillation_with_the_decision_term_learns_the_tables_choices(small_table, tmp_path):
+    """The decision term changes the run (weight 0 is the plain fit, bit for bit the recipe of
+    before: tests/trainer/test_shipped_remake.py) and agrees with the table far better;
+    the log records both figures."""
+    import csv
+    plain = distill(_config(small_table), tmp_path / "plain", progress=False)
+    decided = distill(_config(small_table, decision_loss_weight=1.0, decision_temperature_q=0.1), tmp_path / "dec",
+                      progress=False)
+    first, second = (torch.load(w, map_location="cpu", weights_only=True)["state_dict"] for w in (plain, decided))
+    assert not all(torch.equal(first[k], second[k]) for k in first)
+    rows = {name: list(csv.DictReader(open(tmp_path / name / "distill_log.csv"))) for name in ("plain", "dec")}
+    assert {"decision_kl", "agreement", "rmse"} <= set(rows["plain"][-1])
+    last = {name: float(r[-1]["agreement"]) for name, r in rows.items()}
+    assert last["dec"] > last["plain"] + 0.1  # 0.70 against 0.48 (seeded: the same every run)
+    with pytest.raises(ValueError, match="decision_loss_weight"):
+        DistillConfig(decision_loss_weight=-1.0)

@@ -75,6 +75,14 @@ class DistillConfig(DictConfig):
     wraps from +pi to -pi and each side is an edge of the input box (0: none, the draws of before)."""
     seam_width_rad: float = 0.3
     """Width of the seam band on each side of +-180 deg (rad)."""
+    decision_loss_weight: float = 0.0
+    """Weight of the decision term added to the value regression: in every mode, the KL
+    divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
+    the table's (policy distillation). The advisory depends only on the differences of Q
+    between advisories, which are mostly far smaller than the values' spread, so a plain value
+    fit errs most where the choice is close. 0: the value regression alone."""
+    decision_temperature_q: float = 0.1
+    """Temperature of the decision term (Q units): differences of Q well under it count as ties."""
 
     def __post_init__(self) -> None:
         self.hidden_sizes = [int(h) for h in self.hidden_sizes]
@@ -86,6 +94,8 @@ class DistillConfig(DictConfig):
             problems.append("seam_fraction must be in [0, near_fraction] (the seam rows are near ones)")
         if not 0.0 < self.seam_width_rad <= np.pi:
             problems.append("seam_width_rad must be in (0, pi]")
+        if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
+            problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
             problems.append("learning rates must be positive")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
@@ -119,6 +129,31 @@ def table_codes_sha256(table) -> str:
     return hashlib.sha256(np.ascontiguousarray(stored).tobytes()).hexdigest()
 
 
+class DecisionTerm:
+    """Q(s, p, .) of every mode p from a policy's outputs G(s, .) (the advisor's rule,
+    Q = rewards[p, a] + G(s, column[p, a])), and the decision term and agreement on them."""
+
+    def __init__(self, space, temperature_q: float):
+        self.column = torch.from_numpy(np.asarray(space.column, dtype=np.int64))
+        self.rewards = torch.from_numpy(np.asarray(space.rewards, dtype=np.float32))
+        self.temperature_q = float(temperature_q)
+
+    def q(self, outputs: torch.Tensor) -> torch.Tensor:
+        """(N, NUM_MODES, 6) from (N, n_outputs)."""
+        return self.rewards + outputs[:, self.column]
+
+    def loss(self, q_network: torch.Tensor, q_table: torch.Tensor) -> torch.Tensor:
+        """Mean over states and modes of KL(softmax(q_table / T) || softmax(q_network / T))."""
+        target = F.log_softmax(q_table / self.temperature_q, dim=-1)
+        own = F.log_softmax(q_network / self.temperature_q, dim=-1)
+        return (target.exp() * (target - own)).sum(dim=-1).mean()
+
+    @staticmethod
+    def agreement(q_network: torch.Tensor, q_table: torch.Tensor) -> float:
+        """Share of (state, mode) pairs whose best advisory is the table's."""
+        return float((q_network.argmax(dim=-1) == q_table.argmax(dim=-1)).float().mean())
+
+
 def _lr_at(step: int, config: DistillConfig) -> float:
     frac = min(step / max(config.total_steps, 1), 1.0)
     return float(config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac)))
@@ -149,7 +184,9 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         step, wall_before = int(state["step"]), float(state["wall_s"])
         first_steps_sha256 = state.get("first_steps_sha256")
         print(f"resumed {out_dir} at step {step:,}", file=sys.stderr)
-    log = folder.log("distill_log.csv", ["step", "wall_s", "loss", "rmse", "lr"], step if resume else None)
+    log = folder.log("distill_log.csv", ["step", "wall_s", "loss", "rmse", "decision_kl", "agreement", "lr"],
+                     step if resume else None)
+    decision = DecisionTerm(space, config.decision_temperature_q)
     start = time.monotonic()
 
     def save_checkpoint() -> None:
@@ -160,7 +197,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         folder.save_checkpoint(lambda tmp: torch.save(state, tmp))
 
     last_ckpt = time.monotonic()
-    acc, acc_n = 0.0, 0
+    acc, acc_mse, acc_kl, acc_agree, acc_n = 0.0, 0.0, 0.0, 0.0, 0
     bar = tqdm(total=config.total_steps, initial=step, desc="distill", unit="step", disable=not progress,
                dynamic_ncols=True)
     try:
@@ -176,7 +213,18 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             lr = _lr_at(step, config)
             for group in optimizer.param_groups:
                 group["lr"] = lr
-            loss = F.mse_loss(network(torch.from_numpy(states.astype(np.float32))), target)
+            outputs = network(torch.from_numpy(states.astype(np.float32)))
+            mse = F.mse_loss(outputs, target)
+            q_table = decision.q(target)
+            if config.decision_loss_weight > 0:
+                q_network = decision.q(outputs)
+                kl = decision.loss(q_network, q_table)
+                loss = mse + config.decision_loss_weight * kl
+            else:  # the value regression alone, its sums exactly those of before
+                loss = mse
+                with torch.no_grad():
+                    q_network = decision.q(outputs.detach())
+                    kl = decision.loss(q_network, q_table)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -186,14 +234,18 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
                 if first_steps_only:
                     return first_steps_sha256
             acc += float(loss.detach())
+            acc_mse += float(mse.detach())
+            acc_kl += float(kl.detach())
+            acc_agree += decision.agreement(q_network.detach(), q_table)
             acc_n += 1
             bar.update(1)
             if step % config.log_every_steps == 0:
-                mean = acc / acc_n
+                rmse, agreement = (acc_mse / acc_n) ** 0.5, acc_agree / acc_n
                 log.write({"step": step, "wall_s": f"{wall_before + time.monotonic() - start:.2f}",
-                           "loss": f"{mean:.6g}", "rmse": f"{mean ** 0.5:.6g}", "lr": f"{lr:.3g}"})
-                bar.set_postfix(rmse=f"{mean ** 0.5:.2e}")
-                acc, acc_n = 0.0, 0
+                           "loss": f"{acc / acc_n:.6g}", "rmse": f"{rmse:.6g}", "decision_kl": f"{acc_kl / acc_n:.6g}",
+                           "agreement": f"{agreement:.4f}", "lr": f"{lr:.3g}"})
+                bar.set_postfix(rmse=f"{rmse:.2e}", agree=f"{agreement:.3f}")
+                acc, acc_mse, acc_kl, acc_agree, acc_n = 0.0, 0.0, 0.0, 0.0, 0
             if time.monotonic() - last_ckpt >= config.checkpoint_every_s:
                 save_checkpoint()
                 last_ckpt = time.monotonic()
