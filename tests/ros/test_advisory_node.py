@@ -165,7 +165,7 @@ def test_fuzzed_inputs_flag_the_cycle_and_never_kill_the_node(fuzz_rig, case):
             tracks = {t.aircraft_id: t for t in m.tracks}
             return "intruder_1" in tracks and tracks["intruder_1"].refused_reports >= 1
         counted = rig.first(refused, since_s=t_sent, timeout=10.0)
-        assert counted.valid and "intruder" not in counted.reason
+        assert counted.valid and "intruder" not in counted.reason, counted.reason
     assert rig.proc.alive(), rig.proc.output()[-3000:]
     # and the node recovers: good inputs give valid advisories again
     rig.first(lambda m: m.valid, since_s=rig.now_s())
