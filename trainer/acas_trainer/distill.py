@@ -197,7 +197,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         folder.save_checkpoint(lambda tmp: torch.save(state, tmp))
 
     last_ckpt = time.monotonic()
-    acc, acc_mse, acc_kl, acc_agree, acc_n = 0.0, 0.0, 0.0, 0.0, 0
+    acc, acc_mse, acc_n = 0.0, 0.0, 0
     bar = tqdm(total=config.total_steps, initial=step, desc="distill", unit="step", disable=not progress,
                dynamic_ncols=True)
     try:
@@ -215,16 +215,10 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
                 group["lr"] = lr
             outputs = network(torch.from_numpy(states.astype(np.float32)))
             mse = F.mse_loss(outputs, target)
-            q_table = decision.q(target)
             if config.decision_loss_weight > 0:
-                q_network = decision.q(outputs)
-                kl = decision.loss(q_network, q_table)
-                loss = mse + config.decision_loss_weight * kl
+                loss = mse + config.decision_loss_weight * decision.loss(decision.q(outputs), decision.q(target))
             else:  # the value regression alone, its sums exactly those of before
                 loss = mse
-                with torch.no_grad():
-                    q_network = decision.q(outputs.detach())
-                    kl = decision.loss(q_network, q_table)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -235,17 +229,20 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
                     return first_steps_sha256
             acc += float(loss.detach())
             acc_mse += float(mse.detach())
-            acc_kl += float(kl.detach())
-            acc_agree += decision.agreement(q_network.detach(), q_table)
             acc_n += 1
             bar.update(1)
             if step % config.log_every_steps == 0:
-                rmse, agreement = (acc_mse / acc_n) ** 0.5, acc_agree / acc_n
+                # the decision figures of this step's batch (2,048 states x 10 modes), for every
+                # run alike; the loss and RMSE are the means since the last row
+                with torch.no_grad():
+                    q_network, q_table = decision.q(outputs.detach()), decision.q(target)
+                    kl, agreement = float(decision.loss(q_network, q_table)), decision.agreement(q_network, q_table)
+                rmse = (acc_mse / acc_n) ** 0.5
                 log.write({"step": step, "wall_s": f"{wall_before + time.monotonic() - start:.2f}",
-                           "loss": f"{acc / acc_n:.6g}", "rmse": f"{rmse:.6g}", "decision_kl": f"{acc_kl / acc_n:.6g}",
+                           "loss": f"{acc / acc_n:.6g}", "rmse": f"{rmse:.6g}", "decision_kl": f"{kl:.6g}",
                            "agreement": f"{agreement:.4f}", "lr": f"{lr:.3g}"})
                 bar.set_postfix(rmse=f"{rmse:.2e}", agree=f"{agreement:.3f}")
-                acc, acc_mse, acc_kl, acc_agree, acc_n = 0.0, 0.0, 0.0, 0.0, 0
+                acc, acc_mse, acc_n = 0.0, 0.0, 0
             if time.monotonic() - last_ckpt >= config.checkpoint_every_s:
                 save_checkpoint()
                 last_ckpt = time.monotonic()
