@@ -7,13 +7,11 @@ Run: .venv/bin/python docs/results/decision_distill/scripts/fidelity.py TABLE.np
 import sys
 
 import numpy as np
+import torch
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import load_policy_file
 from acas_dqn_ros.core.table import load_table
-
-
-def q_all_modes(space, outputs):
-    return space.rewards[None] + outputs[:, space.column]
+from acas_trainer.distill import DecisionTerm
 
 
 def main(table_path: str, networks: list[str], n: int = 100_000, seed: int = 7) -> None:
@@ -28,14 +26,19 @@ def main(table_path: str, networks: list[str], n: int = 100_000, seed: int = 7) 
     behind[:, 1] = np.where(rng.random(n) < 0.5, 1, -1) * rng.uniform(np.pi / 2, np.pi, n)
     tau = np.zeros(n) if model.config.vertical else None
     space = table.output_space
+    term = DecisionTerm(space, 1.0)  # Q of every mode, as the advisor builds it
+
+    def q_all_modes(outputs):
+        return term.q(torch.from_numpy(np.asarray(outputs, dtype=np.float32))).numpy()
+
     sets = {"box": states, "near": near, "near behind": behind}
-    q_table = {k: q_all_modes(space, table.lookup(s, tau) if tau is not None else table.lookup(s)) for k, s in sets.items()}
+    q_table = {k: q_all_modes(table.lookup(s, tau) if tau is not None else table.lookup(s)) for k, s in sets.items()}
     for path in networks:
         policy = load_policy_file(path)
         row = []
         for k, s in sets.items():
             qt = q_table[k]
-            qn = q_all_modes(space, np.asarray(policy.values(s, tau) if tau is not None else policy.values(s)))
+            qn = q_all_modes(np.asarray(policy.values(s, tau) if tau is not None else policy.values(s)))
             agree = qn.argmax(-1) == qt.argmax(-1)
             srt = np.sort(qt, axis=-1)
             decisive = (srt[..., -1] - srt[..., -2]) > 0.05
