@@ -269,3 +269,46 @@ def test_ship_puts_a_converged_table_where_the_node_looks_and_refuses_an_unconve
     made = load_table(repo / "runs" / "t2" / "table.npz").q_values
     np.testing.assert_array_equal(load_table(installed).q_values, made)
     np.testing.assert_array_equal(load_table(in_repo).q_values, made)
+
+
+def test_the_kinds_tables_mixed_online_by_the_belief_in_the_closed_loop(tmp_path):
+    """A solve over the intruder's kind flown with its belief updated from the intruder's
+    track: the prior's mixture is the stored table's (to quantization), the shares are the
+    kinds' own tables, and in a closed-loop run every advisory is the one of the belief the
+    intruder's banks so far give."""
+    from acas_dqn_ros.core.kind_belief import KindBelief
+    from acas_dqn_ros.core.policy import load_policy_file
+    from acas_dqn_ros.core.rollouts import simulate
+
+    turning = EncounterModelConfig(intruder_bank_noise_deg=10.0)
+    solve(SolveConfig(grid=TINY, model=turning, straight_intruder_share=0.3, tolerance=1e-6), tmp_path / "mix",
+          progress=False)
+    policy = load_policy_file(tmp_path / "mix")
+    assert policy.kind_belief.config.prior_straight == 0.3
+    mix = ScoreTablePolicy(load_table(tmp_path / "mix" / "table.npz"))
+    states = EncounterModel(turning).random_states(200, np.random.default_rng(0))
+    np.testing.assert_allclose(policy.values(states), mix.values(states), atol=2 * mix.table.metadata["storage"]["scale"])
+    for share, table in ((1.0, "kind_straight"), (0.0, "kind_turning")):
+        one = ScoreTablePolicy(load_table(tmp_path / "mix" / table / "table.npz"))
+        np.testing.assert_allclose(policy.values(states, kind_share=np.full(200, share)), one.values(states), atol=1e-9)
+    with pytest.raises(Exception, match="kind_straight"):
+        load_policy_file(tmp_path)
+
+    advisor = Advisor(policy)
+    model = EncounterModel(turning)
+    rng = np.random.default_rng(1)
+    n, steps = 300, 12
+    start = model.random_states(n, rng)
+    start[:, 0] = rng.uniform(300.0, 1500.0, n)
+    banks = np.where(np.arange(n)[:, None] % 2 == 0, 0.0, rng.normal(0.0, 10.0, (n, steps)))
+    run = simulate(advisor, model, start, rng.standard_normal((3, n, steps)), record=True, intruder_bank_deg=banks)
+    belief = KindBelief(turning)
+    share = belief.initial(n)
+    differ = 0
+    for t in range(steps):
+        codes, _, _ = advisor.decide(run.states[t], run.modes[t], kind_share=share)
+        np.testing.assert_array_equal(codes, run.actions[t])
+        differ += int(np.sum(codes != advisor.decide(run.states[t], run.modes[t])[0]))
+        share = belief.update(share, model.intruder_turn_rad(banks[:, t], run.states[t, :, 4]), run.states[t, :, 4])
+    assert share[::2].min() > 0.9 and share[1::2].mean() < 0.3
+    assert differ > 0  # the belief moved some advisories away from the prior's

@@ -40,6 +40,8 @@ def load_advisor(path: Path, coc_margin: float | None = None, reversal_margin: f
 
 
 def _policy_name(path: Path) -> str:
+    if path.is_dir():  # a solve's run folder over the intruder's kind, flown with its online belief
+        return f"{path.name}+belief"
     return path.parent.name if path.stem in ("weights", "table") else path.stem
 
 
@@ -90,7 +92,9 @@ def main(argv: list[str] | None = None) -> int:
         prog="acas-eval", description="Closed-loop Monte Carlo evaluation of policies in the core encounter "
         "model. Every policy flies the same encounters with the same noise; COC (unequipped) is the reference.")
     parser.add_argument("weights", nargs="+", type=Path,
-                        help="policy files: DQN weights (.pt) and score tables (.npz); A+B+C flies files side by side, "
+                        help="policy files: DQN weights (.pt), score tables (.npz), or the run folder of a table solve over the "
+                             "intruder's kind (acas-solve-table with straight_intruder_share: its two kinds' tables mixed per "
+                             "intruder by a belief updated from its track); A+B+C flies files side by side, "
                              "each answering the intruders of its own speed band (the node's envelope_bands)")
     parser.add_argument("--encounters", type=int, default=100_000, help="encounters per set")
     parser.add_argument("--seed", type=int, default=12345, help="seed of the encounter sets and their noise")

@@ -370,19 +370,30 @@ class Advisor:
             inside &= (tau <= self.model_config.tau_max_s) | np.isnan(tau)  # NaN: co-altitude
         return inside, band
 
-    def q_values(self, states: np.ndarray, modes, tau_s=None) -> np.ndarray:
-        """Q(s, p, .) (N, 6) with the coherence rewards and the online costs, one intruder per row."""
+    @property
+    def kind_belief(self):
+        """The policy's belief over the intruder's kind (core.kind_belief.KindBelief) when its
+        values depend on it (a QMDP over the kind, mixed per intruder); else None."""
+        return getattr(self.policy, "kind_belief", None)
+
+    def q_values(self, states: np.ndarray, modes, tau_s=None, kind_share=None) -> np.ndarray:
+        """Q(s, p, .) (N, 6) with the coherence rewards and the online costs, one intruder per
+        row; kind_share (N,): each intruder's belief that it flies straight, for a policy with a
+        kind_belief (None: its prior)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
         modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), states.shape[:1])
         bands = None if self._band_of is None else self._band_of(states[:, V_INT])
-        return self.space.q_from_values(self._values(states, tau_s, bands), modes) + self._online(modes, bands)
+        values = self._values(states, tau_s, bands, kind_share)
+        return self.space.q_from_values(values, modes) + self._online(modes, bands)
 
-    def _values(self, states: np.ndarray, tau_s, band=None) -> np.ndarray:
+    def _values(self, states: np.ndarray, tau_s, band=None, kind_share=None) -> np.ndarray:
         # speeds just outside the envelope are answered as its edge (as the node clamps them);
         # a banded policy's band of each intruder is the same before and after the clamp
         states = np.array(states, dtype=np.float64)
         np.clip(states[:, V_OWN], *self.own_speed_mps, out=states[:, V_OWN])
         np.clip(states[:, V_INT], *self.intruder_speed_mps, out=states[:, V_INT])
+        if kind_share is not None and self.kind_belief is not None:
+            return self.policy.values(states, tau_s, kind_share=kind_share)
         if band is not None:
             return self.policy.values(states, tau_s, band=band)
         # a 2-D policy (any object with values(states)) is asked about the horizontal state only
@@ -393,18 +404,19 @@ class Advisor:
         next_modes = np.where(in_range, NEXT_MODE[modes, codes], INITIAL_MODE)
         return codes, next_modes
 
-    def decide(self, states: np.ndarray, modes, tau_s=None, with_q: bool = True):
+    def decide(self, states: np.ndarray, modes, tau_s=None, with_q: bool = True, kind_share=None):
         """Advisories of N single-intruder encounters: (codes (N,), next modes (N,), Q (N, 6)).
 
         An intruder beyond the modelled range (or a non-finite state), or for a 3-D policy
         beyond its vertical horizon, gets COC and resets the mode: no conflict now. with_q
         False: the policy is asked only about the intruders it answers (a closed-loop run
-        spends most periods of an encounter out of range) and Q comes back None."""
+        spends most periods of an encounter out of range) and Q comes back None. kind_share
+        (N,): each intruder's belief that it flies straight (see q_values)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
         modes = np.broadcast_to(np.asarray(modes, dtype=np.int64), states.shape[:1])
         inside = self.threat(states, tau_s)
         if with_q:
-            q = self.q_values(states, modes, tau_s)
+            q = self.q_values(states, modes, tau_s, kind_share)
             codes, next_modes = self._choose(q, modes, inside)
             return codes, next_modes, q
         codes = np.full(len(states), COC, dtype=np.int64)
@@ -412,7 +424,8 @@ class Advisor:
         rows = np.flatnonzero(inside)
         if len(rows):
             tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[rows]
-            q = self.q_values(states[rows], modes[rows], tau)
+            share = None if kind_share is None else np.asarray(kind_share)[rows]
+            q = self.q_values(states[rows], modes[rows], tau, share)
             codes[rows], next_modes[rows] = self._choose(q, modes[rows], np.ones(len(rows), dtype=bool))
         return codes, next_modes, None
 

@@ -310,6 +310,8 @@ def with_bands(policy, band_paths, name: str | None = None):
 def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None):
     """A DQN weights file or a score-table file as a policy; raises WeightsFileError
     (TableFileError for tables) with what is wrong, a file of the other kind included."""
+    if Path(path).is_dir():  # a folder of the intruder's two kinds' policies, mixed online
+        return KindBeliefPolicy.from_folder(path, name=name)
     kind = policy_type_of(path)
     if policy_type is not None and policy_type in POLICY_TYPES and policy_type != kind:
         what = ".npz score table" if kind == "table" else "weights"
@@ -322,3 +324,64 @@ def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, na
         from .table import ScoreTablePolicy
         return ScoreTablePolicy.from_file(path, name=name)
     raise ValueError(f"unknown policy type {policy_type!r}; expected one of {POLICY_TYPES}")
+
+
+KIND_FOLDERS = ("kind_straight", "kind_turning")
+"""The sub-folders of a policy over the intruder's kind: those of a QMDP solve over it
+(acas-solve-table with straight_intruder_share: table.npz in each) or of a network distilled
+from each kind's table (weights.pt)."""
+
+
+class KindBeliefPolicy:
+    """The intruder's two kinds' policies (tables or networks with one output space), mixed per
+    intruder by the belief that it flies straight (core.kind_belief): values(states, tau,
+    kind_share) = share * V_straight + (1 - share) * V_turning, the QMDP's values at that belief;
+    a share None is the belief's prior (for a solve's two tables, the mixture its stored table
+    holds, to quantization)."""
+
+    def __init__(self, straight, turning, belief_config=None, name: str = "kinds+belief"):
+        from .kind_belief import KindBelief, KindBeliefConfig
+
+        if straight.output_space.metadata() != turning.output_space.metadata():
+            raise WeightsFileError(f"{name}: the two kinds' policies have different outputs")
+        if straight.vertical != turning.vertical:
+            raise WeightsFileError(f"{name}: one kind's policy is altitude-aware, the other's is not")
+        self.straight, self.turning = straight, turning
+        self.model_config = turning.model_config
+        self.metadata = turning.metadata
+        self.output_space = turning.output_space
+        self.name = name
+        self.kind_belief = KindBelief(self.model_config, belief_config or KindBeliefConfig())
+
+    @classmethod
+    def from_folder(cls, folder: str | os.PathLike, belief_config=None, name: str | None = None):
+        """From a folder with kind_straight/ and kind_turning/, each holding table.npz or
+        weights.pt; the prior is the straight_intruder_share of the solve whose table.npz sits
+        beside them, else KindBeliefConfig's, unless belief_config says otherwise."""
+        from .kind_belief import KindBeliefConfig
+
+        folder = Path(folder)
+        kinds = []
+        for kind in KIND_FOLDERS:
+            files = [folder / kind / f for f in ("table.npz", "weights.pt") if (folder / kind / f).is_file()]
+            if not files:
+                raise WeightsFileError(f"{folder}: not a folder of the intruder's kinds' policies "
+                                       f"({folder / kind} holds neither table.npz nor weights.pt)")
+            kinds.append(load_policy_file(files[0], name=f"{folder.name}/{kind}"))
+        if belief_config is None:
+            belief_config = KindBeliefConfig()
+            if (folder / "table.npz").is_file():
+                from .table import load_table
+                share = load_table(folder / "table.npz").metadata.get("solve_config", {}).get("straight_intruder_share")
+                if share:
+                    belief_config = KindBeliefConfig(prior_straight=float(share))
+        return cls(*kinds, belief_config, name or f"{folder.name}+belief")
+
+    @property
+    def vertical(self) -> bool:
+        return self.model_config.vertical
+
+    def values(self, states: np.ndarray, tau_s=None, kind_share=None) -> np.ndarray:
+        share = self.kind_belief.config.prior_straight if kind_share is None else np.asarray(kind_share)[:, None]
+        turning = self.turning.values(states, tau_s)
+        return turning + share * (self.straight.values(states, tau_s) - turning)

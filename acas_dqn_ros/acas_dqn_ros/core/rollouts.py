@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import COC, RANGE, STATE_DIM
+from .actions import COC, RANGE, STATE_DIM, V_INT
 from .advisor import INITIAL_MODE, Advisor
 from .encounter_sets import EncounterSet
 from .intruders import IntruderModel
@@ -57,6 +57,7 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
         hi = min(lo + chunk_size, n)
         states = np.asarray(initial_states[lo:hi], dtype=np.float64)
         modes = np.full(hi - lo, INITIAL_MODE, dtype=np.int64)
+        belief = None if advisor.kind_belief is None else advisor.kind_belief.initial(hi - lo)
         sep = np.full(hi - lo, np.inf) if vertical is not None else states[:, RANGE].copy()
         los = sep.copy()
         horizontal = states[:, RANGE].copy()
@@ -69,8 +70,11 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
                 h, vz_own, vz_int = vertical
                 tau = advisor.tau_s(h[lo:hi, t], vz_own[lo:hi, t], vz_int[lo:hi, t])
                 sep_t, los_t = _separations(model, states, h[lo:hi, t], h[lo:hi, t + 1])
-            a, modes, _ = advisor.decide(states, modes, tau, with_q=False)
+            a, modes, _ = advisor.decide(states, modes, tau, with_q=False, kind_share=belief)
             intruder_bank = 0.0 if intruder_bank_deg is None else intruder_bank_deg[lo:hi, t]
+            if belief is not None:  # the intruder's track shows its heading change of this period
+                v_int = states[:, V_INT]
+                belief = advisor.kind_belief.update(belief, model.intruder_turn_rad(intruder_bank, v_int), v_int)
             states, reward, r_sep, _ = model.transition(states, a, noise[0, lo:hi, t], noise[1, lo:hi, t],
                                                         noise[2, lo:hi, t], intruder_bank)
             if vertical is not None:
