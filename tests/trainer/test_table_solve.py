@@ -312,3 +312,35 @@ def test_the_kinds_tables_mixed_online_by_the_belief_in_the_closed_loop(tmp_path
         share = belief.update(share, model.intruder_turn_rad(banks[:, t], run.states[t, :, 4]), run.states[t, :, 4])
     assert share[::2].min() > 0.9 and share[1::2].mean() < 0.3
     assert differ > 0  # the belief moved some advisories away from the prior's
+
+
+def test_a_track_seen_before_the_encounter_starts_its_belief_there(tmp_path):
+    """The evaluator's track history: the encounters and their noise do not change; a straight
+    intruder seen for three periods starts believed straight, a randomly banking one turning,
+    and a policy without a belief flies as before."""
+    from acas_dqn_ros.core.encounter_sets import EncounterSetConfig, make_encounter_set
+    from acas_dqn_ros.core.intruders import IntruderModel
+    from acas_dqn_ros.core.policy import load_policy_file
+    from acas_dqn_ros.core.rollouts import fly
+
+    turning = EncounterModelConfig(intruder_bank_noise_deg=10.0)
+    solve(SolveConfig(grid=TINY, model=turning, straight_intruder_share=0.3, tolerance=1e-6), tmp_path / "mix",
+          progress=False)
+    model = EncounterModel(turning)
+    cold, warm = (make_encounter_set(EncounterSetConfig(n_encounters=400, track_history_periods=k), model)
+                  for k in (0, 3))
+    np.testing.assert_array_equal(cold.initial_states, warm.initial_states)
+    np.testing.assert_array_equal(cold.noise, warm.noise)
+    random_turns = IntruderModel.of("random_turn_10deg", "random_turn", bank_noise_deg=10.0)
+    np.testing.assert_array_equal(warm.history_banks(IntruderModel()), np.zeros((400, 3)))
+    assert warm.history_banks(random_turns).shape == (400, 3) and warm.history_banks(random_turns).std() > 5.0
+    belief_policy = Advisor(load_policy_file(tmp_path / "mix"))
+    plain = Advisor(ScoreTablePolicy(load_table(tmp_path / "mix" / "table.npz")))
+    moved = 0
+    for intruder in (IntruderModel(), random_turns):
+        np.testing.assert_array_equal(fly(plain, model, cold, intruder).actions, fly(plain, model, warm, intruder).actions)
+        moved += int(np.sum(fly(belief_policy, model, cold, intruder).actions
+                            != fly(belief_policy, model, warm, intruder).actions))
+    assert moved > 0
+    with pytest.raises(ValueError, match="track_history_periods"):
+        EncounterSetConfig(track_history_periods=-1)

@@ -123,6 +123,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="the ownship's ground speeds, drawn and flown, in every class's sets (default: the "
                              "class's, 10-20 m/s); an ownship outside the policy's envelope is answered as its "
                              "edge, as the node clamps speeds within its tolerance")
+    parser.add_argument("--track-history-periods", type=int, default=0, metavar="K",
+                        help="periods each intruder's track was seen before its encounter starts, flown by its "
+                             "model: what a policy with a belief over the intruder's kind (a kind folder) has read "
+                             "at the start (default 0: the belief starts at its prior); other policies ignore it")
     parser.add_argument("--coc-margin", type=float, nargs="+", default=None, metavar="Q",
                         help="evaluate each policy with these online costs in favour of COC (0: greedy, the "
                              "paper); default: the advisory node's default for the policy's kind "
@@ -144,6 +148,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.own_speed is not None and not 0.0 < args.own_speed[0] <= args.own_speed[1]:
         parser.error(f"--own-speed must be MIN MAX with 0 < MIN <= MAX (own_speed_mps; got {args.own_speed[0]:g} "
                      f"{args.own_speed[1]:g})")
+    if args.track_history_periods < 0:
+        parser.error(f"--track-history-periods must be >= 0 (got {args.track_history_periods})")
     try:
         policies = []
         reversal_margins = args.reversal_margin or [None]
@@ -186,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     for traffic in classes:
         sets = default_sets(args.encounters, args.seed, tuple(args.t_cpa), tuple(args.conflict_miss),
                             tuple(args.benign_miss), args.flat, args.min_closing_mps, args.post_cpa_s, traffic,
-                            None if args.own_speed is None else tuple(args.own_speed))
+                            None if args.own_speed is None else tuple(args.own_speed), args.track_history_periods)
         reports[traffic] = evaluate_policies(policies, model, sets, intruders, intruder_advisors)
         if len(classes) > 1:
             print(f"\n== traffic {traffic} ==")

@@ -63,6 +63,10 @@ SET_VERTICAL_KINDS = ("co_altitude", "converging", "separated")
 NUISANCE_SET_NAMES = ("benign", "vertically_separated")
 
 
+TRACK_HISTORY_STREAM = 7_191
+"""The second seed word of the intruders' track histories (EncounterSet.history_banks)."""
+
+
 @dataclass(frozen=True)
 class EncounterSetConfig:
     """A seeded set of encounters, straight-line closest approach as given."""
@@ -108,6 +112,11 @@ class EncounterSetConfig:
     """The traffic (INTRUDER_CLASSES): speeds drawn and flown, and the start range."""
     own_speed_mps: tuple[float, float] | None = None
     """The ownship's ground speeds drawn and flown (m/s); None: the class's (10-20 m/s)."""
+    track_history_periods: int = 0
+    """Periods the intruder's track was seen before the encounter starts, the intruder flying as
+    its model says (drawn from a stream of their own, so the encounters and their noise do not
+    change): what a policy with a belief over the intruder's kind has read when the encounter
+    starts. 0: nothing, the belief starts at its prior."""
 
     @property
     def traffic(self) -> IntruderClass:
@@ -124,6 +133,9 @@ class EncounterSetConfig:
             lo, hi = self.own_speed_mps
             if not 0.0 < lo <= hi:
                 raise ValueError(f"encounter set {self.name}: own_speed_mps must be 0 < min <= max (got {lo}, {hi})")
+        if not (isinstance(self.track_history_periods, int) and self.track_history_periods >= 0):
+            raise ValueError(f"encounter set {self.name}: track_history_periods must be a whole number >= 0 "
+                             f"(got {self.track_history_periods!r})")
         if not self.role:
             object.__setattr__(self, "role", "nuisance" if self.name in NUISANCE_SET_NAMES else "conflict")
         if self.role not in SET_ROLES or self.vertical not in SET_VERTICAL_KINDS:
@@ -136,17 +148,19 @@ def default_sets(n_encounters: int = 100_000, seed: int = 12345, t_cpa_s: tuple[
                  flat: bool = False, min_closing_mps: float = DEFAULT_MIN_CLOSING_MPS,
                  post_cpa_s: float = DEFAULT_POST_CPA_S,
                  intruder_class: str = DEFAULT_INTRUDER_CLASS,
-                 own_speed_mps: tuple[float, float] | None = None) -> list[EncounterSetConfig]:
+                 own_speed_mps: tuple[float, float] | None = None,
+                 track_history_periods: int = 0) -> list[EncounterSetConfig]:
     """The evaluator's default sets: co-altitude conflicts (miss under 150 m, closest approach
     40-80 s ahead), vertically converging conflicts (the same horizontal draw, the intruder
     climbing or descending through the ownship's altitude at closest approach), vertically
     separated traffic (the same horizontal conflicts 60-300 m above or below: any alert is a
     false alert) and benign encounters (miss 1500-3000 m, co-altitude); flat: the two
     co-altitude sets only; intruder_class: the traffic (INTRUDER_CLASSES); own_speed_mps: the
-    ownship's speeds in place of the class's. acas-eval's flags set the arguments."""
+    ownship's speeds in place of the class's; track_history_periods: the intruder's track seen
+    before each encounter starts (EncounterSetConfig). acas-eval's flags set the arguments."""
     common = {"n_encounters": n_encounters, "t_cpa_min_s": t_cpa_s[0], "t_cpa_max_s": t_cpa_s[1],
               "min_closing_mps": min_closing_mps, "post_cpa_s": post_cpa_s, "intruder_class": intruder_class,
-              "own_speed_mps": own_speed_mps}
+              "own_speed_mps": own_speed_mps, "track_history_periods": track_history_periods}
     conflict_miss = {"miss_min_m": conflict_miss_m[0], "miss_max_m": conflict_miss_m[1]}
     sets = [EncounterSetConfig("conflict", seed=seed, **common, **conflict_miss)]
     if not flat:
@@ -197,6 +211,15 @@ class EncounterSet:
 
     def intruder_banks(self, intruder: "IntruderModel") -> np.ndarray:
         return intruder.bank_schedule(self.intruder_uniforms, self.intruder_normals)
+
+    def history_banks(self, intruder: "IntruderModel") -> np.ndarray:
+        """The intruder's true bank (deg) in each of the config's track_history_periods before
+        the start, (N, H), flown by its model (zeros for a straight or equipped intruder, which
+        flies COC's straight course far off), from a stream seeded apart from the set's own."""
+        n, periods = len(self.initial_states), self.config.track_history_periods
+        rng = np.random.default_rng([self.config.seed, TRACK_HISTORY_STREAM])
+        normals = rng.standard_normal((n, periods))
+        return intruder.bank_schedule(rng.random((3, n, periods)), normals)
 
 
 def world_model(cfg: EncounterSetConfig, model: EncounterModel) -> EncounterModel:

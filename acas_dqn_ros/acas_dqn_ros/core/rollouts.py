@@ -38,12 +38,15 @@ def _separations(model: EncounterModel, states: np.ndarray, h0, h1):
 
 def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
              record: bool = False, chunk_size: int = 50_000, intruder_bank_deg: np.ndarray | None = None,
-             vertical: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Rollout:
+             vertical: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+             initial_kind_share: np.ndarray | None = None) -> Rollout:
     """Fly every encounter closed loop from COC: advise (the advisor's rule, its mode
     carried from period to period), step the model with the given noise and the intruder's
     true bank in each period ((N, T), deg; None: straight). vertical: (h (N, T + 1), vz_own
     (N, T), vz_int (N, T)) from EncounterSet.vertical_profile (None: co-altitude, level); an
-    altitude-aware advisor reads tau from them, and the separations are the cylinders'."""
+    altitude-aware advisor reads tau from them, and the separations are the cylinders'. An
+    advisor whose policy has a belief over the intruder's kind carries it per encounter from
+    initial_kind_share (N,) (None: its prior), updated each period from the intruder's turn."""
     n = len(initial_states)
     n_steps = noise.shape[2]
     min_sep = np.empty(n)
@@ -57,7 +60,10 @@ def simulate(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray
         hi = min(lo + chunk_size, n)
         states = np.asarray(initial_states[lo:hi], dtype=np.float64)
         modes = np.full(hi - lo, INITIAL_MODE, dtype=np.int64)
-        belief = None if advisor.kind_belief is None else advisor.kind_belief.initial(hi - lo)
+        belief = None
+        if advisor.kind_belief is not None:
+            belief = (advisor.kind_belief.initial(hi - lo) if initial_kind_share is None
+                      else np.array(initial_kind_share[lo:hi], dtype=np.float64))
         sep = np.full(hi - lo, np.inf) if vertical is not None else states[:, RANGE].copy()
         los = sep.copy()
         horizontal = states[:, RANGE].copy()
@@ -200,7 +206,14 @@ def fly(advisor: Advisor, model: EncounterModel, encounters: EncounterSet, intru
         return simulate_world(advisor, model, encounters.initial_states, encounters.noise,
                               encounters.intruder_normals, intruder_advisor, vertical=vertical)
     banks = None if intruder.kind == "straight" else encounters.intruder_banks(intruder)
+    belief = advisor.kind_belief
+    share = None
+    if belief is not None and encounters.config.track_history_periods > 0:
+        share = belief.initial(len(encounters.initial_states))
+        v_int = encounters.initial_states[:, V_INT]
+        for bank in encounters.history_banks(intruder).T:
+            share = belief.update(share, model.intruder_turn_rad(bank, v_int), v_int)
     return simulate(advisor, model, encounters.initial_states, encounters.noise, intruder_bank_deg=banks,
-                    vertical=vertical)
+                    vertical=vertical, initial_kind_share=share)
 
 
