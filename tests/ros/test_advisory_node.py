@@ -270,6 +270,19 @@ def test_a_band_table_not_made_yet_stops_the_node_with_the_command_that_makes_it
     assert "acas-solve-table --config config/table/coherent_fast.yaml --out runs/table_coherent_fast --ship coherent_fast" in out
 
 
+def test_a_folder_of_the_intruders_kinds_stops_the_node_with_what_it_is(start_node, tmp_path):
+    """A kind folder (the evaluator's belief over the intruder's kind) is not a policy the node
+    carries a belief for: it stops at start and says so, rather than fly the prior's mixture."""
+    for kind in ("kind_straight", "kind_turning"):
+        (tmp_path / "kinds" / kind).mkdir(parents=True)
+        (tmp_path / "kinds" / kind / "weights.pt").write_bytes(default_weights_path().read_bytes())
+    code, out = _start_expect_failure(start_node, tmp_path / "kinds")
+    assert code != 0 and "two kinds' policies" in out and "one policy file" in out
+    (tmp_path / "kinds" / "kind_turning" / "weights.pt").unlink()
+    code, out = _start_expect_failure(start_node, tmp_path / "kinds")
+    assert code != 0 and "holds neither table.npz nor weights.pt" in out
+
+
 def test_truncated_weights_stop_the_node(start_node, tmp_path):
     data = default_weights_path().read_bytes()
     bad = tmp_path / "truncated.pt"

@@ -28,12 +28,23 @@ def main(paths: list[str]) -> None:
                 np.array([[0, 0, 0, v_own, v_int]]))[0] if hasattr(advisor.policy, "range_max_m_of")
                 else advisor.range_max_m) - 1.0)
             start = np.array([[start_m, np.pi, 0.0, v_own, v[0]]])
-            r = simulate(advisor, model, start, np.zeros((3, 1, 60)), record=True)
-            codes = [ACTION_NAMES[a] for a in r.actions[:, 0]]
-            first = next((t for t, a in enumerate(codes) if a != "COC"), None)
-            at = "never" if first is None else f"{r.states[first, 0, 0]:.0f} m"
-            print(f"own {v_own} / intruder {v_int} m/s from {start_m:.0f} m: closest {r.min_separation_m[0]:.0f} m, "
-                  f"first alert at {at}; " + " ".join("." if a == "COC" else a for a in codes[:30]))
+            # a policy with a belief over the intruder's kind: from its prior (a track first seen
+            # at the start), and with the track seen flying straight for 3 periods before
+            starts = [("", None)]
+            belief = advisor.kind_belief
+            if belief is not None:
+                share = belief.initial(1)
+                for _ in range(3):
+                    share = belief.update(share, np.zeros(1), v)
+                starts.append((f" (seen 3 periods before: belief {share[0]:.2f})", share))
+            for label, share in starts:
+                r = simulate(advisor, model, start, np.zeros((3, 1, 60)), record=True, initial_kind_share=share)
+                codes = [ACTION_NAMES[a] for a in r.actions[:, 0]]
+                first = next((t for t, a in enumerate(codes) if a != "COC"), None)
+                at = "never" if first is None else f"{r.states[first, 0, 0]:.0f} m"
+                print(f"own {v_own} / intruder {v_int} m/s from {start_m:.0f} m{label}: closest "
+                      f"{r.min_separation_m[0]:.0f} m, first alert at {at}; "
+                      + " ".join("." if a == "COC" else a for a in codes[:30]))
 
 
 if __name__ == "__main__":
