@@ -293,6 +293,9 @@ def test_the_kinds_tables_mixed_online_by_the_belief_in_the_closed_loop(tmp_path
         np.testing.assert_allclose(policy.values(states, kind_share=np.full(200, share)), one.values(states), atol=1e-9)
     with pytest.raises(Exception, match="kind_straight"):
         load_policy_file(tmp_path)
+    from acas_dqn_ros.core.policy import with_bands
+    with pytest.raises(Exception, match="not beside envelope bands"):
+        with_bands(policy, [tmp_path / "mix" / "table.npz"])
 
     advisor = Advisor(policy)
     model = EncounterModel(turning)

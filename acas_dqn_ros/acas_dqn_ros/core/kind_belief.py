@@ -19,7 +19,7 @@ Either kind may become the other in any period with switch_prob (a straight flye
 turn, a turning one rolls out), which keeps the belief inside [switch_prob, 1 - switch_prob]
 and lets it follow a manoeuvre within a period or two. In the bank domain both kinds' densities
 share the Jacobian of the heading change, so the likelihood ratio needs only the apparent bank.
-ROS-free; the node and the evaluator use the same update.
+ROS-free; the evaluator flies it (rollouts.simulate); the advisory node does not carry it yet.
 """
 from __future__ import annotations
 

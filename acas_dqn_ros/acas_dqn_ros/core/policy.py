@@ -304,7 +304,11 @@ def with_bands(policy, band_paths, name: str | None = None):
     (BandedPolicy, named name or policy's name); no band paths: policy itself."""
     if not band_paths:
         return policy
-    return BandedPolicy([policy] + [load_policy_file(p) for p in band_paths], name=name or policy.name)
+    parts = [policy] + [load_policy_file(p) for p in band_paths]
+    if any(getattr(part, "kind_belief", None) is not None for part in parts):
+        raise WeightsFileError("a folder of the intruder's kinds' policies (a belief over its kind) flies alone, "
+                               "not beside envelope bands (not yet)")
+    return BandedPolicy(parts, name=name or policy.name)
 
 
 def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None):
