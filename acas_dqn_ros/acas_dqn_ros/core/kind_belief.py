@@ -23,12 +23,12 @@ ROS-free; the evaluator flies it (rollouts.simulate); the advisory node does not
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from .config import EncounterModelConfig
+from .model import EncounterModel
 
 MIN_BELIEF_SPEED_MPS = 3.0
 """Below this speed a track's heading says nothing about its kind (a hovering drone's heading
@@ -61,17 +61,12 @@ class KindBeliefConfig:
         if problems:
             raise ValueError("invalid kind belief: " + "; ".join(problems))
 
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
 
 class KindBelief:
     """The update of the straight kind's probability from observed heading changes (vectorized
     over tracks), for the turning kind of one encounter model."""
 
     def __init__(self, model_config: EncounterModelConfig, config: KindBeliefConfig | None = None):
-        from .model import EncounterModel  # (the model module imports nothing of this one)
-
         self.config = config or KindBeliefConfig()
         self.model_config = model_config
         means, weights = EncounterModel(model_config).intruder_bank_components()
@@ -109,8 +104,15 @@ class KindBelief:
         speed = np.asarray(speed_mps, dtype=np.float64)
         change = np.asarray(heading_change_rad, dtype=np.float64)
         informative = np.isfinite(change) & np.isfinite(speed) & (speed >= MIN_BELIEF_SPEED_MPS)
-        ratio = self.likelihood_ratio(np.where(informative, self.apparent_bank_deg(np.where(informative, change, 0.0),
-                                                                                   np.where(informative, speed, 1.0)), 0.0))
-        odds = predicted / (1.0 - predicted) * ratio
-        posterior = np.where(np.isinf(odds), 1.0 - h, odds / (1.0 + odds))
-        return np.where(informative, np.clip(posterior, h, 1.0 - h), predicted)
+        bank = self.apparent_bank_deg(np.where(informative, change, 0.0), np.where(informative, speed, 1.0))
+        odds = predicted / (1.0 - predicted) * self.likelihood_ratio(bank)  # finite: the ratio is at most 1e300
+        return np.where(informative, np.clip(odds / (1.0 + odds), h, 1.0 - h), predicted)
+
+    def after_periods(self, heading_changes_rad, speed_mps) -> np.ndarray:
+        """The belief of tracks first seen H periods ago whose heading changed by
+        heading_changes_rad (N, H) in those periods, at speed_mps (N,) or a scalar."""
+        changes = np.asarray(heading_changes_rad, dtype=np.float64)
+        belief = self.initial(changes.shape[0])
+        for change in changes.T:
+            belief = self.update(belief, change, speed_mps)
+        return belief

@@ -375,8 +375,8 @@ class KindBeliefPolicy:
         if belief_config is None:
             belief_config = KindBeliefConfig()
             if (folder / "table.npz").is_file():
-                from .table import load_table
-                share = load_table(folder / "table.npz").metadata.get("solve_config", {}).get("straight_intruder_share")
+                from .table import table_file_metadata
+                share = table_file_metadata(folder / "table.npz").get("solve_config", {}).get("straight_intruder_share")
                 if share:
                     belief_config = KindBeliefConfig(prior_straight=float(share))
         return cls(*kinds, belief_config, name or f"{folder.name}+belief")

@@ -206,13 +206,11 @@ def fly(advisor: Advisor, model: EncounterModel, encounters: EncounterSet, intru
         return simulate_world(advisor, model, encounters.initial_states, encounters.noise,
                               encounters.intruder_normals, intruder_advisor, vertical=vertical)
     banks = None if intruder.kind == "straight" else encounters.intruder_banks(intruder)
-    belief = advisor.kind_belief
     share = None
-    if belief is not None and encounters.config.track_history_periods > 0:
-        share = belief.initial(len(encounters.initial_states))
+    if advisor.kind_belief is not None and encounters.config.track_history_periods > 0:
         v_int = encounters.initial_states[:, V_INT]
-        for bank in encounters.history_banks(intruder).T:
-            share = belief.update(share, model.intruder_turn_rad(bank, v_int), v_int)
+        share = advisor.kind_belief.after_periods(model.intruder_turn_rad(encounters.history_banks(intruder),
+                                                                          v_int[:, None]), v_int)
     return simulate(advisor, model, encounters.initial_states, encounters.noise, intruder_bank_deg=banks,
                     vertical=vertical, initial_kind_share=share)
 

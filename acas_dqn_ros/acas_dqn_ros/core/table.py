@@ -378,6 +378,15 @@ def save_table(path: str | os.PathLike, q_values: np.ndarray, grid_config: Table
     return path
 
 
+def table_file_metadata(path: str | os.PathLike) -> dict:
+    """The metadata record of a score-table file alone (its values are not read)."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return json.loads(data["metadata_json"].tobytes().decode("utf-8"))
+    except (zipfile.BadZipFile, OSError, ValueError, KeyError, EOFError, UnicodeDecodeError) as exc:
+        raise TableFileError(f"{path}: no readable score-table metadata ({exc})") from exc
+
+
 def load_table(path: str | os.PathLike) -> ScoreTable:
     """Read and validate a score-table file (no pickle)."""
     path = Path(path)

@@ -33,9 +33,7 @@ def main(paths: list[str]) -> None:
             starts = [("", None)]
             belief = advisor.kind_belief
             if belief is not None:
-                share = belief.initial(1)
-                for _ in range(3):
-                    share = belief.update(share, np.zeros(1), v)
+                share = belief.after_periods(np.zeros((1, 3)), v)
                 starts.append((f" (seen 3 periods before: belief {share[0]:.2f})", share))
             for label, share in starts:
                 r = simulate(advisor, model, start, np.zeros((3, 1, 60)), record=True, initial_kind_share=share)

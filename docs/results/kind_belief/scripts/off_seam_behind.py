@@ -29,9 +29,7 @@ def main(paths: list[str]) -> None:
             starts = np.array([[start_m, wrap_angle(np.pi + d), 0.0, v_own, v_int] for d in OFFSETS_RAD])
             share = None
             if advisor.kind_belief is not None:
-                share = advisor.kind_belief.initial(len(starts))
-                for _ in range(3):
-                    share = advisor.kind_belief.update(share, np.zeros(len(starts)), starts[:, 4])
+                share = advisor.kind_belief.after_periods(np.zeros((len(starts), 3)), starts[:, 4])
             run = simulate(advisor, model, starts, np.zeros((3, len(starts), 60)), initial_kind_share=share)
             cases.append(f"{v_own}/{v_int}: " + " ".join(f"{m:.0f}" for m in run.min_separation_m))
         print(f"{path}: " + "; ".join(cases))
