@@ -148,3 +148,49 @@ def test_a_distillation_with_the_decision_term_learns_the_tables_choices(small_t
     assert last["dec"] > last["plain"] + 0.1  # 0.70 against 0.48 (seeded: the same every run)
     with pytest.raises(ValueError, match="decision_loss_weight"):
         DistillConfig(decision_loss_weight=-1.0)
+
+
+@pytest.fixture(scope="module")
+def kind_solve(tmp_path_factory):
+    """A small solve over the intruder's kind: its folder holds the mixed table and each kind's."""
+    from acas_dqn_ros.core.config import EncounterModelConfig
+
+    out = tmp_path_factory.mktemp("kinds")
+    solve(SolveConfig(grid=TableGridConfig(n_xy=17, n_psi=13, n_v_own=2, n_v_int=2), policy_kind="coherent",
+                      model=EncounterModelConfig(intruder_bank_noise_deg=10.0), straight_intruder_share=0.3,
+                      tolerance=1e-5), out, progress=False)
+    return out
+
+
+def test_a_kind_solve_distills_into_one_network_of_both_kinds(kind_solve, tmp_path):
+    """The folder of a solve over the kind gives one weights file whose two kinds' outputs fit
+    each kind's table (each better than the other kind's), with the solve's prior, periodic
+    angle inputs when asked, and the belief the policy mixes them with."""
+    weights = distill(_config(kind_solve, periodic_angles=True, total_steps=800, hidden_sizes=[64, 64], decision_loss_weight=1.0,
+                              decision_temperature_q=0.1), tmp_path / "k", progress=False)
+    policy = QNetworkPolicy.from_file(weights)
+    assert policy.network.n_kinds == 2 and policy.network.periodic_inputs == (1, 2)
+    assert policy.kind_belief.config.prior_straight == 0.3
+    meta = torch.load(weights, map_location="cpu", weights_only=True)
+    assert meta["kinds"]["names"] == ["straight", "turning"] and len(meta["kinds"]["tables_codes_sha256"]) == 2
+    states = EncounterModel(policy.model_config).random_states(3000, np.random.default_rng(2))
+    straight = ScoreTablePolicy.from_file(kind_solve / "kind_straight" / "table.npz").values(states)
+    turning = ScoreTablePolicy.from_file(kind_solve / "kind_turning" / "table.npz").values(states)
+    assert np.abs(straight - turning).mean() > 0.05  # the kinds differ, so the test can tell them apart
+
+    def rmse(a, b):
+        return float(np.sqrt(((a - b) ** 2).mean()))
+
+    as_straight = policy.values(states, kind_share=np.ones(len(states)))
+    as_turning = policy.values(states, kind_share=np.zeros(len(states)))
+    assert rmse(as_straight, straight) < 0.8 * rmse(as_straight, turning)  # 0.26 against 0.42
+    assert rmse(as_turning, turning) < 0.8 * rmse(as_turning, straight)  # 0.21 against 0.43
+    # what the belief acts on, the difference between the kinds, is learned
+    corr = np.corrcoef((as_straight - as_turning).ravel(), (straight - turning).ravel())[0, 1]
+    assert corr > 0.7  # 0.85 (seeded)
+    assert (tmp_path / "k" / "weights.onnx").is_file()
+
+
+def test_a_folder_that_is_no_kind_solve_is_refused(small_table, tmp_path):
+    with pytest.raises(ValueError, match="kind_straight"):
+        distill(_config(small_table.parent), tmp_path / "d", progress=False)

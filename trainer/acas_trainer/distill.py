@@ -21,9 +21,9 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from acas_dqn_ros.core.weights_file import save_weights
-from acas_dqn_ros.core.actions import PSI
+from acas_dqn_ros.core.actions import PSI, STATE_NAMES
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.network import QNetwork
+from acas_dqn_ros.core.network import PERIODIC_INPUT_NAMES, QNetwork
 from acas_dqn_ros.core.table import load_table
 from tqdm import tqdm
 
@@ -39,7 +39,14 @@ class DistillConfig(DictConfig):
     config_kind = "distillation config"
 
     table: str = "acas_dqn_ros/acas_dqn_ros/weights/score_table_coherent.npz"
-    """Score table to distill (.npz from acas-solve-table); relative paths from the working directory."""
+    """Score table to distill (.npz from acas-solve-table), or the run folder of a solve over the
+    intruder's kind (straight_intruder_share: kind_straight/ and kind_turning/ beside its
+    table.npz), whose two tables become one network of two kinds mixed online by the belief
+    (core.kind_belief); relative paths from the working directory."""
+    periodic_angles: bool = False
+    """Feed the bearing and the relative heading to the network as periodic pairs
+    (core.network): no seam at +-180 deg, where a raw angle's input box ends (from behind,
+    head-on). False: raw angles, the networks of before."""
     seed: int = 0
     """Seed of the network initialization and the sampled states."""
     hidden_sizes: list = field(default_factory=lambda: [128, 128, 128, 128])
@@ -154,6 +161,30 @@ class DecisionTerm:
         return float((q_network.argmax(dim=-1) == q_table.argmax(dim=-1)).float().mean())
 
 
+def load_tables(path: str | Path) -> tuple[list, float | None]:
+    """The tables a distillation regresses, and the prior share of the first kind: one table
+    (prior None), or a kind solve's folder's straight and turning tables (its share)."""
+    from acas_dqn_ros.core.policy import KIND_FOLDERS
+    from acas_dqn_ros.core.table import table_file_metadata
+
+    path = Path(path)
+    if not path.is_dir():
+        return [load_table(path)], None
+    missing = [k for k in KIND_FOLDERS if not (path / k / "table.npz").is_file()]
+    if missing or not (path / "table.npz").is_file():
+        raise ValueError(f"{path}: a folder to distill must be a solve over the intruder's kind, with table.npz, "
+                         f"{'/table.npz, '.join(KIND_FOLDERS)}/table.npz (missing: {missing or ['table.npz']})")
+    share = table_file_metadata(path / "table.npz").get("solve_config", {}).get("straight_intruder_share")
+    if not share or not 0.0 < float(share) < 1.0:
+        raise ValueError(f"{path}/table.npz records no straight_intruder_share in (0, 1) (got {share})")
+    tables = [load_table(path / k / "table.npz") for k in KIND_FOLDERS]
+    if tables[0].output_space.metadata() != tables[1].output_space.metadata():
+        raise ValueError(f"{path}: the two kinds' tables have different outputs")
+    if tables[0].model_config.vertical != tables[1].model_config.vertical:
+        raise ValueError(f"{path}: one kind's table is altitude-aware, the other's is not")
+    return tables, float(share)
+
+
 def _lr_at(step: int, config: DistillConfig) -> float:
     frac = min(step / max(config.total_steps, 1), 1.0)
     return float(config.lr_final + 0.5 * (config.learning_rate - config.lr_final) * (1.0 + np.cos(np.pi * frac)))
@@ -167,11 +198,16 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     folder = RunFolder(out_dir, config)
     if config.torch_threads > 0:
         torch.set_num_threads(config.torch_threads)
-    table = load_table(config.table)
+    tables, kind_prior = load_tables(config.table)
+    table = tables[-1]  # a kind solve's model is the turning kind's (its straight kind's intruder never banks)
     space = table.output_space
     model = EncounterModel(table.model_config)
     rng = seed_everything(config.seed)
-    network = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, space.n_outputs, model.input_dim)
+    periodic = [STATE_NAMES.index(n) for n in PERIODIC_INPUT_NAMES] if config.periodic_angles else []
+    n_kinds = len(tables)
+    network = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, space.n_outputs * n_kinds,
+                       model.input_dim, periodic, n_kinds, kind_prior)
+    k_out = space.n_outputs
     optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
     step, wall_before = 0, 0.0
     first_steps_sha256 = None
@@ -206,17 +242,21 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
                                    config.seam_fraction, config.seam_width_rad)
             if model.config.vertical:
                 tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
-                target = torch.from_numpy(table.lookup(states, tau).astype(np.float32))
+                looked_up = [t.lookup(states, tau) for t in tables]
                 states = np.concatenate([states, tau[:, None]], axis=1)
             else:
-                target = torch.from_numpy(table.lookup(states).astype(np.float32))
+                looked_up = [t.lookup(states) for t in tables]
+            target = torch.from_numpy((looked_up[0] if n_kinds == 1 else np.concatenate(looked_up, axis=1))
+                                      .astype(np.float32))
             lr = _lr_at(step, config)
             for group in optimizer.param_groups:
                 group["lr"] = lr
             outputs = network(torch.from_numpy(states.astype(np.float32)))
             mse = F.mse_loss(outputs, target)
-            if config.decision_loss_weight > 0:
-                loss = mse + config.decision_loss_weight * decision.loss(decision.q(outputs), decision.q(target))
+            if config.decision_loss_weight > 0:  # each kind's decisions (one kind: the sums of before)
+                kl = sum(decision.loss(decision.q(outputs[:, k * k_out:(k + 1) * k_out]),
+                                       decision.q(target[:, k * k_out:(k + 1) * k_out])) for k in range(n_kinds))
+                loss = mse + config.decision_loss_weight * (kl if n_kinds == 1 else kl / n_kinds)
             else:  # the value regression alone, its sums exactly those of before
                 loss = mse
             optimizer.zero_grad(set_to_none=True)
@@ -234,8 +274,9 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             if step % config.log_every_steps == 0:
                 # the decision figures of this step's batch (2,048 states x 10 modes), for every
                 # run alike; the loss and RMSE are the means since the last row
-                with torch.no_grad():
-                    q_network, q_table = decision.q(outputs.detach()), decision.q(target)
+                with torch.no_grad():  # the last kind's (the turning one's for two kinds)
+                    q_network = decision.q(outputs.detach()[:, -k_out:])
+                    q_table = decision.q(target[:, -k_out:])
                     kl, agreement = float(decision.loss(q_network, q_table)), decision.agreement(q_network, q_table)
                 rmse = (acc_mse / acc_n) ** 0.5
                 log.write({"step": step, "wall_s": f"{wall_before + time.monotonic() - start:.2f}",
@@ -251,8 +292,11 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         log.close()
     wall_s = wall_before + time.monotonic() - start
     save_checkpoint()
+    kinds = {} if n_kinds == 1 else {"kinds": {
+        "names": ["straight", "turning"], "prior_straight": kind_prior,
+        "tables_codes_sha256": [table_codes_sha256(t) for t in tables]}}
     weights = save_weights(
-        out_dir / "weights.pt", network, table.model_config, outputs=space.metadata(),
+        out_dir / "weights.pt", network, table.model_config, outputs=space.metadata(), **kinds,
         train_config={"distill": config.to_dict()}, seed=config.seed, code_version=code_version(),
         training={"method": "distillation", "table": str(config.table),
                   "table_solve_config": table.metadata.get("solve_config"), "steps": step,

@@ -392,10 +392,12 @@ class Advisor:
         states = np.array(states, dtype=np.float64)
         np.clip(states[:, V_OWN], *self.own_speed_mps, out=states[:, V_OWN])
         np.clip(states[:, V_INT], *self.intruder_speed_mps, out=states[:, V_INT])
+        if band is not None:
+            if kind_share is not None and self.kind_belief is not None:
+                return self.policy.values(states, tau_s, band=band, kind_share=kind_share)
+            return self.policy.values(states, tau_s, band=band)
         if kind_share is not None and self.kind_belief is not None:
             return self.policy.values(states, tau_s, kind_share=kind_share)
-        if band is not None:
-            return self.policy.values(states, tau_s, band=band)
         # a 2-D policy (any object with values(states)) is asked about the horizontal state only
         return self.policy.values(states, tau_s) if self.vertical else self.policy.values(states)
 
@@ -429,9 +431,10 @@ class Advisor:
             codes[rows], next_modes[rows] = self._choose(q, modes[rows], np.ones(len(rows), dtype=bool))
         return codes, next_modes, None
 
-    def decide_fused(self, states: np.ndarray, mode: int, fusion: str | None = None, tau_s=None):
+    def decide_fused(self, states: np.ndarray, mode: int, fusion: str | None = None, tau_s=None, kind_share=None):
         """One advisory against several intruders (K, 5) in mode `mode`, with their tau (K,)
-        for a 3-D policy (None: all co-altitude).
+        for a 3-D policy (None: all co-altitude), and for a policy with a kind_belief each
+        intruder's belief that it flies straight (kind_share (K,), None: the prior).
 
         The policy values of the intruders it answers (`threat`) are fused (per output, then
         arranged per advisory), the coherence rewards and the online costs added once.
@@ -440,7 +443,8 @@ class Advisor:
         if len(states) <= FUSED_ROWS_UP_TO:
             if tau_s is not None:
                 tau_s = np.broadcast_to(np.asarray(tau_s, dtype=np.float64), states.shape[:1]).tolist()
-            return self.decide_fused_rows(states.tolist(), mode, fusion, tau_s)
+            return self.decide_fused_rows(states.tolist(), mode, fusion, tau_s,
+                                          None if kind_share is None else np.asarray(kind_share).tolist())
         inside, band = self._threat(states, tau_s)
         mode = int(mode)
         if not inside.any():
@@ -449,19 +453,24 @@ class Advisor:
             states, band = states[inside], None if band is None else band[inside]
             if tau_s is not None:
                 tau_s = np.broadcast_to(np.asarray(tau_s, dtype=np.float64), inside.shape)[inside]
-        values = np.asarray(self._values(states, tau_s, band), dtype=np.float64).reshape(-1, self.space.n_outputs)
+            if kind_share is not None:
+                kind_share = np.asarray(kind_share, dtype=np.float64)[inside]
+        values = np.asarray(self._values(states, tau_s, band, kind_share),
+                            dtype=np.float64).reshape(-1, self.space.n_outputs)
         online = self._fused_online(mode, band is None or bool((band == self._reversal_band).all()))
         q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + online
         code = int(np.argmax(q))  # as _choose: the first best advisory
         return code, int(NEXT_MODE[mode, code]), q
 
-    def decide_fused_rows(self, rows: list, mode: int, fusion: str | None = None, tau_s: list | None = None):
+    def decide_fused_rows(self, rows: list, mode: int, fusion: str | None = None, tau_s: list | None = None,
+                          kind_shares: list | None = None):
         """`decide_fused` of a few intruders given as Python rows [range, theta, psi, v_own,
         v_int] and their tau (a list, None: co-altitude): the gate (`_threat`), the bands and
         the clips of `_values` per row, then one policy call per band; the same values and
         decision as the array path (tests/core/test_advisor.py holds them equal). An advisory
         cycle's few rows cost more in numpy calls than in arithmetic, above all after the
-        node's idle period. The rows are not changed."""
+        node's idle period. The rows are not changed. kind_shares: each row's belief that its
+        intruder flies straight (a policy with a kind_belief; None: the prior)."""
         mode = int(mode)
         taus = tau_s
         lo, hi = self.accepted_intruder_speed_mps
@@ -490,30 +499,41 @@ class Advisor:
         if not by_band:
             return COC, INITIAL_MODE, None
         n_outputs = self.space.n_outputs
+        shares = kind_shares if self.kind_belief is not None else None
         if len(by_band) == 1:
             ((b, ks),) = by_band.items()
-            values = self._row_values(b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks])
+            values = self._row_values(b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks],
+                                      None if shares is None else [shares[k] for k in ks])
         else:  # rows kept in their order: the fused sum adds them in it
             inside = sorted(k for ks in by_band.values() for k in ks)
             at = {k: i for i, k in enumerate(inside)}
             values = np.empty((len(inside), n_outputs))
             for b, ks in by_band.items():
                 values[[at[k] for k in ks]] = self._row_values(
-                    b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks])
+                    b, [clipped[k] for k in ks], None if taus is None else [taus[k] for k in ks],
+                    None if shares is None else [shares[k] for k in ks])
         values = np.asarray(values, dtype=np.float64).reshape(-1, n_outputs)
         online = self._fused_online(mode, not banded or list(by_band) == [self._reversal_band])
         q = fuse(values[:, self.space.column[mode]], fusion or self.fusion) + self.space.rewards[mode] + online
         code = int(np.argmax(q))
         return code, int(NEXT_MODE[mode, code]), q
 
-    def _row_values(self, band: int, rows: list[list[float]], taus: list[float] | None) -> np.ndarray:
-        """The values of band's policy for rows (gated and clipped), as `_values` asks them."""
+    def _row_values(self, band: int, rows: list[list[float]], taus: list[float] | None,
+                    shares: list[float] | None = None) -> np.ndarray:
+        """The values of band's policy for rows (gated and clipped), as `_values` asks them;
+        shares: the rows' kind beliefs, for a band policy with a kind_belief."""
         policy = self._row_bands[band][0]
         vertical = self.vertical
+        if shares is not None and getattr(policy, "kind_belief", None) is None:
+            shares = None
         of_rows = getattr(policy, "values_of_rows", None)
         if of_rows is not None:
-            return of_rows(rows, taus if vertical else None)
+            return of_rows(rows, taus if vertical else None) if shares is None else \
+                of_rows(rows, taus if vertical else None, shares)
         states = np.array(rows, dtype=np.float64)
+        tau = None if taus is None or not vertical else np.array(taus, dtype=np.float64)
+        if shares is not None:
+            return policy.values(states, tau, kind_share=np.array(shares, dtype=np.float64))
         if not vertical:
             return policy.values(states)
-        return policy.values(states, None if taus is None else np.array(taus, dtype=np.float64))
+        return policy.values(states, tau)

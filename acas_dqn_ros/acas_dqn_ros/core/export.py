@@ -16,9 +16,10 @@ from .vertical import TAU_INPUT_NAME, VERTICAL_INPUT_NAMES
 
 
 def layer_arrays(network: QNetwork) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(weight, bias) of each linear layer as float64 arrays, input first."""
-    return [(m.weight.detach().cpu().double().numpy(), m.bias.detach().cpu().double().numpy())
-            for m in network.linear_layers()]
+    """(weight, bias) of each layer of the plain ReLU MLP the network computes on normalized
+    inputs, float64, input first (a periodic encoding folded in front; a network of two kinds
+    mixed at its prior: QNetwork.relu_mlp_layers)."""
+    return network.relu_mlp_layers()
 
 
 def tau_nodes(threshold_m: float, tau_max_s: float) -> tuple[list, list]:
@@ -122,8 +123,9 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     from onnx import TensorProto, helper, numpy_helper
 
     space = space or output_space("memoryless")
-    if space.n_outputs != network.n_outputs:
-        raise ValueError(f"a {space.kind} export needs {space.n_outputs} network outputs, not {network.n_outputs}")
+    if space.n_outputs != network.n_policy_outputs:
+        raise ValueError(f"a {space.kind} export needs {space.n_outputs} network outputs, not "
+                         f"{network.n_policy_outputs}")
     if (vertical is not None) != (network.input_dim > STATE_DIM):
         raise ValueError(f"a network of {network.input_dim} inputs needs vertical={'(threshold, tau_max)' if network.input_dim > STATE_DIM else 'None'}")
     pre_nodes, pre_inits = tau_nodes(*vertical) if vertical is not None else ([], [])

@@ -4,6 +4,21 @@ It takes raw SI states in the order of `actions.STATE_NAMES` and returns one val
 output: a Q-value per action in the paper's order (memoryless, 6 outputs), or the value
 G(s, m) of each next mode (coherent, 10 outputs; see `core.advisor`). Keeping the normalization in the module means the weights
 file, the ONNX graph and every caller agree on it by construction.
+
+Two options a weights file records in its architecture:
+
+- periodic inputs: the bearing and the relative heading are angles, and a network that reads
+  them raw sees +pi and -pi (the same direction) as the two ends of its input box. From
+  directly behind (theta = +-pi) or head-on (psi = +-pi) a state's noise flips it between the
+  ends, and the distilled networks decided differently on each (docs/results.md). A periodic
+  input enters as the pair (c, s) of a triangle wave (c = 1 - 2|a|/pi, s its quarter-period
+  shift): continuous around the circle, one to one, and piecewise linear with breaks at 0 and
+  +-pi/2, so the whole network stays a plain ReLU MLP over the normalized inputs
+  (`relu_mlp_layers`: four fixed ReLU units per angle, two per other input, in front), which
+  the ONNX and NNet exports and the verifier read unchanged.
+- kinds: the outputs of n_kinds policies side by side (kind-major), one per intruder kind of
+  a QMDP over the kind (core.kind_belief), mixed per intruder by the belief. Exports and the
+  verifier see the mixture at the prior (`relu_mlp_layers`).
 """
 from __future__ import annotations
 
@@ -40,9 +55,28 @@ def relu_mlp_forward(weights: Sequence[np.ndarray], biases: Sequence[np.ndarray]
     return h @ weights[-1].T + biases[-1]
 
 
+PERIODIC_INPUT_NAMES = ("theta_rad", "psi_rad")
+"""The inputs that are angles (may enter a network periodically)."""
+HALF_PI = np.pi / 2.0
+
+
+def periodic_pair(angle_rad):
+    """(c, s) of an angle (torch or numpy): c = 1 - 2|a|/pi, s = 2/pi (a - 2 relu(a - pi/2) + 2
+    relu(-a - pi/2)): 1, 0 at a = 0, 0, 1 at pi/2, -1, 0 at +-pi; equal at +pi and -pi."""
+    if isinstance(angle_rad, torch.Tensor):
+        relu, absolute = torch.relu, torch.abs
+    else:
+        angle_rad = np.asarray(angle_rad, dtype=np.float64)
+        relu, absolute = (lambda v: np.maximum(v, 0.0)), np.abs
+    c = 1.0 - absolute(angle_rad) / HALF_PI
+    s = (angle_rad - 2.0 * relu(angle_rad - HALF_PI) + 2.0 * relu(-angle_rad - HALF_PI)) / HALF_PI
+    return c, s
+
+
 class QNetwork(nn.Module):
     def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],
-                 state_range: Sequence[float], n_outputs: int = NUM_ACTIONS, input_dim: int = STATE_DIM):
+                 state_range: Sequence[float], n_outputs: int = NUM_ACTIONS, input_dim: int = STATE_DIM,
+                 periodic_inputs: Sequence[int] = (), n_kinds: int = 1, kind_prior: float | None = None):
         super().__init__()
         self.n_outputs = int(n_outputs)
         # the five horizontal inputs, then tau_s for an altitude-aware (3-D) policy
@@ -50,18 +84,104 @@ class QNetwork(nn.Module):
         self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             raise ValueError(f"hidden_sizes must be a non-empty list of positive ints, got {hidden_sizes}")
+        self.periodic_inputs = tuple(sorted(int(i) for i in periodic_inputs))
+        if len(set(self.periodic_inputs)) != len(self.periodic_inputs) or any(
+                not 0 <= i < self.input_dim for i in self.periodic_inputs):
+            raise ValueError(f"periodic_inputs must be distinct input indices, got {periodic_inputs}")
+        self.n_kinds = int(n_kinds)
+        if self.n_kinds not in (1, 2) or self.n_outputs % self.n_kinds:
+            raise ValueError(f"{n_outputs} outputs do not split into {n_kinds} kinds (1 or 2)")
+        if self.n_kinds > 1 and (kind_prior is None or not 0.0 < kind_prior < 1.0):
+            raise ValueError(f"a network of {n_kinds} kinds needs its prior share of the first in (0, 1), "
+                             f"got {kind_prior}")
+        self.kind_prior = None if self.n_kinds == 1 else float(kind_prior)
         self.register_buffer("state_mean", torch.as_tensor(state_mean, dtype=torch.float32).reshape(self.input_dim))
         self.register_buffer("state_range", torch.as_tensor(state_range, dtype=torch.float32).reshape(self.input_dim))
         layers: list[nn.Module] = []
-        width = self.input_dim
+        width = self.input_dim + len(self.periodic_inputs)  # a periodic input is a pair
         for h in self.hidden_sizes:
             layers += [nn.Linear(width, h), nn.ReLU()]
             width = h
         layers.append(nn.Linear(width, self.n_outputs))
         self.layers = nn.Sequential(*layers)
 
+    @property
+    def n_policy_outputs(self) -> int:
+        """Outputs of one kind (the policy's output space)."""
+        return self.n_outputs // self.n_kinds
+
+    def features(self, state: torch.Tensor) -> torch.Tensor:
+        """The first learned layer's inputs: the normalized states, each periodic input as its
+        pair in its place."""
+        x = normalize_states(state, self.state_mean, self.state_range)
+        if not self.periodic_inputs:
+            return x
+        columns = []
+        for i in range(self.input_dim):
+            if i in self.periodic_inputs:
+                columns.extend(periodic_pair(state[:, i]))
+            else:
+                columns.append(x[:, i])
+        return torch.stack(columns, dim=1)
+
     def forward(self, state: torch.Tensor) -> torch.Tensor:
-        return self.layers(normalize_states(state, self.state_mean, self.state_range))
+        return self.layers(self.features(state))
+
+    def encoding_layers(self) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
+        """The periodic encoding as a ReLU layer on the normalized inputs and its readout:
+        ((W, b) of the units, E, e) with features = E relu(W x + b) + e (float64, exact)."""
+        mean = self.state_mean.double().numpy()
+        scale = self.state_range.double().numpy()
+        rows, biases, readout, offsets = [], [], [], []
+        n_units = 2 * self.input_dim + 2 * len(self.periodic_inputs)
+        unit = 0
+        for i in range(self.input_dim):
+            if i in self.periodic_inputs:  # a = scale x + mean: relu(a), relu(-a), relu(a - pi/2), relu(-a - pi/2)
+                for sign, shift in ((1.0, 0.0), (-1.0, 0.0), (1.0, -HALF_PI), (-1.0, -HALF_PI)):
+                    w = np.zeros(self.input_dim)
+                    w[i] = sign * scale[i]
+                    rows.append(w)
+                    biases.append(sign * mean[i] + shift)
+                c, s = np.zeros(n_units), np.zeros(n_units)
+                c[unit:unit + 2] = -1.0 / HALF_PI
+                s[unit:unit + 4] = np.array([1.0, -1.0, -2.0, 2.0]) / HALF_PI
+                readout += [c, s]
+                offsets += [1.0, 0.0]
+                unit += 4
+            else:  # x = relu(x) - relu(-x)
+                for sign in (1.0, -1.0):
+                    w = np.zeros(self.input_dim)
+                    w[i] = sign
+                    rows.append(w)
+                    biases.append(0.0)
+                f = np.zeros(n_units)
+                f[unit:unit + 2] = (1.0, -1.0)
+                readout.append(f)
+                offsets.append(0.0)
+                unit += 2
+        return (np.array(rows), np.array(biases)), np.array(readout), np.array(offsets)
+
+    def relu_mlp_layers(self, kind_share: float | None = None,
+                        keep_kinds: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(weight, bias) of each layer of the plain ReLU MLP over the normalized inputs that
+        computes this network (float64, input first): the periodic encoding folded in front,
+        and for a network of two kinds its last layer mixed at kind_share, the first kind's share
+        (None: its prior), to n_policy_outputs outputs (keep_kinds: every kind's outputs, as
+        forward gives them)."""
+        layers = [(m.weight.detach().cpu().double().numpy(), m.bias.detach().cpu().double().numpy())
+                  for m in self.linear_layers()]
+        if self.periodic_inputs:
+            units, readout, offsets = self.encoding_layers()
+            w1, b1 = layers[0]
+            layers = [units, (w1 @ readout, w1 @ offsets + b1)] + layers[1:]
+        if self.n_kinds > 1 and not keep_kinds:
+            share = self.kind_prior if kind_share is None else float(kind_share)
+            w, b = layers[-1]
+            k = self.n_policy_outputs
+            mix = np.array([share, 1.0 - share])
+            layers[-1] = (np.einsum("k,kow->ow", mix, w.reshape(self.n_kinds, k, -1)),
+                          mix @ b.reshape(self.n_kinds, k))
+        return layers
 
     def linear_layers(self) -> list[nn.Linear]:
         return [m for m in self.layers if isinstance(m, nn.Linear)]

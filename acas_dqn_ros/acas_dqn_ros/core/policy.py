@@ -45,9 +45,21 @@ class QNetworkPolicy:
         self.name = name
         self.metadata = metadata or {}
         self.output_space = space or output_space("memoryless")
-        if self.output_space.n_outputs != network.n_outputs:
-            raise WeightsFileError(f"{name}: network has {network.n_outputs} outputs, a {self.output_space.kind} "
-                                   f"policy needs {self.output_space.n_outputs}")
+        if self.output_space.n_outputs != network.n_policy_outputs:
+            raise WeightsFileError(f"{name}: network has {network.n_policy_outputs} outputs per kind, a "
+                                   f"{self.output_space.kind} policy needs {self.output_space.n_outputs}")
+        self.kind_belief = None
+        """For a network of the intruder's two kinds (straight, turning): the belief over the
+        kind (core.kind_belief) whose share mixes them per intruder; else None."""
+        if network.n_kinds == 2:
+            from .kind_belief import KindBelief, KindBeliefConfig
+
+            kinds = self.metadata.get("kinds") or {}
+            try:
+                belief = KindBeliefConfig(**{**(kinds.get("belief") or {}), "prior_straight": network.kind_prior})
+            except (TypeError, ValueError) as exc:
+                raise WeightsFileError(f"{name}: bad kind belief: {exc}") from exc
+            self.kind_belief = KindBelief(model_config, belief)
 
     @classmethod
     def from_file(cls, path: str | os.PathLike, name: str | None = None) -> "QNetworkPolicy":
@@ -63,9 +75,21 @@ class QNetworkPolicy:
         """An altitude-aware policy: tau_s is its sixth input."""
         return self.model_config.vertical
 
-    def values(self, states: np.ndarray, tau_s=None) -> np.ndarray:
+    def _mix(self, outputs: np.ndarray, kind_share) -> np.ndarray:
+        """A network of two kinds' outputs (N, 2K) mixed per row: share * straight + (1 -
+        share) * turning (share None: the prior)."""
+        if self.network.n_kinds == 1:
+            return outputs
+        k = self.output_space.n_outputs
+        share = self.network.kind_prior if kind_share is None else np.asarray(kind_share, dtype=np.float64)[:, None]
+        turning = outputs[:, k:]
+        return turning + share * (outputs[:, :k] - turning)
+
+    def values(self, states: np.ndarray, tau_s=None, kind_share=None) -> np.ndarray:
         """Outputs (N, n_outputs) of horizontal states (N, 5), and of tau (N,) or a scalar (s)
-        for a 3-D policy (None: co-altitude, tau 0); a 2-D policy ignores tau."""
+        for a 3-D policy (None: co-altitude, tau 0); a 2-D policy ignores tau. kind_share
+        (N,): a network of two kinds' belief per row that the intruder flies straight (None:
+        the prior); other networks ignore it."""
         states = np.asarray(states).reshape(-1, STATE_DIM)
         if self.network.input_dim > STATE_DIM:
             x = np.empty((len(states), STATE_DIM + 1), dtype=np.float32)
@@ -74,8 +98,8 @@ class QNetworkPolicy:
         else:
             x = states.astype(np.float32)
         if x.shape[0] <= SMALL_BATCH:
-            return self._small_batch_values(x)
-        out = np.empty((x.shape[0], self.output_space.n_outputs))
+            return self._mix(self._small_batch_values(x), kind_share)
+        out = np.empty((x.shape[0], self.network.n_outputs))
         x = torch.as_tensor(x)
         with torch.inference_mode():
             # in slices whose activations stay in cache: 50,000 states at once take 110 ms
@@ -83,9 +107,10 @@ class QNetworkPolicy:
             # on the other rows)
             for lo in range(0, x.shape[0], LARGE_BATCH_SLICE):
                 out[lo:lo + LARGE_BATCH_SLICE] = self.network(x[lo:lo + LARGE_BATCH_SLICE]).numpy()
-        return out
+        return self._mix(out, kind_share)
 
-    def values_of_rows(self, rows: list[list[float]], taus: list[float] | None = None) -> np.ndarray:
+    def values_of_rows(self, rows: list[list[float]], taus: list[float] | None = None,
+                       kind_shares: list[float] | None = None) -> np.ndarray:
         """`values` of a few states given as Python rows [range, theta, psi, v_own, v_int] and
         their tau (None: co-altitude), the one array built straight from them (an advisory
         cycle's path); the same outputs."""
@@ -97,7 +122,8 @@ class QNetworkPolicy:
                 x = [[*row, policy_tau_one_s(t, tau_max)] for row, t in zip(rows, taus)]
         else:
             x = rows
-        return self._small_batch_values(np.array(x, dtype=np.float32).reshape(-1, self.network.input_dim))
+        return self._mix(self._small_batch_values(np.array(x, dtype=np.float32).reshape(-1, self.network.input_dim)),
+                         kind_shares)
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
         """The network's forward pass in numpy for the few states of an advisory cycle, in
@@ -105,12 +131,13 @@ class QNetworkPolicy:
         transposed: torch's per-operator dispatch costs more than the arithmetic there (20
         states: 0.13 ms here against 0.35 ms), and float32 weights are half the memory a cycle
         after an idle period reads back into the caches. The same values as the torch pass to
-        float32 rounding (tested)."""
+        float32 rounding (tested). A periodic encoding is the plain MLP's first layer here
+        (QNetwork.relu_mlp_layers); every kind's outputs come out."""
         if self._numpy_layers is None:
             with torch.no_grad():
-                layers = self.network.linear_layers()
-                self._numpy_layers = ([np.ascontiguousarray(m.weight.numpy().T, dtype=np.float32) for m in layers],
-                                      [m.bias.numpy().astype(np.float32) for m in layers],
+                layers = self.network.relu_mlp_layers(keep_kinds=True)
+                self._numpy_layers = ([np.ascontiguousarray(w.T, dtype=np.float32) for w, _ in layers],
+                                      [b.astype(np.float32) for _, b in layers],
                                       self.network.state_mean.numpy().astype(np.float32),
                                       self.network.state_range.numpy().astype(np.float32))
         weights_t, biases, mean, scale = self._numpy_layers
@@ -195,6 +222,11 @@ class BandedPolicy:
         self._upper_list_mps = self._upper_mps.tolist()
         self.band_range_max_m = np.array([p.model_config.range_max_m for p in bands])
         """The modelled range of each band (m): beyond it an intruder of that band is no threat."""
+        self.kind_belief = getattr(main, "kind_belief", None)
+        """The main band's belief over the intruder's kind (its values mix the kinds per
+        intruder); the other bands answer at their own fixed share."""
+        if any(getattr(p, "kind_belief", None) is not None for p in bands if p is not main):
+            raise WeightsFileError("only the main band may be a policy over the intruder's kind")
         self.metadata = {"bands": [{"name": p.name, "intruder_speed_mps": list(p.model_config.intruder_speed_range_mps),
                                     "own_speed_mps": list(p.model_config.own_speed_range_mps),
                                     "range_max_m": p.model_config.range_max_m} for p in bands]}
@@ -226,29 +258,34 @@ class BandedPolicy:
         below = sum(upper < v_int_mps for upper in self._upper_list_mps)  # searchsorted, side left
         return min(below, len(self.bands) - 1)
 
-    def values(self, states: np.ndarray, tau_s=None, band: np.ndarray | None = None) -> np.ndarray:
+    def values(self, states: np.ndarray, tau_s=None, band: np.ndarray | None = None, kind_share=None) -> np.ndarray:
         """Each intruder's values from its band's policy (band: band_index of the speeds, when
-        the caller has it already)."""
+        the caller has it already); kind_share (N,): the belief the main band's kind policy
+        mixes with (None: its prior)."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, STATE_DIM)
         if band is None:
             band = self.band_index(states[:, V_INT])
+        share = None if kind_share is None or self.kind_belief is None else np.asarray(kind_share, dtype=np.float64)
         first = int(band[0]) if len(band) else 0
         if len(band) and (band == first).all():  # one band (an advisory cycle, mostly): no row split
-            return self._band_values(first, states, tau_s)
+            return self._band_values(first, states, tau_s, share)
         out = np.empty((len(states), self.output_space.n_outputs))
         tau = None if tau_s is None else np.broadcast_to(np.asarray(tau_s, dtype=np.float64), band.shape)
         for i, policy in enumerate(self.bands):
             rows = np.flatnonzero(band == i)
             if len(rows) == 0:
                 continue
-            out[rows] = self._band_values(i, states[rows], None if tau is None else tau[rows])
+            out[rows] = self._band_values(i, states[rows], None if tau is None else tau[rows],
+                                          None if share is None else share[rows])
         return out
 
-    def _band_values(self, i: int, states: np.ndarray, tau) -> np.ndarray:
+    def _band_values(self, i: int, states: np.ndarray, tau, share=None) -> np.ndarray:
         policy = self.bands[i]
         s = states.copy()
         s[:, V_INT] = np.clip(s[:, V_INT], *policy.model_config.intruder_speed_range_mps)
         s[:, V_OWN] = np.clip(s[:, V_OWN], *policy.model_config.own_speed_range_mps)
+        if share is not None and i == self._main:
+            return policy.values(s, tau, kind_share=share)
         return policy.values(s, tau) if self.vertical else policy.values(s)
 
 
@@ -305,9 +342,9 @@ def with_bands(policy, band_paths, name: str | None = None):
     if not band_paths:
         return policy
     parts = [policy] + [load_policy_file(p) for p in band_paths]
-    if any(getattr(part, "kind_belief", None) is not None for part in parts):
-        raise WeightsFileError("a folder of the intruder's kinds' policies (a belief over its kind) flies alone, "
-                               "not beside envelope bands (not yet)")
+    if any(getattr(part, "kind_belief", None) is not None for part in parts[1:]):
+        raise WeightsFileError("an envelope band cannot be a policy over the intruder's kind (only the main "
+                               "policy can)")
     return BandedPolicy(parts, name=name or policy.name)
 
 

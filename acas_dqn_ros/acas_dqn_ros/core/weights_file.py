@@ -17,7 +17,7 @@ import torch
 
 from .actions import ACTION_BANK_DEG, ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES, STATE_UNITS, action_table
 from .config import EncounterModelConfig
-from .network import QNetwork
+from .network import PERIODIC_INPUT_NAMES, QNetwork
 
 FORMAT_NAME = "acas-dqn-weights"
 FORMAT_VERSION = 1
@@ -55,7 +55,9 @@ def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **ex
     meta.update({
         "architecture": {"type": "mlp_relu", "hidden_sizes": list(network.hidden_sizes),
                          "n_outputs": int(network.n_outputs), "input_dim": int(network.input_dim),
-                         "input_names": policy_input_names(model_config)},
+                         "input_names": policy_input_names(model_config),
+                         "periodic_inputs": [policy_input_names(model_config)[i] for i in network.periodic_inputs],
+                         "n_kinds": int(network.n_kinds), "kind_prior": network.kind_prior},
         "normalization": {
             "mean": [float(v) for v in network.state_mean],
             "range": [float(v) for v in network.state_range],
@@ -131,8 +133,15 @@ def load_weights(path: str | os.PathLike) -> tuple[QNetwork, dict]:
     norm = payload["normalization"]
     try:
         arch = payload["architecture"]
+        names = policy_input_names(model_config_of(payload))
+        periodic = arch.get("periodic_inputs") or []
+        unknown = [n for n in periodic if n not in PERIODIC_INPUT_NAMES or n not in names]
+        if unknown:
+            raise WeightsFileError(f"{path}: periodic inputs {unknown} are not angles this code encodes "
+                                   f"({list(PERIODIC_INPUT_NAMES)})")
         network = QNetwork(arch["hidden_sizes"], norm["mean"], norm["range"], int(arch.get("n_outputs", NUM_ACTIONS)),
-                           int(arch.get("input_dim", STATE_DIM)))
+                           int(arch.get("input_dim", STATE_DIM)), [names.index(n) for n in periodic],
+                           int(arch.get("n_kinds", 1)), arch.get("kind_prior"))
         network.load_state_dict(payload["state_dict"])
     except (KeyError, RuntimeError, ValueError, TypeError) as exc:
         raise WeightsFileError(f"{path}: tensors do not fit the declared architecture: {exc}") from exc
