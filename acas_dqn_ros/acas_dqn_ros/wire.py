@@ -182,7 +182,7 @@ def advisory_bytes(result: CycleResult, frame_id: str, policy: str, fusion: str)
     _pad(out, 4)
     out += _U32(len(result.tracks))
     block = _LE.track_block.pack
-    for aircraft_id, status, age_s, range_m, threat_possible, reason, refused_reports in result.tracks:
+    for aircraft_id, status, age_s, range_m, threat_possible, reason, refused_reports, belief in result.tracks:
         _put_string(out, aircraft_id)
         out.append(int(status))
         _pad(out, 4)
@@ -191,6 +191,8 @@ def advisory_bytes(result: CycleResult, frame_id: str, policy: str, fusion: str)
         out += _U32(len(reason) + 1)
         out += reason
         out += b"\x00"
+        _pad(out, 4)
+        out += _F32(belief)
     out.append(bool(result.degraded))
     out += struct.pack("<bB", int(MODE_SENSE[result.mode]), int(result.mode))
     _put_string(out, MODE_NAMES[result.mode])
@@ -249,6 +251,9 @@ def read_advisory(buf) -> dict:
             pos = _aligned(pos + 9, 4)
             (track["refused_reports"],) = lay.u32.unpack_from(buf, pos)
             track["reason"], pos = _string(buf, pos + 4, lay)
+            pos = _aligned(pos, 4)
+            (track["straight_belief"],) = lay.f32.unpack_from(buf, pos)
+            pos += 4
             tracks.append(track)
         out["tracks"] = tracks
         out["degraded"] = buf[pos] != 0

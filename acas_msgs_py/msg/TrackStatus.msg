@@ -14,3 +14,6 @@ bool threat_possible    # inside the proximity volume (proximity_range_m, proxim
 uint32 refused_reports  # its reports refused since the previous cycle
 string reason           # NOT_USED: why (out of the envelope, stale, bad report); COASTING: what it
                         # coasts through; empty when USED
+float32 straight_belief # the belief that it flies straight, filtered from its heading changes, for a
+                        # policy over the intruder's kind (its values mixed per track by it); NaN
+                        # for other policies

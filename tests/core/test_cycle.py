@@ -370,3 +370,87 @@ def test_cycles_stay_on_the_boundaries_at_wall_clock_times(advisor):
         times.append(result.t_s)
     assert [clock.index_at(t) for t in times] == list(range(clock.index_at(t0), clock.index_at(t0) + 300))
     assert all(t == clock.start_of(clock.index_at(t)) for t in times)
+
+
+# ---------------------------------------------------------------- the belief over each intruder's kind
+@pytest.fixture(scope="module")
+def kinds_advisor(tmp_path_factory):
+    """A network of the intruder's two kinds (untrained: what is checked is the bookkeeping)."""
+    import torch
+
+    from acas_dqn_ros.core.advisor import NUM_MODES, output_space
+    from acas_dqn_ros.core.model import EncounterModel
+    from acas_dqn_ros.core.network import QNetwork
+    from acas_dqn_ros.core.weights_file import save_weights
+
+    from acas_dqn_ros.core.config import EncounterModelConfig
+
+    model = EncounterModel(EncounterModelConfig(intruder_bank_noise_deg=10.0))  # the turning kind's model
+    torch.manual_seed(4)
+    network = QNetwork([32, 32], model.input_mean, model.input_range, 2 * NUM_MODES, model.input_dim, (1, 2), 2, 0.3)
+    path = save_weights(tmp_path_factory.mktemp("kinds") / "kinds.pt", network, model.config,
+                        outputs=output_space("coherent").metadata())
+    return Advisor(QNetworkPolicy.from_file(path))
+
+
+def test_each_track_carries_its_own_belief_over_its_kind_and_the_decision_mixes_by_it(kinds_advisor):
+    belief = kinds_advisor.kind_belief
+    cy = make_cycle(kinds_advisor)
+    turn_per_period = math.radians(25.0)
+    expected = {"straight": belief.initial(1), "turning": belief.initial(1)}
+    mode_before = INITIAL_MODE
+    for k in range(8):
+        t = 10.0 + 5.0 * k
+        cy.offer_ownship(own(t), t)
+        cy.offer_intruder(intruder(t, "straight", x=1500.0 - 30.0 * k), t)
+        cy.offer_intruder(intruder(t, "turning", x=900.0, y=-600.0, heading=math.pi / 2 + k * turn_per_period), t)
+        result = cy.step(t)
+        assert result is not None and result.valid
+        if k:  # the first cycle sees each track for the first time: its prior
+            expected["straight"] = belief.update(expected["straight"], 0.0, 15.0)
+            expected["turning"] = belief.update(expected["turning"], turn_per_period, 15.0)
+        shares = {tr.aircraft_id: tr.straight_belief for tr in result.tracks}
+        for who in expected:
+            assert shares[who] == pytest.approx(float(expected[who][0]), abs=1e-12)
+        # the advisory is the advisor's for these intruders at these beliefs
+        states = relative_states_at(cy.ownship, [cy.tracks[w].kin for w in sorted(cy.tracks)], t)
+        code, mode, q = kinds_advisor.decide_fused(states, mode_before, kind_share=np.array(
+            [shares[w] for w in sorted(cy.tracks)]))
+        assert code == result.code and mode == result.mode
+        np.testing.assert_allclose(q, result.q_values, atol=1e-6)
+        at_prior = kinds_advisor.decide_fused(states, mode_before)[2]
+        if k >= 2:  # the beliefs have moved off the prior, and so have the values
+            assert np.abs(at_prior - result.q_values).max() > 1e-4
+        mode_before = result.mode
+    assert shares["straight"] > 0.9 and shares["turning"] < 0.1
+    # a new track starts from the prior (the others are not heard this period: the cycle runs
+    # when its wait ends)
+    cy.offer_intruder(intruder(50.0, "late", x=2000.0), 50.0)
+    cy.offer_ownship(own(50.0), 50.0)
+    result = cy.step(50.6)
+    assert {tr.aircraft_id: tr.straight_belief for tr in result.tracks}["late"] == pytest.approx(0.3)
+
+
+def test_a_belief_takes_a_feed_faster_than_the_period_as_one_change_per_period(kinds_advisor):
+    """A 1 Hz feed turning 5 deg/s: the cycle every 5 s sees a 25-deg change per period."""
+    belief = kinds_advisor.kind_belief
+    cy = make_cycle(kinds_advisor)
+    expected = belief.initial(1)
+    for second in range(10, 31):
+        t = float(second)
+        cy.offer_ownship(own(t), t)
+        cy.offer_intruder(intruder(t, heading=math.pi + math.radians(5.0) * (second - 10)), t)
+        result = cy.step(t)
+        if result is not None and t > 10.0:
+            expected = belief.update(expected, math.radians(25.0), 15.0)
+        if result is not None:
+            assert result.tracks[0].straight_belief == pytest.approx(float(expected[0]), abs=1e-9)
+    assert expected[0] < 0.1
+
+
+def test_a_policy_without_kinds_reports_no_belief(advisor):
+    cy = make_cycle(advisor)
+    cy.offer_ownship(own(10.0), 10.0)
+    cy.offer_intruder(intruder(10.0), 10.0)
+    result = cy.step(10.0)
+    assert result.valid and math.isnan(result.tracks[0].straight_belief)

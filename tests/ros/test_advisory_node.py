@@ -270,17 +270,41 @@ def test_a_band_table_not_made_yet_stops_the_node_with_the_command_that_makes_it
     assert "acas-solve-table --config config/table/coherent_fast.yaml --out runs/table_coherent_fast --ship coherent_fast" in out
 
 
-def test_a_folder_of_the_intruders_kinds_stops_the_node_with_what_it_is(start_node, tmp_path):
-    """A kind folder (the evaluator's belief over the intruder's kind) is not a policy the node
-    carries a belief for: it stops at start and says so, rather than fly the prior's mixture."""
-    for kind in ("kind_straight", "kind_turning"):
-        (tmp_path / "kinds" / kind).mkdir(parents=True)
-        (tmp_path / "kinds" / kind / "weights.pt").write_bytes(default_weights_path().read_bytes())
+def _kinds_network(path):
+    """A network of the intruder's two kinds (untrained: the node's bookkeeping is what is tested)."""
+    from acas_dqn_ros.core.advisor import NUM_MODES, output_space
+    from acas_dqn_ros.core.config import EncounterModelConfig
+    from acas_dqn_ros.core.model import EncounterModel
+    from acas_dqn_ros.core.network import QNetwork
+    from acas_dqn_ros.core.weights_file import save_weights
+
+    model = EncounterModel(EncounterModelConfig(intruder_bank_noise_deg=10.0))
+    torch.manual_seed(4)
+    network = QNetwork([32, 32], model.input_mean, model.input_range, 2 * NUM_MODES, model.input_dim, (1, 2), 2, 0.3)
+    return save_weights(path, network, model.config, outputs=output_space("coherent").metadata())
+
+
+def test_a_network_of_the_intruders_kinds_reports_each_tracks_belief(test_node, start_node, tmp_path):
+    """The node carries a belief over each intruder's kind for a policy of two kinds: it starts
+    at the prior and, for the feeder's intruder flying straight, rises within a few seconds;
+    every track's belief is on the Advisory."""
+    rig = Rig(test_node, start_node, params={"weights_path": str(_kinds_network(tmp_path / "kinds.pt"))})
+
+    def belief(m):
+        tracks = {t.aircraft_id: t for t in m.tracks}
+        return tracks["intruder_1"].straight_belief if m.valid and "intruder_1" in tracks else math.nan
+
+    first = rig.first(lambda m: belief(m) == belief(m), since_s=rig.t_matched_s)
+    assert 0.05 <= belief(first) <= 0.95
+    risen = rig.first(lambda m: belief(m) > 0.6, since_s=rig.now_s(), timeout=30.0)
+    assert belief(risen) <= 0.95 and rig.proc.alive()
+
+
+def test_a_folder_of_the_intruders_kinds_without_one_kind_stops_the_node_with_what_it_lacks(start_node, tmp_path):
+    (tmp_path / "kinds" / "kind_straight").mkdir(parents=True)
+    (tmp_path / "kinds" / "kind_straight" / "weights.pt").write_bytes(default_weights_path().read_bytes())
     code, out = _start_expect_failure(start_node, tmp_path / "kinds")
-    assert code != 0 and "two kinds' policies" in out and "one policy file" in out
-    (tmp_path / "kinds" / "kind_turning" / "weights.pt").unlink()
-    code, out = _start_expect_failure(start_node, tmp_path / "kinds")
-    assert code != 0 and "holds neither table.npz nor weights.pt" in out
+    assert code != 0 and "kind_turning holds neither table.npz nor weights.pt" in out
 
 
 def test_truncated_weights_stop_the_node(start_node, tmp_path):

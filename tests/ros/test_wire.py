@@ -119,7 +119,7 @@ def test_bad_lengths_headers_and_text_are_refused():
 
 
 TRACKS = st.builds(TrackStatus, TEXT, st.integers(0, 2), FLOAT32, FLOAT32, st.booleans(), TEXT,
-                   st.integers(0, 2**40))
+                   st.integers(0, 2**40), FLOAT32)
 RESULTS = st.builds(
     lambda t_s, valid, code, mode, q, ids, taus, assumed, reason, tracks, degraded: CycleResult(
         t_s, valid, code, mode, np.array(q), tuple(ids), reason, tau_s=tuple(taus[:len(ids)]),

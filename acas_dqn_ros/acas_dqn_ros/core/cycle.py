@@ -27,6 +27,10 @@ and not known to be more than proximity_vertical_m above or below) is not used. 
 unheard for intruder_timeout_s has left and is forgotten. The mode in force is carried from
 valid cycle to valid cycle.
 
+For a policy over the intruder's kind (core.kind_belief) every track carries its own belief that
+it flies straight, filtered from its heading changes once a period (from the cycle's start,
+valid or not), and the decision mixes each intruder's two kinds by its belief.
+
 `CycleLimits` is the one owner of the ages: the traffic adapter forwards reports stamped with
 the time of their data and judges no age of its own.
 """
@@ -165,6 +169,9 @@ class TrackStatus(NamedTuple):
     """Not used: why; coasting: what it coasts through; empty when used."""
     refused_reports: int = 0
     """Its reports refused since the previous cycle."""
+    straight_belief: float = math.nan
+    """The belief that it flies straight (a policy over the intruder's kind: core.kind_belief),
+    filtered from its heading changes; NaN for other policies."""
 
     @property
     def in_decision(self) -> bool:
@@ -259,6 +266,11 @@ class _Track:
     envelope: bool = False
     """That refusal put it outside the model's envelope."""
     refused_since_cycle: int = 0
+    belief: float = math.nan
+    """The belief that it flies straight (a policy over the intruder's kind), and the state it
+    was last updated from (its time and heading)."""
+    belief_t_s: float = math.nan
+    belief_heading_rad: float = math.nan
 
 
 class AdvisoryCycle:
@@ -433,6 +445,32 @@ class AdvisoryCycle:
         return result
 
     # ------------------------------------------------------------------ decision
+    def _update_beliefs(self, belief) -> None:
+        """Each track's belief over its kind, from its newest accepted state: a new track gets
+        the prior; one whose newest state is at least half a period newer than the one its
+        belief last used is updated with its heading change scaled to one period (a feed that
+        updates faster waits for the period's change, one that missed updates gives its mean
+        rate). The speed is the track's as the policy reads it."""
+        period_s = self.model_config.dt_s
+        due, changes, speeds = [], [], []
+        for track in self.tracks.values():
+            kin = track.kin
+            if kin is None:
+                continue
+            if track.belief != track.belief:  # NaN: first seen
+                track.belief = float(belief.config.prior_straight)
+            elif kin.t_s - track.belief_t_s >= 0.5 * period_s:
+                turn = math.remainder(kin.heading_rad - track.belief_heading_rad, math.tau)
+                due.append(track)
+                changes.append(turn * period_s / (kin.t_s - track.belief_t_s))
+                speeds.append(kin.speed_mps)
+            else:
+                continue
+            track.belief_t_s, track.belief_heading_rad = kin.t_s, kin.heading_rad
+        if due:
+            for track, value in zip(due, belief.update([t.belief for t in due], changes, speeds).tolist()):
+                track.belief = value
+
     def track_statuses(self, t_c: float, own: Kinematics | None) -> list[TrackStatus]:
         """The status of every track at cycle t_c (own: the ownship at t_c, None: unknown)."""
         where = None if own is None else (own.x_m, own.y_m, own.z_m, own.altitude_known)
@@ -476,7 +514,7 @@ class AdvisoryCycle:
                 rng = math.hypot(where[0] - own[0], where[1] - own[1])
                 vertically_far = where[3] and own[3] and abs(where[2] - own[2]) > lim.proximity_vertical_m
                 threat = rng <= lim.proximity_range_m and not vertically_far
-            out.append(TrackStatus(who, status, float(age), float(rng), bool(threat), reason, refused))
+            out.append(TrackStatus(who, status, float(age), float(rng), bool(threat), reason, refused, track.belief))
         return out, used, positions
 
     def run(self, t_c: float) -> CycleResult:
@@ -486,6 +524,9 @@ class AdvisoryCycle:
         lim = self.limits
         for who in [k for k, t in self.tracks.items() if t_c - t.last_heard_s >= lim.intruder_timeout_s]:
             del self.tracks[who]  # left the area
+        kind_belief = getattr(self.advisor, "kind_belief", None)
+        if kind_belief is not None:
+            self._update_beliefs(kind_belief)
         own = self.ownship
         if own is None:
             reasons.append("no ownship state received")
@@ -500,7 +541,10 @@ class AdvisoryCycle:
             rows, h, vz_own, vz_int = decision_rows_at(own, intruders, t_c, positions)
             # an unknown altitude (NaN h) gives tau 0: co-altitude; a 2-D policy reads no tau
             tau = self.advisor.tau_s(h, vz_own, vz_int) if getattr(self.advisor, "vertical", False) else None
-            code, mode, fused = self.advisor.decide_fused_rows(rows, self.mode, tau_s=tau)
+            shares = None
+            if kind_belief is not None:
+                shares = [t.straight_belief for t in tracks if t.in_decision]
+            code, mode, fused = self.advisor.decide_fused_rows(rows, self.mode, tau_s=tau, kind_shares=shares)
             q = np.full(NUM_ACTIONS, np.nan) if fused is None else np.asarray(fused, dtype=np.float64)
             taus = (math.nan,) * len(ids) if tau is None else tuple(tau)
             assumed = tuple(i for i, v in zip(ids, h) if not math.isfinite(v))

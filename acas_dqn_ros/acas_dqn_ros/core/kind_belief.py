@@ -19,7 +19,8 @@ Either kind may become the other in any period with switch_prob (a straight flye
 turn, a turning one rolls out), which keeps the belief inside [switch_prob, 1 - switch_prob]
 and lets it follow a manoeuvre within a period or two. In the bank domain both kinds' densities
 share the Jacobian of the heading change, so the likelihood ratio needs only the apparent bank.
-ROS-free; the evaluator flies it (rollouts.simulate); the advisory node does not carry it yet.
+ROS-free; the evaluator flies it (rollouts.simulate) and the advisory cycle carries one per
+track (core.cycle), from the heading changes of its reports.
 """
 from __future__ import annotations
 

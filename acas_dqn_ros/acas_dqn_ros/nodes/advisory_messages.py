@@ -24,7 +24,8 @@ def advisory_msg(result: CycleResult, frame_id: str, policy: str, fusion: str) -
     msg.policy, msg.fusion = policy, fusion
     msg.tracks = [TrackStatus(aircraft_id=t.aircraft_id, status=int(t.status), age_s=float(t.age_s),
                               range_m=float(t.range_m), threat_possible=bool(t.threat_possible),
-                              refused_reports=min(int(t.refused_reports), 2**32 - 1), reason=t.reason)
+                              refused_reports=min(int(t.refused_reports), 2**32 - 1), reason=t.reason,
+                              straight_belief=float(t.straight_belief))
                   for t in result.tracks]
     msg.degraded = bool(result.degraded)
     msg.mode, msg.mode_name, msg.last_sense = int(result.mode), MODE_NAMES[result.mode], int(MODE_SENSE[result.mode])

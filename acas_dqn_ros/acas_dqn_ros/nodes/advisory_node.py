@@ -82,10 +82,6 @@ class AdvisoryAdapter:
             policy = load_policy_file(path, p.policy_type)
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use {p.policy_type} weights_path {path!r}: {exc}") from exc
-        if getattr(policy, "kind_belief", None) is not None:
-            raise StartupError(f"advisory_node: weights_path {path!r} is a folder of the intruder's two kinds' "
-                               "policies, mixed by a belief over the intruder's kind that only the evaluator "
-                               "carries so far (acas-eval); the node takes one policy file (.pt or .npz)")
         bands = band_paths(p.envelope_bands, p.weights_path, p.policy_variant)
         try:
             policy = with_bands(policy, bands)
