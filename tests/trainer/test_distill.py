@@ -194,3 +194,21 @@ def test_a_kind_solve_distills_into_one_network_of_both_kinds(kind_solve, tmp_pa
 def test_a_folder_that_is_no_kind_solve_is_refused(small_table, tmp_path):
     with pytest.raises(ValueError, match="kind_straight"):
         distill(_config(small_table.parent), tmp_path / "d", progress=False)
+
+
+def test_the_behind_share_draws_intruders_behind_and_none_keeps_the_stream():
+    """behind_fraction draws that share of a batch, from its near share after the seam rows,
+    with the bearing within behind_width_rad of +-180 deg on both sides; 0 keeps the draws."""
+    from acas_dqn_ros.core.actions import RANGE, THETA
+
+    model = EncounterModel()
+    plain = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.1, 0.3)
+    same = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.1, 0.3, 0.0, 0.2)
+    np.testing.assert_array_equal(plain, same)
+    drawn = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.1, 0.3, 0.1, 0.2)
+    behind = drawn[400:800]
+    assert (np.abs(behind[:, THETA]) >= np.pi - 0.2).all() and (behind[:, RANGE] <= 1500.0).all()
+    assert 150 < (behind[:, THETA] > 0).sum() < 250  # both sides
+    np.testing.assert_array_equal(drawn[:400], plain[:400])  # the seam rows are those of before
+    with pytest.raises(ValueError, match="behind_fraction"):
+        DistillConfig(near_fraction=0.3, seam_fraction=0.2, behind_fraction=0.2)

@@ -294,8 +294,8 @@ def test_the_kinds_tables_mixed_online_by_the_belief_in_the_closed_loop(tmp_path
     with pytest.raises(Exception, match="kind_straight"):
         load_policy_file(tmp_path)
     from acas_dqn_ros.core.policy import with_bands
-    with pytest.raises(Exception, match="not beside envelope bands"):
-        with_bands(policy, [tmp_path / "mix" / "table.npz"])
+    with pytest.raises(Exception, match="only the main policy can"):  # a band is answered at a fixed share
+        with_bands(mix, [tmp_path / "mix"])
 
     advisor = Advisor(policy)
     model = EncounterModel(turning)

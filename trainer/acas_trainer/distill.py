@@ -21,7 +21,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from acas_dqn_ros.core.weights_file import save_weights
-from acas_dqn_ros.core.actions import PSI, STATE_NAMES
+from acas_dqn_ros.core.actions import PSI, STATE_NAMES, THETA
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import PERIODIC_INPUT_NAMES, QNetwork
 from acas_dqn_ros.core.table import load_table
@@ -82,6 +82,13 @@ class DistillConfig(DictConfig):
     wraps from +pi to -pi and each side is an edge of the input box (0: none, the draws of before)."""
     seam_width_rad: float = 0.3
     """Width of the seam band on each side of +-180 deg (rad)."""
+    behind_fraction: float = 0.0
+    """Share of each batch (taken from its near share, after the seam rows) whose bearing is
+    drawn within behind_width_rad of +-180 deg, half on each side: an intruder behind, where the
+    values of turning either way meet in a kink that a network fitted on uniform draws rounds
+    off (0: none, the draws of before)."""
+    behind_width_rad: float = 0.3
+    """Width of the behind band on each side of +-180 deg (rad)."""
     decision_loss_weight: float = 0.0
     """Weight of the decision term added to the value regression: in every mode, the KL
     divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
@@ -99,8 +106,11 @@ class DistillConfig(DictConfig):
             problems.append("near_fraction and tau_zero_fraction must be in [0, 1]")
         if not 0.0 <= self.seam_fraction <= self.near_fraction:
             problems.append("seam_fraction must be in [0, near_fraction] (the seam rows are near ones)")
-        if not 0.0 < self.seam_width_rad <= np.pi:
-            problems.append("seam_width_rad must be in (0, pi]")
+        if not 0.0 <= self.behind_fraction <= self.near_fraction - self.seam_fraction:
+            problems.append("behind_fraction must be in [0, near_fraction - seam_fraction] (its rows are near "
+                            "ones after the seam rows)")
+        if not 0.0 < self.seam_width_rad <= np.pi or not 0.0 < self.behind_width_rad <= np.pi:
+            problems.append("seam_width_rad and behind_width_rad must be in (0, pi]")
         if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
             problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
@@ -112,7 +122,8 @@ class DistillConfig(DictConfig):
 
 
 def sample_states(model: EncounterModel, n: int, near_fraction: float, near_range_m: float,
-                  rng: np.random.Generator, seam_fraction: float = 0.0, seam_width_rad: float = 0.3) -> np.ndarray:
+                  rng: np.random.Generator, seam_fraction: float = 0.0, seam_width_rad: float = 0.3,
+                  behind_fraction: float = 0.0, behind_width_rad: float = 0.3) -> np.ndarray:
     states = model.random_states(n, rng)
     n_near = int(round(n * near_fraction))
     states[:n_near, 0] = rng.uniform(0.0, min(near_range_m, model.config.range_max_m), n_near)
@@ -120,6 +131,11 @@ def sample_states(model: EncounterModel, n: int, near_fraction: float, near_rang
     if n_seam:  # drawn only when asked: a config without it keeps its random stream
         inside = rng.uniform(0.0, seam_width_rad, n_seam)
         states[:n_seam, PSI] = np.where(rng.random(n_seam) < 0.5, -np.pi + inside, np.pi - inside)
+    n_behind = min(int(round(n * behind_fraction)), n_near - n_seam)
+    if n_behind:  # likewise
+        inside = rng.uniform(0.0, behind_width_rad, n_behind)
+        rows = slice(n_seam, n_seam + n_behind)
+        states[rows, THETA] = np.where(rng.random(n_behind) < 0.5, -np.pi + inside, np.pi - inside)
     return states
 
 
@@ -239,7 +255,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     try:
         while step < config.total_steps:
             states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng,
-                                   config.seam_fraction, config.seam_width_rad)
+                                   config.seam_fraction, config.seam_width_rad, config.behind_fraction,
+                                   config.behind_width_rad)
             if model.config.vertical:
                 tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
                 looked_up = [t.lookup(states, tau) for t in tables]
