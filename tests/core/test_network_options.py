@@ -99,7 +99,7 @@ class _Fixed:
         return self._values[:len(states)]
 
 
-def test_exports_of_a_periodic_network_of_two_kinds_are_its_prior_mixture(tmp_path):
+def test_exports_of_a_periodic_network_of_two_kinds_mix_by_the_belief_or_at_the_prior(tmp_path):
     import onnxruntime as ort
 
     model = EncounterModel()
@@ -111,13 +111,18 @@ def test_exports_of_a_periodic_network_of_two_kinds_are_its_prior_mixture(tmp_pa
     onnx_path = export_onnx(network, tmp_path / "k.onnx", space=space, coc_margin=0.0,
                             range_max_m=model.config.range_max_m)
     sess = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    assert [i.name for i in sess.get_inputs()] == ["state", "straight_belief", "prev_advisory", "last_sense"]
+    advisor = Advisor(policy, 0.0)
+    share = np.random.default_rng(5).uniform(0.05, 0.95, 800)
     q, advisory = sess.run(["q_values", "advisory"], {"state": states.astype(np.float32),
+                                                      "straight_belief": share.astype(np.float32),
                                                       "prev_advisory": np.full(800, 5, dtype=np.int64),
                                                       "last_sense": np.zeros(800, dtype=np.int64)})
-    advisor = Advisor(policy, 0.0)
-    codes, _, q_ref = advisor.decide(states, INITIAL_MODE)
+    codes, _, q_ref = advisor.decide(states, INITIAL_MODE, kind_share=share)
     np.testing.assert_allclose(q, q_ref, atol=2e-5)
     assert (advisory == codes).mean() > 0.999
+    assert np.abs(advisor.decide(states, INITIAL_MODE)[2] - q_ref).max() > 1e-3  # the belief moves Q
+    # the NNet file (one output set per mode) is the prior's mixture
     nnet = export_nnet(network, tmp_path / "k.nnet", model.state_low, model.state_high, space=space, mode=INITIAL_MODE)
     np.testing.assert_allclose(NNetModel(nnet).evaluate(states),
                                Advisor(policy, 0.0, reversal_margin=0.0).q_values(states, INITIAL_MODE), atol=2e-5)

@@ -109,7 +109,9 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     `q_values` float32 [N, 6] (the network's Q-values, highest best) and `advisory` int64 [N].
     Coherent: inputs `state`, `prev_advisory` int64 [N] (0-5) and `last_sense` int64 [N] (+1
     left, -1 right, 0 none); outputs `q_values` [N, 6] with the coherence costs and the online
-    costs (COC margin, reversal margin) included, and `advisory` [N]. In both, `advisory` is
+    costs (COC margin, reversal margin) included, and `advisory` [N]. A network of the
+    intruder's two kinds takes `straight_belief` float32 [N] too, the belief that mixes them. In
+    all, `advisory` is
     what the advisory node issues for those inputs with these online costs: argmax, and COC
     beyond range_max_m or for a non-finite range. The graph is built node by node (no tracing
     exporter), exactly the arithmetic of the network and the advisor.
@@ -129,17 +131,31 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     if (vertical is not None) != (network.input_dim > STATE_DIM):
         raise ValueError(f"a network of {network.input_dim} inputs needs vertical={'(threshold, tau_max)' if network.input_dim > STATE_DIM else 'None'}")
     pre_nodes, pre_inits = tau_nodes(*vertical) if vertical is not None else ([], [])
-    nodes, inits = relu_mlp_nodes(layer_arrays(network), network.state_mean.cpu().numpy(),
-                                  network.state_range.cpu().numpy(),
-                                  "q_values" if space.kind == "memoryless" else "g_values",
+    values_name = "q_values" if space.kind == "memoryless" else "g_values"
+    kinds = network.n_kinds == 2
+    nodes, inits = relu_mlp_nodes(network.relu_mlp_layers(keep_kinds=True) if kinds else layer_arrays(network),
+                                  network.state_mean.cpu().numpy(), network.state_range.cpu().numpy(),
+                                  "kind_values" if kinds else values_name,
                                   "net_input" if vertical is not None else "state")
     nodes, inits = pre_nodes + nodes, pre_inits + inits
+    if kinds:  # values = turning + straight_belief * (straight - turning), per row
+        k = network.n_policy_outputs
+        inits += [numpy_helper.from_array(np.array([v], dtype=np.int64), name)
+                  for v, name in ((0, "kind_start"), (k, "kind_middle"), (2 * k, "kind_end"))]
+        nodes += [helper.make_node("Slice", ["kind_values", "kind_start", "kind_middle", "one_axis"], ["v_straight"]),
+                  helper.make_node("Slice", ["kind_values", "kind_middle", "kind_end", "one_axis"], ["v_turning"]),
+                  helper.make_node("Sub", ["v_straight", "v_turning"], ["kind_difference"]),
+                  helper.make_node("Unsqueeze", ["straight_belief", "one_axis"], ["belief_column"]),
+                  helper.make_node("Mul", ["kind_difference", "belief_column"], ["kind_shift"]),
+                  helper.make_node("Add", ["v_turning", "kind_shift"], [values_name])]
     if reversal_margin and space.kind != "coherent":
         raise ValueError("a reversal margin needs a coherent policy (the mode is its input)")
     margin = np.zeros(NUM_ACTIONS, dtype=np.float32)
     margin[COC] = coc_margin
     n_state = STATE_DIM + (len(VERTICAL_INPUT_NAMES) if vertical is not None else 0)
     inputs = [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["N", n_state])]
+    if kinds:
+        inputs.append(helper.make_tensor_value_info("straight_belief", TensorProto.FLOAT, ["N"]))
     if space.kind == "memoryless":
         inits.append(numpy_helper.from_array(margin, "coc_margin"))
         nodes.append(helper.make_node("Add", ["q_values", "coc_margin"], ["decision_q"]))
@@ -195,6 +211,11 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     if space.kind == "coherent":
         meta["inputs"] = (f"state [N,{n_state}] raw SI ({', '.join(state_names)}); prev_advisory [N] int64 "
                           "advisory code in force (0-5); last_sense [N] int64 +1 left, -1 right, 0 none")
+    if kinds:
+        meta["inputs"] = meta.get("inputs", f"state [N,{n_state}]") + (
+            "; straight_belief [N] float32: the belief that the intruder flies straight (core.kind_belief; "
+            f"the prior {network.kind_prior:g} for a track first seen), which mixes the two kinds' values")
+        meta["kinds"] = json.dumps({"names": ["straight", "turning"], "prior_straight": network.kind_prior})
     meta.update(metadata or {})
     outputs = [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
                helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])]
