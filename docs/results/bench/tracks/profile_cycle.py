@@ -3,7 +3,7 @@ advisory node with 20 intruders offered one by one, as the node does, then step(
 cycle. Prints the per-cycle cost of offering the 20 states and of the cycle itself (p50, p99;
 timed without the profiler), then a cProfile of as many cycles again by cumulative time.
 
-    .venv/bin/python docs/results/bench/tracks/profile_cycle.py [--cycles 2000]
+    .venv/bin/python docs/results/bench/tracks/profile_cycle.py [--cycles 2000] [--weights FILE]
 """
 from __future__ import annotations
 
@@ -26,9 +26,12 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--cycles", type=int, default=2000)
     parser.add_argument("--intruders", type=int, default=20)
+    parser.add_argument("--weights", help="policy file (default: the shipped network); a network of two kinds "
+                                          "adds each track's belief")
+    parser.add_argument("--no-profile", action="store_true", help="the timings alone")
     args = parser.parse_args()
     torch.set_num_threads(1)  # as the node
-    policy = load_policy_file(str(default_policy_path("dqn", "coherent")), "dqn")
+    policy = load_policy_file(args.weights or str(default_policy_path("dqn", "coherent")))
     cycle = AdvisoryCycle(Advisor(policy), PeriodClock(1.0), CycleLimits(max_wait_s=0.05))
     rng = np.random.default_rng(0)
     xy = rng.uniform(-2500, 2500, (args.intruders, 2))
@@ -55,6 +58,8 @@ def main() -> None:
     for k in range(args.cycles):  # timed, without the profiler
         one(1000.0 + k)
     timed = (list(offer_s), list(step_s))
+    if args.no_profile:
+        args.cycles = 0
     profiler = cProfile.Profile()
     profiler.enable()
     for k in range(args.cycles):
@@ -64,7 +69,8 @@ def main() -> None:
     for name, values in (("offer 1 ownship + %d intruders" % args.intruders, offer_s), ("cycle (step)", step_s)):
         v = np.array(values) * 1e3
         print(f"{name}: p50 {np.percentile(v, 50):.3f} ms, p99 {np.percentile(v, 99):.3f} ms")
-    pstats.Stats(profiler).sort_stats("cumulative").print_stats(25)
+    if not args.no_profile:
+        pstats.Stats(profiler).sort_stats("cumulative").print_stats(25)
 
 
 if __name__ == "__main__":
