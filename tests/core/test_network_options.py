@@ -144,3 +144,36 @@ def test_a_network_of_kinds_needs_its_prior():
         QNetwork([8], model.state_mean, model.state_range, 2 * NUM_MODES, n_kinds=2)
     with pytest.raises(ValueError, match="kinds"):
         QNetwork([8], model.state_mean, model.state_range, 7, n_kinds=2, kind_prior=0.3)
+
+
+def test_beside_envelope_bands_a_network_of_kinds_mixes_its_own_intruders_only(tmp_path):
+    """The shipped bands beside a network of two kinds (on the shipped network's model): an
+    intruder of the main band is mixed by its belief, one of another band gets that band's
+    values whatever its belief."""
+    from acas_dqn_ros.core.policy import default_weights_path, envelope_band_paths, with_bands
+
+    shipped = QNetworkPolicy.from_file(default_weights_path())
+    model = EncounterModel(shipped.model_config)
+    network = _network(model, n_kinds=2)
+    path = save_weights(tmp_path / "kinds.pt", network, model.config, outputs=shipped.output_space.metadata())
+    kinds = QNetworkPolicy.from_file(path)
+    banded = with_bands(kinds, envelope_band_paths("coherent"))
+    assert banded.kind_belief is kinds.kind_belief
+    states = model.random_states(300, np.random.default_rng(6))
+    states[150:, 4] = np.random.default_rng(7).uniform(0.5, 9.0, 150)  # the slow band's intruders
+    for share in (0.05, 0.95):
+        shares = np.full(300, share)
+        q_banded = Advisor(banded).q_values(states, INITIAL_MODE, None, shares)
+        np.testing.assert_allclose(q_banded[:150], Advisor(kinds).q_values(states[:150], INITIAL_MODE, None, shares[:150]),
+                                   atol=1e-9)
+        np.testing.assert_allclose(q_banded[150:], Advisor(banded).q_values(states[150:], INITIAL_MODE), atol=1e-9)
+    # the node's path (a few rows, each band asked for its own) reads each row's belief too
+    few = states[[0, 1, 160]].copy()
+    few[:, 0] = [500.0, 900.0, 400.0]
+    for shares in ([0.05, 0.05, 0.05], [0.95, 0.05, 0.95]):
+        code, _, q = Advisor(banded).decide_fused(few, INITIAL_MODE, kind_share=np.array(shares))
+        values = banded.values(few, None, kind_share=np.array(shares))
+        _, _, q_ref = Advisor(_Fixed(values, banded)).decide_fused(few, INITIAL_MODE)
+        np.testing.assert_allclose(q, q_ref, atol=1e-6)
+    with pytest.raises(WeightsFileError, match="only the main policy can"):
+        with_bands(load_policy_file(envelope_band_paths("coherent")[0]), [path])
