@@ -255,12 +255,16 @@ class TableSolver:
 
     def expected_utility(self, q: torch.Tensor) -> torch.Tensor:
         """E[U(s', .)] after each output's advisory, for every active state, (n_active, n_outputs)."""
-        u = self.utility(q)
+        return self.expected_of_utility(self.utility(q))
+
+    def expected_of_utility(self, u: torch.Tensor) -> torch.Tensor:
+        """E[u(s', .)] of given utilities of every grid node (size, utilities), as
+        expected_utility takes them from Q."""
         n_xy_psi = self.grid.size // self.n_speed_cells
         c = u.shape[1]
         u = u.reshape(n_xy_psi, int(self.grid.counts[3]), int(self.grid.counts[4]), c)
         w = torch.einsum("ij,pjkc,lk->pilc", self._t_own, u, self._t_int).reshape(self.grid.size, c)
-        out = torch.empty((len(self.active_index), self.n_outputs), dtype=q.dtype)
+        out = torch.empty((len(self.active_index), self.n_outputs), dtype=u.dtype)
         for a, outputs in enumerate(self._outputs_of_action):
             if len(outputs) == 0:
                 continue
