@@ -14,7 +14,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 from acas_dqn_ros.core.kind_belief import KindBeliefConfig
 from acas_dqn_ros.core.table import load_table, save_table
