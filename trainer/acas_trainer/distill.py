@@ -273,7 +273,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             if config.decision_loss_weight > 0:  # each kind's decisions (one kind: the sums of before)
                 kl = sum(decision.loss(decision.q(outputs[:, k * k_out:(k + 1) * k_out]),
                                        decision.q(target[:, k * k_out:(k + 1) * k_out])) for k in range(n_kinds))
-                loss = mse + config.decision_loss_weight * (kl if n_kinds == 1 else kl / n_kinds)
+                loss = mse + config.decision_loss_weight * (kl / n_kinds)
             else:  # the value regression alone, its sums exactly those of before
                 loss = mse
             optimizer.zero_grad(set_to_none=True)
@@ -310,8 +310,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     wall_s = wall_before + time.monotonic() - start
     save_checkpoint()
     kinds = {} if n_kinds == 1 else {"kinds": {
-        "names": ["straight", "turning"], "prior_straight": kind_prior,
-        "tables_codes_sha256": [table_codes_sha256(t) for t in tables]}}
+        "names": ["straight", "turning"], "tables_codes_sha256": [table_codes_sha256(t) for t in tables]}}
     weights = save_weights(
         out_dir / "weights.pt", network, table.model_config, outputs=space.metadata(), **kinds,
         train_config={"distill": config.to_dict()}, seed=config.seed, code_version=code_version(),

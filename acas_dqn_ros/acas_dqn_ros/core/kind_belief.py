@@ -63,6 +63,12 @@ class KindBeliefConfig:
             raise ValueError("invalid kind belief: " + "; ".join(problems))
 
 
+def mix_kinds(straight, turning, share):
+    """The QMDP's values at a belief: share * straight + (1 - share) * turning (arrays of one
+    shape; share a scalar or broadcastable, e.g. (N, 1) per row)."""
+    return turning + share * (straight - turning)
+
+
 class KindBelief:
     """The update of the straight kind's probability from observed heading changes (vectorized
     over tracks), for the turning kind of one encounter model."""

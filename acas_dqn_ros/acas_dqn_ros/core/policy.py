@@ -51,15 +51,10 @@ class QNetworkPolicy:
         self.kind_belief = None
         """For a network of the intruder's two kinds (straight, turning): the belief over the
         kind (core.kind_belief) whose share mixes them per intruder; else None."""
-        if network.n_kinds == 2:
+        if network.n_kinds == 2:  # (the network checked its prior is in (0, 1))
             from .kind_belief import KindBelief, KindBeliefConfig
 
-            kinds = self.metadata.get("kinds") or {}
-            try:
-                belief = KindBeliefConfig(**{**(kinds.get("belief") or {}), "prior_straight": network.kind_prior})
-            except (TypeError, ValueError) as exc:
-                raise WeightsFileError(f"{name}: bad kind belief: {exc}") from exc
-            self.kind_belief = KindBelief(model_config, belief)
+            self.kind_belief = KindBelief(model_config, KindBeliefConfig(prior_straight=network.kind_prior))
 
     @classmethod
     def from_file(cls, path: str | os.PathLike, name: str | None = None) -> "QNetworkPolicy":
@@ -80,10 +75,11 @@ class QNetworkPolicy:
         share) * turning (share None: the prior)."""
         if self.network.n_kinds == 1:
             return outputs
+        from .kind_belief import mix_kinds
+
         k = self.output_space.n_outputs
         share = self.network.kind_prior if kind_share is None else np.asarray(kind_share, dtype=np.float64)[:, None]
-        turning = outputs[:, k:]
-        return turning + share * (outputs[:, :k] - turning)
+        return mix_kinds(outputs[:, :k], outputs[:, k:], share)
 
     def values(self, states: np.ndarray, tau_s=None, kind_share=None) -> np.ndarray:
         """Outputs (N, n_outputs) of horizontal states (N, 5), and of tau (N,) or a scalar (s)
@@ -424,5 +420,6 @@ class KindBeliefPolicy:
 
     def values(self, states: np.ndarray, tau_s=None, kind_share=None) -> np.ndarray:
         share = self.kind_belief.config.prior_straight if kind_share is None else np.asarray(kind_share)[:, None]
-        turning = self.turning.values(states, tau_s)
-        return turning + share * (self.straight.values(states, tau_s) - turning)
+        from .kind_belief import mix_kinds
+
+        return mix_kinds(self.straight.values(states, tau_s), self.turning.values(states, tau_s), share)
