@@ -5,6 +5,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from acas_dqn_ros.core.policy import default_weights_path
 
 
@@ -76,3 +78,37 @@ def test_the_reversal_margin_is_a_flag_each_policy_flies_with(tmp_path):
     assert policies["acas_dqn_paper"]["conflict"]["reversal_margin"] == 0.0
     assert (policies["acas_dqn_coherent+rev1"]["conflict"]["reversal_rate"]
             <= policies["acas_dqn_coherent"]["conflict"]["reversal_rate"])
+
+
+def test_the_belief_switch_probability_is_a_flag_each_policy_over_the_kind_flies_with(tmp_path):
+    """--kind-switch-prob flies a policy over the intruder's kind (here a small network of two
+    kinds) once per switch probability on the same encounters, records the belief's settings,
+    leaves other policies as they are, and refuses a probability the belief cannot take."""
+    import torch
+
+    from acas_dqn_ros.core.advisor import NUM_MODES
+    from acas_dqn_ros.core.model import EncounterModel
+    from acas_dqn_ros.core.network import QNetwork
+    from acas_dqn_ros.core.policy import QNetworkPolicy
+    from acas_dqn_ros.core.weights_file import save_weights
+
+    shipped = QNetworkPolicy.from_file(default_weights_path("coherent"))
+    model = EncounterModel(shipped.model_config)
+    torch.manual_seed(0)
+    network = QNetwork([16, 16], model.input_mean, model.input_range, 2 * NUM_MODES, model.input_dim,
+                       (1, 2), 2, 0.3)
+    kinds = save_weights(tmp_path / "kinds.pt", network, model.config, outputs=shipped.output_space.metadata())
+    out = tmp_path / "switch.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(kinds),
+                           str(default_weights_path("coherent")), "--encounters", "500", "--flat", "--intruders",
+                           "straight", "--track-history-periods", "2", "--kind-switch-prob", "0.05", "0.3",
+                           "--json", str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    policies = json.loads(out.read_text())["policies"]
+    assert set(policies) == {"COC", "kinds+switch0.05", "kinds+switch0.3", "acas_dqn_coherent"}
+    assert policies["kinds+switch0.3"]["conflict"]["kind_belief"]["switch_prob"] == 0.3
+    assert policies["kinds+switch0.05"]["conflict"]["kind_belief"]["prior_straight"] == pytest.approx(0.3)
+    assert "kind_belief" not in policies["acas_dqn_coherent"]["conflict"]
+    bad = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(kinds), "--encounters", "100",
+                          "--flat", "--kind-switch-prob", "0.6"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "switch_prob must be in (0, 0.5)" in bad.stderr

@@ -13,8 +13,9 @@ from acas_dqn_ros.core.encounter_sets import (DEFAULT_INTRUDER_CLASS, DEFAULT_MI
                                               INTRUDER_CLASSES, default_sets)
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary, format_report
 from acas_dqn_ros.core.intruders import IntruderModel, default_intruder_models
+from acas_dqn_ros.core.kind_belief import KindBeliefConfig
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.policy import load_policy_file, with_bands
+from acas_dqn_ros.core.policy import load_policy_file, with_bands, with_kind_belief
 
 
 def load_advisor(path: Path, coc_margin: float | None = None, reversal_margin: float | None = None) -> Advisor:
@@ -135,6 +136,11 @@ def main(argv: list[str] | None = None) -> int:
                         help="evaluate each coherent policy with these online costs against a reversal (Q units on "
                              "top of the policy's own reversal cost, against the intruders of its main band; 0: the "
                              "policy's costs alone, the advisory node's default)")
+    parser.add_argument("--kind-switch-prob", type=float, nargs="+", default=None, metavar="H",
+                        help="fly each policy over the intruder's kind (a kind folder, a network of both kinds) "
+                             "with its belief's switch probability per period set to each of these (the belief "
+                             "stays within [H, 1 - H]; default: the policy's, "
+                             f"{KindBeliefConfig().switch_prob:g}); other policies fly once, as they are")
     parser.add_argument("--intruders", nargs="+", default=None, metavar="MODEL",
                         help="intruder models to fly every policy against, on the same encounters and noise "
                              f"(default: all of {', '.join(m.name for m in default_intruder_models())}; also "
@@ -156,9 +162,17 @@ def main(argv: list[str] | None = None) -> int:
         for p in args.weights:
             for m in args.coc_margin or [None]:
                 first = load_advisor(p, m, reversal_margins[0])
-                policies.append(first)
-                if first.space.kind == "coherent":  # a memoryless policy has one reversal margin, 0
-                    policies += [load_advisor(p, m, r) for r in reversal_margins[1:]]
+                margins = reversal_margins if first.space.kind == "coherent" else reversal_margins[:1]
+                for j, r in enumerate(margins):  # a memoryless policy has one reversal margin, 0
+                    advisor = first if j == 0 else load_advisor(p, m, r)
+                    if advisor.kind_belief is None or args.kind_switch_prob is None:
+                        policies.append(advisor)
+                        continue
+                    for i, h in enumerate(args.kind_switch_prob):
+                        flown = advisor if i == 0 else load_advisor(p, m, r)
+                        with_kind_belief(flown.policy, switch_prob=h)
+                        flown.name = f"{flown.name}+switch{h:g}"
+                        policies.append(flown)
         intruders = intruder_models(args.intruders, args.intruder_policy)
         intruder_advisors = ({str(args.intruder_policy): load_advisor(args.intruder_policy)}
                              if args.intruder_policy else {})

@@ -74,6 +74,8 @@ def evaluate_policies(advisors: list[Advisor], model: EncounterModel, sets: list
                 summary["coherent"] = policy.space.kind == "coherent"
                 summary["coc_margin"] = policy.coc_margin
                 summary["reversal_margin"] = policy.reversal_margin
+                if getattr(policy, "kind_belief", None) is not None:
+                    summary["kind_belief"] = dataclasses.asdict(policy.kind_belief.config)
                 if set_cfg.role == "conflict":
                     summary["by_geometry"] = by_geometry(rollout, encounters.initial_states, model.config.nmac_m)
                 if isinstance(rollout, PairRollout) and intruder.kind == "equipped":

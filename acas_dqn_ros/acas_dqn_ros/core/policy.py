@@ -344,6 +344,22 @@ def with_bands(policy, band_paths, name: str | None = None):
     return BandedPolicy(parts, name=name or policy.name)
 
 
+def with_kind_belief(policy, **changes):
+    """policy with its belief over the intruder's kind re-made with these KindBeliefConfig
+    fields changed (a trade study of the belief's settings: acas-eval --kind-switch-prob); the
+    policy is changed in place and returned. A policy without such a belief is refused."""
+    from .kind_belief import KindBelief
+
+    belief = getattr(policy, "kind_belief", None)
+    if belief is None:
+        raise ValueError(f"{policy.name}: not a policy over the intruder's kind (no belief to change)")
+    new = KindBelief(belief.model_config, dataclasses.replace(belief.config, **changes))
+    policy.kind_belief = new
+    if isinstance(policy, BandedPolicy):
+        policy.bands[policy._main].kind_belief = new
+    return policy
+
+
 def load_policy_file(path: str | os.PathLike, policy_type: str | None = None, name: str | None = None):
     """A DQN weights file or a score-table file as a policy; raises WeightsFileError
     (TableFileError for tables) with what is wrong, a file of the other kind included."""
