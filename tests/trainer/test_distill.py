@@ -212,3 +212,16 @@ def test_the_behind_share_draws_intruders_behind_and_none_keeps_the_stream():
     np.testing.assert_array_equal(drawn[:400], plain[:400])  # the seam rows are those of before
     with pytest.raises(ValueError, match="behind_fraction"):
         DistillConfig(near_fraction=0.3, seam_fraction=0.2, behind_fraction=0.2)
+    # behind_psi_width_rad: the behind rows on nearly the ownship's heading (overtaking); the
+    # bearings are those drawn without it, and pi (the default) keeps the stream
+    from acas_dqn_ros.core.actions import PSI
+
+    np.testing.assert_array_equal(drawn, distill_module.sample_states(
+        model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.1, 0.3, 0.1, 0.2, np.pi))
+    same_heading = distill_module.sample_states(model, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.1, 0.3, 0.1,
+                                                0.2, 0.4)
+    np.testing.assert_array_equal(same_heading[:, THETA], drawn[:, THETA])
+    assert (np.abs(same_heading[400:800, PSI]) <= 0.4).all() and (np.abs(drawn[400:800, PSI]) > 0.4).any()
+    np.testing.assert_array_equal(same_heading[800:], drawn[800:])
+    with pytest.raises(ValueError, match="behind_psi_width_rad"):
+        DistillConfig(behind_psi_width_rad=0.0)

@@ -89,6 +89,10 @@ class DistillConfig(DictConfig):
     off (0: none, the draws of before)."""
     behind_width_rad: float = 0.3
     """Width of the behind band on each side of +-180 deg (rad)."""
+    behind_psi_width_rad: float = float(np.pi)
+    """Relative heading of the behind rows, drawn within this of 0 (rad): below pi, an aircraft
+    behind on nearly the ownship's heading, the overtaking geometry (pi: any heading, the draws
+    of before)."""
     decision_loss_weight: float = 0.0
     """Weight of the decision term added to the value regression: in every mode, the KL
     divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
@@ -109,8 +113,8 @@ class DistillConfig(DictConfig):
         if not 0.0 <= self.behind_fraction <= self.near_fraction - self.seam_fraction:
             problems.append("behind_fraction must be in [0, near_fraction - seam_fraction] (its rows are near "
                             "ones after the seam rows)")
-        if not 0.0 < self.seam_width_rad <= np.pi or not 0.0 < self.behind_width_rad <= np.pi:
-            problems.append("seam_width_rad and behind_width_rad must be in (0, pi]")
+        if not all(0.0 < w <= np.pi for w in (self.seam_width_rad, self.behind_width_rad, self.behind_psi_width_rad)):
+            problems.append("seam_width_rad, behind_width_rad and behind_psi_width_rad must be in (0, pi]")
         if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
             problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
@@ -123,7 +127,8 @@ class DistillConfig(DictConfig):
 
 def sample_states(model: EncounterModel, n: int, near_fraction: float, near_range_m: float,
                   rng: np.random.Generator, seam_fraction: float = 0.0, seam_width_rad: float = 0.3,
-                  behind_fraction: float = 0.0, behind_width_rad: float = 0.3) -> np.ndarray:
+                  behind_fraction: float = 0.0, behind_width_rad: float = 0.3,
+                  behind_psi_width_rad: float = float(np.pi)) -> np.ndarray:
     states = model.random_states(n, rng)
     n_near = int(round(n * near_fraction))
     states[:n_near, 0] = rng.uniform(0.0, min(near_range_m, model.config.range_max_m), n_near)
@@ -136,6 +141,8 @@ def sample_states(model: EncounterModel, n: int, near_fraction: float, near_rang
         inside = rng.uniform(0.0, behind_width_rad, n_behind)
         rows = slice(n_seam, n_seam + n_behind)
         states[rows, THETA] = np.where(rng.random(n_behind) < 0.5, -np.pi + inside, np.pi - inside)
+        if behind_psi_width_rad < np.pi:  # likewise
+            states[rows, PSI] = rng.uniform(-behind_psi_width_rad, behind_psi_width_rad, n_behind)
     return states
 
 
@@ -256,7 +263,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         while step < config.total_steps:
             states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng,
                                    config.seam_fraction, config.seam_width_rad, config.behind_fraction,
-                                   config.behind_width_rad)
+                                   config.behind_width_rad, config.behind_psi_width_rad)
             if model.config.vertical:
                 tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
                 looked_up = [t.lookup(states, tau) for t in tables]
