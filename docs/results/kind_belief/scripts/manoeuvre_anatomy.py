@@ -56,9 +56,9 @@ def main(a: str, b: str, n: int = 30000, seed: int = 999) -> None:
         fa = first_alert[advisors[1].name][idx]
         ft = first_turn[idx]
         when = Counter(np.where(ft < 0, "no turn", np.where(fa < 0, "turn, no alert", np.where(
-            ft < fa, "turn before alert", np.where(ft == fa, "turn at alert", "turn after alert")))))
+            ft < fa, "turn before alert", np.where(ft == fa, "turn at alert", "turn after alert")))).tolist())
         at_turn = np.array([beliefs[i, t] for i, t in zip(idx, ft) if t >= 0])
-        print(f"  {label}: {len(idx)}; geometry {dict(Counter(geo[idx]))}; {dict(when)}; "
+        print(f"  {label}: {len(idx)}; geometry {dict(Counter(geo[idx].tolist()))}; {dict(when)}; "
               f"belief just before the first turn: median {np.median(at_turn) if len(at_turn) else float('nan'):.2f}, "
               f"> 0.8 in {(at_turn > 0.8).sum()} of {len(at_turn)}")
 

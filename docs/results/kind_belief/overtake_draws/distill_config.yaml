@@ -1,0 +1,26 @@
+table: runs/table_coherent
+periodic_angles: true
+seed: 1
+hidden_sizes:
+- 128
+- 128
+- 128
+- 128
+total_steps: 15000
+batch_size: 2048
+near_fraction: 0.5
+near_range_m: 1500.0
+learning_rate: 0.002
+lr_final: 1.0e-05
+torch_threads: 1
+checkpoint_every_s: 60.0
+log_every_steps: 500
+eval_encounters: 20000
+tau_zero_fraction: 0.3
+seam_fraction: 0.0
+seam_width_rad: 0.3
+behind_fraction: 0.2
+behind_width_rad: 0.15
+behind_psi_width_rad: 0.5
+decision_loss_weight: 1.0
+decision_temperature_q: 0.03
