@@ -177,3 +177,26 @@ def test_beside_envelope_bands_a_network_of_kinds_mixes_its_own_intruders_only(t
         np.testing.assert_allclose(q, q_ref, atol=1e-6)
     with pytest.raises(WeightsFileError, match="only the main policy can"):
         with_bands(load_policy_file(envelope_band_paths("coherent")[0]), [path])
+
+
+def test_the_belief_of_a_network_of_kinds_is_changed_in_place_bands_included(tmp_path):
+    """with_kind_belief re-makes the belief with the given settings (acas-eval
+    --kind-switch-prob): on the policy, on the main band of a banded one, and the advisor reads
+    it; a policy without a belief over the kind is refused."""
+    from acas_dqn_ros.core.policy import default_weights_path, envelope_band_paths, with_bands, with_kind_belief
+
+    shipped = QNetworkPolicy.from_file(default_weights_path())
+    model = EncounterModel(shipped.model_config)
+    path = save_weights(tmp_path / "kinds.pt", _network(model, n_kinds=2), model.config,
+                        outputs=shipped.output_space.metadata())
+    banded = with_bands(QNetworkPolicy.from_file(path), envelope_band_paths("coherent"))
+    advisor = Advisor(banded)
+    assert with_kind_belief(banded, switch_prob=0.2) is banded
+    assert advisor.kind_belief.config.switch_prob == 0.2 and advisor.kind_belief.config.prior_straight == 0.3
+    assert banded.bands[[b.name for b in banded.bands].index("kinds")].kind_belief is banded.kind_belief
+    # the new switch bounds the belief: a long straight track stays at 1 - 0.2
+    assert advisor.kind_belief.after_periods(np.zeros((1, 20)), np.array([15.0]))[0] == pytest.approx(0.8)
+    with pytest.raises(ValueError, match="not a policy over the intruder's kind"):
+        with_kind_belief(shipped, switch_prob=0.2)
+    with pytest.raises(ValueError, match="switch_prob"):
+        with_kind_belief(banded, switch_prob=0.7)
