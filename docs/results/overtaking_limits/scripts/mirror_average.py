@@ -3,7 +3,7 @@ with m the left/right mirror (bearing and relative heading negated) and P the mi
 outputs (left and right modes swapped). The table is left/right symmetric; a fitted network is
 so only approximately, and from behind its LEFT/RIGHT crossing off the axis turns it toward
 the intruder's side. Flown as acas-eval flies policies (a policy over the intruder's kind
-keeps its belief); the noise-free cases from behind and the avoidable overtakes too.
+keeps its belief), beside the policy as it is, on the co-altitude sets.
 Run: .venv/bin/python docs/results/overtaking_limits/scripts/mirror_average.py POLICY N SEED OUT.json
 """
 import json
@@ -11,14 +11,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from acas_dqn_ros.core.actions import MIRROR_ACTION, PSI, THETA
-from acas_dqn_ros.core.advisor import MODES, Advisor
+from acas_dqn_ros.core.actions import PSI, THETA
+from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.encounter_sets import default_sets
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
 from acas_trainer.evaluate_cli import intruder_models, load_advisor
-
-MIRROR_MODE = np.array([MODES.index((int(MIRROR_ACTION[a]), -int(s))) for a, s in MODES])
+from acas_trainer.verify_cli import MIRROR_MODE
 
 
 class MirrorAveraged:
@@ -28,10 +27,8 @@ class MirrorAveraged:
     def __init__(self, policy):
         self.inner = policy
         self.name = policy.name + "+mirror"
-        for attr in ("model_config", "metadata", "output_space", "kind_belief", "vertical"):
-            setattr(self, attr, getattr(policy, attr))
 
-    def __getattr__(self, item):
+    def __getattr__(self, item):  # everything but the values is the policy's own
         return getattr(self.inner, item)
 
     def values(self, states, tau_s=None, kind_share=None):
