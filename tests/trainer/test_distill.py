@@ -225,3 +225,32 @@ def test_the_behind_share_draws_intruders_behind_and_none_keeps_the_stream():
     np.testing.assert_array_equal(same_heading[800:], drawn[800:])
     with pytest.raises(ValueError, match="behind_psi_width_rad"):
         DistillConfig(behind_psi_width_rad=0.0)
+
+
+def test_the_speed_margin_draws_speeds_beyond_the_envelope_and_none_keeps_the_stream():
+    """speed_margin_mps draws both speeds that far beyond the envelope on each side, never below
+    0, and nothing else changes in range, bearing and heading; 0 keeps the draws of before."""
+    import dataclasses
+
+    from acas_dqn_ros.core.actions import V_INT, V_OWN
+    from acas_dqn_ros.core.config import EncounterModelConfig
+
+    model = EncounterModel()
+    args = (model, 4000, 0.5, 1500.0)
+    plain = distill_module.sample_states(*args, np.random.default_rng(5), 0.1, 0.3)
+    np.testing.assert_array_equal(plain, distill_module.sample_states(
+        *args, np.random.default_rng(5), 0.1, 0.3, 0.0, 0.3, np.pi, 0.0))
+    wide = distill_module.sample_states(*args, np.random.default_rng(5), 0.1, 0.3, 0.0, 0.3, np.pi, 1.5)
+    for column in (V_OWN, V_INT):
+        lo, hi = model.state_low[column], model.state_high[column]
+        assert lo - 1.5 <= wide[:, column].min() < lo and hi < wide[:, column].max() <= hi + 1.5
+        beyond = ((wide[:, column] < lo) | (wide[:, column] > hi)).mean()
+        assert 0.15 < beyond < 0.35  # 3 of the 13 m/s drawn lie beyond
+    assert (plain[:, V_OWN] >= model.state_low[V_OWN]).all()
+    slow = EncounterModel(dataclasses.replace(EncounterModelConfig(), intruder_speed_min_mps=0.0,
+                                              intruder_speed_max_mps=10.0))
+    drawn = distill_module.sample_states(slow, 4000, 0.5, 1500.0, np.random.default_rng(5), 0.0, 0.3, 0.0, 0.3,
+                                         np.pi, 1.5)
+    assert drawn[:, V_INT].min() >= 0.0 and drawn[:, V_INT].max() > 10.0
+    with pytest.raises(ValueError, match="speed_margin_mps"):
+        DistillConfig(speed_margin_mps=-1.0)

@@ -21,7 +21,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from acas_dqn_ros.core.weights_file import save_weights
-from acas_dqn_ros.core.actions import PSI, STATE_NAMES, THETA
+from acas_dqn_ros.core.actions import PSI, STATE_NAMES, THETA, V_INT, V_OWN
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import PERIODIC_INPUT_NAMES, QNetwork
 from acas_dqn_ros.core.table import load_table
@@ -93,6 +93,11 @@ class DistillConfig(DictConfig):
     """Relative heading of the behind rows, drawn within this of 0 (rad): below pi, an aircraft
     behind on nearly the ownship's heading, the overtaking geometry (pi: any heading, the draws
     of before)."""
+    speed_margin_mps: float = 0.0
+    """Both aircraft's speeds drawn this far beyond the envelope on each side (not below 0), where
+    the table answers as at its edge, as the advisor clamps a speed there: the envelope's edges
+    (own 10 / intruder 20 m/s is the fastest overtake of the drone band) are then inside the
+    fit's domain, not at its boundary, where a regression errs most (0: the draws of before)."""
     decision_loss_weight: float = 0.0
     """Weight of the decision term added to the value regression: in every mode, the KL
     divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
@@ -115,6 +120,8 @@ class DistillConfig(DictConfig):
                             "ones after the seam rows)")
         if not all(0.0 < w <= np.pi for w in (self.seam_width_rad, self.behind_width_rad, self.behind_psi_width_rad)):
             problems.append("seam_width_rad, behind_width_rad and behind_psi_width_rad must be in (0, pi]")
+        if not self.speed_margin_mps >= 0:
+            problems.append(f"speed_margin_mps must be >= 0 (got {self.speed_margin_mps})")
         if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
             problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
@@ -128,8 +135,12 @@ class DistillConfig(DictConfig):
 def sample_states(model: EncounterModel, n: int, near_fraction: float, near_range_m: float,
                   rng: np.random.Generator, seam_fraction: float = 0.0, seam_width_rad: float = 0.3,
                   behind_fraction: float = 0.0, behind_width_rad: float = 0.3,
-                  behind_psi_width_rad: float = float(np.pi)) -> np.ndarray:
+                  behind_psi_width_rad: float = float(np.pi), speed_margin_mps: float = 0.0) -> np.ndarray:
     states = model.random_states(n, rng)
+    if speed_margin_mps > 0:  # drawn only when asked: a config without it keeps its random stream
+        lo = np.maximum(model.state_low[[V_OWN, V_INT]] - speed_margin_mps, 0.0)
+        hi = model.state_high[[V_OWN, V_INT]] + speed_margin_mps
+        states[:, [V_OWN, V_INT]] = rng.uniform(lo, hi, size=(n, 2))
     n_near = int(round(n * near_fraction))
     states[:n_near, 0] = rng.uniform(0.0, min(near_range_m, model.config.range_max_m), n_near)
     n_seam = min(int(round(n * seam_fraction)), n_near)
@@ -263,7 +274,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         while step < config.total_steps:
             states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng,
                                    config.seam_fraction, config.seam_width_rad, config.behind_fraction,
-                                   config.behind_width_rad, config.behind_psi_width_rad)
+                                   config.behind_width_rad, config.behind_psi_width_rad, config.speed_margin_mps)
             if model.config.vertical:
                 tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
                 looked_up = [t.lookup(states, tau) for t in tables]
