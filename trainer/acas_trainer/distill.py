@@ -97,7 +97,8 @@ class DistillConfig(DictConfig):
     """Both aircraft's speeds drawn this far beyond the envelope on each side (not below 0), where
     the table answers as at its edge, as the advisor clamps a speed there: the envelope's edges
     (own 10 / intruder 20 m/s is the fastest overtake of the drone band) are then inside the
-    fit's domain, not at its boundary, where a regression errs most (0: the draws of before)."""
+    fit's domain, not at its boundary. On the default's table it did not lower the fit's error
+    there (docs/results.md, "Where the network's fit errs behind"). 0: the draws of before."""
     decision_loss_weight: float = 0.0
     """Weight of the decision term added to the value regression: in every mode, the KL
     divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
