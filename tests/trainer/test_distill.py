@@ -254,3 +254,23 @@ def test_the_speed_margin_draws_speeds_beyond_the_envelope_and_none_keeps_the_st
     assert drawn[:, V_INT].min() >= 0.0 and drawn[:, V_INT].max() > 10.0
     with pytest.raises(ValueError, match="speed_margin_mps"):
         DistillConfig(speed_margin_mps=-1.0)
+
+
+def test_the_depth_weight_fits_the_deep_values_closer(small_table, tmp_path):
+    """value_depth_weight weighs each state's errors by the depth of its table values: the
+    deepest tenth of the states (close to a threat) is fitted closer than by the plain
+    regression, with the same seed and draws."""
+    plain = QNetworkPolicy.from_file(distill(_config(small_table), tmp_path / "plain", progress=False))
+    deep = QNetworkPolicy.from_file(distill(_config(small_table, value_depth_weight=0.5), tmp_path / "deep",
+                                            progress=False))
+    table = ScoreTablePolicy.from_file(small_table)
+    states = EncounterModel().random_states(20000, np.random.default_rng(3))
+    target = table.values(states)
+    deepest = target.mean(axis=1) <= np.quantile(target.mean(axis=1), 0.1)
+
+    def rmse(policy, rows):
+        return float(np.sqrt(((policy.values(states[rows]) - target[rows]) ** 2).mean()))
+
+    assert rmse(deep, deepest) < rmse(plain, deepest)
+    with pytest.raises(ValueError, match="value_depth_weight"):
+        DistillConfig(value_depth_weight=-0.1)

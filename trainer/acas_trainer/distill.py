@@ -99,6 +99,11 @@ class DistillConfig(DictConfig):
     (own 10 / intruder 20 m/s is the fastest overtake of the drone band) are then inside the
     fit's domain, not at its boundary. On the default's table it did not lower the fit's error
     there (docs/results.md, "Where the network's fit errs behind"). 0: the draws of before."""
+    value_depth_weight: float = 0.0
+    """Weighted value regression: each state's squared errors weighted by 1 + value_depth_weight
+    x |the mean of its table values| (Q units), so the deep values close to a slow threat (a
+    slow overtake's, -20 to -26) weigh more than the shallow ones far away (0: every state
+    alike, the plain regression of before)."""
     decision_loss_weight: float = 0.0
     """Weight of the decision term added to the value regression: in every mode, the KL
     divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
@@ -123,6 +128,8 @@ class DistillConfig(DictConfig):
             problems.append("seam_width_rad, behind_width_rad and behind_psi_width_rad must be in (0, pi]")
         if not self.speed_margin_mps >= 0:
             problems.append(f"speed_margin_mps must be >= 0 (got {self.speed_margin_mps})")
+        if not self.value_depth_weight >= 0:
+            problems.append(f"value_depth_weight must be >= 0 (got {self.value_depth_weight})")
         if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
             problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
@@ -288,7 +295,11 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             for group in optimizer.param_groups:
                 group["lr"] = lr
             outputs = network(torch.from_numpy(states.astype(np.float32)))
-            mse = F.mse_loss(outputs, target)
+            if config.value_depth_weight > 0:
+                depth = 1.0 + config.value_depth_weight * target.mean(dim=1, keepdim=True).abs()
+                mse = (depth * (outputs - target) ** 2).sum() / (depth.sum() * target.shape[1])
+            else:  # the plain regression, its sums exactly those of before
+                mse = F.mse_loss(outputs, target)
             if config.decision_loss_weight > 0:  # each kind's decisions (one kind: the sums of before)
                 kl = sum(decision.loss(decision.q(outputs[:, k * k_out:(k + 1) * k_out]),
                                        decision.q(target[:, k * k_out:(k + 1) * k_out])) for k in range(n_kinds))
