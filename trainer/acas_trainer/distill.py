@@ -102,8 +102,9 @@ class DistillConfig(DictConfig):
     value_depth_weight: float = 0.0
     """Weighted value regression: each state's squared errors weighted by 1 + value_depth_weight
     x |the mean of its table values| (Q units), so the deep values close to a slow threat (a
-    slow overtake's, -20 to -26) weigh more than the shallow ones far away (0: every state
-    alike, the plain regression of before)."""
+    slow overtake's, -20 to -26) weigh more than the shallow ones far away. On the default's
+    table 0.1 did not lower the fit's error behind (docs/results.md, "Where the network's fit
+    errs behind"). 0: every state alike, the plain regression of before."""
     decision_loss_weight: float = 0.0
     """Weight of the decision term added to the value regression: in every mode, the KL
     divergence of the network's advisory distribution softmax(Q / decision_temperature_q) from
