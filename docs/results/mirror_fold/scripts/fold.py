@@ -14,7 +14,8 @@ distill: `acas-distill` with its draws folded (the same config, recipe and seed)
 eval: the folded network (flown folded) beside other policies as acas-eval flies them, on the
   co-altitude sets with the intruder's track seen 3 periods before.
   .venv/bin/python docs/results/mirror_fold/scripts/fold.py eval N SEED OUT.json FOLDED [POLICY ...]
-behind: noise-free closest approach from directly behind (own / intruder m/s: 10/20, 12/20, 15/30).
+behind: noise-free closest approach from directly behind, as docs/results/envelope/scripts/noise_free_behind.py
+  flies it (own / intruder m/s: 10/20, 12/20, 15/30, 15/60).
   .venv/bin/python docs/results/mirror_fold/scripts/fold.py behind FOLDED [POLICY ...]
 """
 import json
@@ -93,21 +94,12 @@ def run_eval(n: int, seed: int, out: str, folded: str, others: list[str]) -> Non
 
 
 def run_behind(folded: str, others: list[str]) -> None:
-    from acas_dqn_ros.core.model import EncounterModel
-    from acas_dqn_ros.core.rollouts import simulate
+    sys.path.insert(0, str(Path(__file__).parents[2] / "envelope" / "scripts"))
     from acas_trainer.evaluate_cli import load_advisor
-    advisors = [load_advisor(Path(p)) for p in others] + [folded_advisor(folded)]
-    for advisor in advisors:
-        model = EncounterModel(advisor.model_config)
-        row = []
-        for v_own, v_int in ((10, 20), (12, 20), (15, 30)):
-            # 80 s of closure directly behind on the same track (at most the range), noise-free,
-            # as docs/results/envelope/scripts/noise_free_behind.py flies it
-            start_m = min(80.0 * (v_int - v_own), advisor.range_max_m - 1.0)
-            r = simulate(advisor, model, np.array([[start_m, np.pi, 0.0, v_own, v_int]]), np.zeros((3, 1, 60)),
-                         record=True)
-            row.append(f"{v_own}/{v_int} m/s from {start_m:.0f} m: {r.min_separation_m[0]:.0f} m")
-        print(f"{advisor.name}: " + "; ".join(row))
+    from noise_free_behind import fly_behind
+    for advisor in [load_advisor(Path(p)) for p in others] + [folded_advisor(folded)]:
+        print(f"== {advisor.name}")
+        fly_behind(advisor)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ Run: .venv/bin/python docs/results/nmac_event/scripts/hold_mc.py POLICY R,THETA,
 [--periods K] [--draws N]
 """
 import argparse
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,8 @@ GAMMA = 0.97
 def returns(advisor, model, state, mode, first, n, rng):
     """Mean of each term of the discounted return, P(NMAC), mean closest approach, E[periods < NMAC]."""
     c = model.config
+    # the reward's own terms: the wide penalty is the model's with the pointed NMAC term off
+    wide_only = EncounterModel(dataclasses.replace(c, nmac_penalty=0.0))
     s, m = np.tile(state, (n, 1)), np.full(n, mode)
     alive, disc = np.ones(n, bool), 1.0
     terms = dict.fromkeys(("wide", "nmac_term", "action", "coherence"), 0.0)
@@ -37,8 +40,8 @@ def returns(advisor, model, state, mode, first, n, rng):
         bank = model.sample_intruder_bank(rng, (n,)) if c.intruder_turns else 0.0
         s_next, _, r_sep, terminal = model.transition(s, a, z[0], z[1], z[2], bank)
         w = disc * alive
-        wide = -c.separation_weight / (1 + np.exp(np.clip((r_sep - c.r_min_m) / c.smoothing_c_m, -500, 500)))
-        pointed = -c.nmac_penalty / (1 + np.exp(np.clip((r_sep - c.nmac_m) / c.nmac_smoothing_m, -500, 500)))
+        wide = wide_only.separation_reward(r_sep)
+        pointed = model.separation_reward(r_sep) - wide
         terms["wide"] += np.mean(w * wide)
         terms["nmac_term"] += np.mean(w * pointed)
         terms["action"] += np.mean(w * model.action_reward(a))
