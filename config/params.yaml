@@ -23,6 +23,7 @@
     initial_mode: COC/none    # mode assumed in force at start (a restart mid-encounter can state another)
     fusion_mode: max_sum      # max_sum or max_min
     # coc_margin: online cost favouring COC; default by policy kind (coherent 0.0, memoryless 0.08)
+    # reversal_margin: online cost against a reversal; default the one the weights file records (the shipped network: 0.25)
     advisory_period_s: 0.0    # 0: the policy's dt (5 s)
     max_state_age_s: 1.0      # oldest ownship state a cycle uses; intruder states up to this old are "used"
     coast_limit_s: 10.0       # intruder states up to this old are dead-reckoned ("coasting"); older: not used

@@ -1,4 +1,5 @@
-# coherent: the shipped default network. The coherent score table (config/table/coherent.yaml,
+# coherent: the shipped default network until 2026-12-22 (now config/distill/coherent_kinds.yaml:
+# one network of the intruder's two kinds). The coherent score table (config/table/coherent.yaml,
 # solved by acas-solve-table) compressed into a small ReLU network by regression of its values
 # (one per next mode) on states drawn afresh every step, as the ACAS Xu networks were made.
 table: acas_dqn_ros/acas_dqn_ros/weights/score_table_coherent.npz

@@ -1,4 +1,6 @@
-# coherent_kinds: one network of the intruder's two kinds, distilled from the kind solve of
+# coherent_kinds: the shipped default network (acas_dqn_coherent.pt since 2026-12-22;
+# docs/results.md, "The network of both kinds as the default"; config/distill/coherent.yaml made
+# the one before). One network of the intruder's two kinds, distilled from the kind solve of
 # config/table/coherent.yaml (acas-solve-table with straight_intruder_share 0.3 writes
 # kind_straight/ and kind_turning/ beside its mixed table; ./setup.sh makes it in
 # runs/table_coherent). The network's outputs are both kinds' values, mixed per intruder by the
@@ -27,3 +29,8 @@ seam_fraction: 0.0
 decision_loss_weight: 1.0
 decision_temperature_q: 0.03
 torch_threads: 1
+# The decision rule's online reversal margin chosen with this network on the tuning sets (seed
+# 999): recorded in its weights file, the margin every tool flies it with unless told otherwise.
+# It takes the reversals against straight drones from 0.011 to 0.006 with no NMAC measurably
+# added; the fit does not read it.
+reversal_margin: 0.25

@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, STRAIGHT
 from acas_dqn_ros.core.advisor import (
-    DEFAULT_REVERSAL_MARGIN,
     INITIAL_MODE,
     MODE_ADVISORY,
     MODE_NAMES,
@@ -18,6 +17,7 @@ from acas_dqn_ros.core.advisor import (
     mode_by_name,
     mode_of,
     online_costs,
+    policy_reversal_margin,
     output_space,
 )
 from acas_dqn_ros.core.config import EncounterModelConfig
@@ -164,6 +164,8 @@ def test_the_small_batch_forward_pass_is_the_networks(variant):
             from acas_dqn_ros.core.vertical import policy_tau_s
             full[:, 5] = policy_tau_s(tau, policy.model_config.tau_max_s)
         torch_values = policy.network(torch.as_tensor(full[:, :policy.network.input_dim])).numpy().astype(np.float64)
+    if policy.network.n_kinds == 2:  # a network of both intruder kinds: its values at the prior's mixture
+        torch_values = policy._mix(torch_values, None)
     assert np.allclose(small, torch_values, rtol=1e-5, atol=1e-5)
     big = policy.values(np.repeat(states, 2, axis=0), None if tau is None else np.repeat(tau, 2))[::2]  # torch path
     assert (np.argmax(big, axis=1) == np.argmax(small, axis=1)).mean() > 0.999
@@ -239,7 +241,7 @@ def test_a_banded_policys_reversal_margin_is_its_main_bands():
     main = load_policy_file(default_policy_path("dqn", "coherent"))
     bands = [load_policy_file(p, "table") for p in envelope_band_paths("coherent")]
     policy = BandedPolicy([main] + bands)
-    assert Advisor(policy).reversal_margin == DEFAULT_REVERSAL_MARGIN == 0.0
+    assert Advisor(policy).reversal_margin == policy_reversal_margin(main)
     advisor = Advisor(policy, 0.0, reversal_margin=1.0)
     mode = MODE_NAMES.index("LEFT_10")
     drone = [1500.0, 0.3, 3.0, 15.0, 15.0]

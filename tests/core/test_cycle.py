@@ -448,8 +448,12 @@ def test_a_belief_takes_a_feed_faster_than_the_period_as_one_change_per_period(k
     assert expected[0] < 0.1
 
 
-def test_a_policy_without_kinds_reports_no_belief(advisor):
-    cy = make_cycle(advisor)
+def test_a_policy_without_kinds_reports_no_belief():
+    from acas_dqn_ros.core.policy import _weights_dir
+
+    one_kind = QNetworkPolicy.from_file(_weights_dir() / "acas_dqn_coherent_qlearning.pt")
+    assert one_kind.kind_belief is None
+    cy = make_cycle(Advisor(one_kind))
     cy.offer_ownship(own(10.0), 10.0)
     cy.offer_intruder(intruder(10.0), 10.0)
     result = cy.step(10.0)

@@ -196,7 +196,8 @@ def IS_ALERT_ANY(actions):
 
 def test_an_equipped_intruder_decides_from_its_own_view():
     """Each aircraft of an equipped pair advises on its own relative state: the intruder's
-    advisories are the advisor's on the mirrored states, modes carried separately."""
+    advisories are the advisor's on the mirrored states, modes carried separately, and (a
+    policy over the other aircraft's kind) its belief read from the ownship's heading changes."""
     from acas_dqn_ros.core.advisor import INITIAL_MODE
     from acas_dqn_ros.core.rollouts import intruder_view, simulate_world
     model = EncounterModel()
@@ -207,9 +208,16 @@ def test_an_equipped_intruder_decides_from_its_own_view():
     np.testing.assert_allclose(intruder_view(view)[..., [0, 3, 4]], pair.states[..., [0, 3, 4]])
     np.testing.assert_allclose(np.cos(intruder_view(view)[..., 1:3] - pair.states[..., 1:3]), 1.0, atol=1e-12)
     modes = np.full(300, INITIAL_MODE)
+    step = np.diff(pair.own_xy_m, axis=0)  # (T, N, 2): the ownship flies straight through each period
+    own_heading = np.arctan2(step[..., 1], step[..., 0])
+    own_speed = np.hypot(step[..., 0], step[..., 1]) / model.config.dt_s
+    belief = advisor.kind_belief.initial(300) if advisor.kind_belief is not None else None
     for t in range(pair.actions.shape[0]):
-        a, modes, _ = advisor.decide(view[t], modes)
+        a, modes, _ = advisor.decide(view[t], modes, kind_share=belief)
         np.testing.assert_array_equal(pair.intruder_actions[t], a)
+        if belief is not None and t + 1 < pair.actions.shape[0]:
+            turn = np.angle(np.exp(1j * (own_heading[t + 1] - own_heading[t])))
+            belief = advisor.kind_belief.update(belief, turn, own_speed[t])
     assert (pair.intruder_actions != COC).any()
     # the intruder, turning under its advisories, ends elsewhere than the unequipped one
     alone = simulate_world(advisor, model, enc.initial_states, enc.noise, enc.intruder_normals, record=True)

@@ -196,7 +196,10 @@ def test_the_belief_of_a_network_of_kinds_is_changed_in_place_bands_included(tmp
     assert banded.bands[[b.name for b in banded.bands].index("kinds")].kind_belief is banded.kind_belief
     # the new switch bounds the belief: a long straight track stays at 1 - 0.2
     assert advisor.kind_belief.after_periods(np.zeros((1, 20)), np.array([15.0]))[0] == pytest.approx(0.8)
+    from acas_dqn_ros.core.policy import _weights_dir
+
+    one_kind = QNetworkPolicy.from_file(_weights_dir() / "acas_dqn_coherent_qlearning.pt")
     with pytest.raises(ValueError, match="not a policy over the intruder's kind"):
-        with_kind_belief(shipped, switch_prob=0.2)
+        with_kind_belief(one_kind, switch_prob=0.2)
     with pytest.raises(ValueError, match="switch_prob"):
         with_kind_belief(banded, switch_prob=0.7)

@@ -193,12 +193,16 @@ def test_shipped_onnx_advisory_is_what_the_node_issues(variant):
         feed["state"] = np.column_stack([states, h, vz[0], vz[1]]).astype(np.float32)
         tau = advisor.tau_s(h, vz[0], vz[1])
         assert np.isinf(tau).mean() > 0.2 and (tau[100:200] == 0).all()
+    share = None
+    if policy.kind_belief is not None:  # a network of both intruder kinds: each state's belief is an input
+        share = rng.uniform(0.05, 0.95, len(states))
+        feed["straight_belief"] = share.astype(np.float32)
     if variant == "coherent":
         prev, sense = rng.integers(0, 6, len(states)), rng.integers(-1, 2, len(states))
         feed.update(prev_advisory=prev, last_sense=sense)
         modes = mode_of(prev, sense)
     _, advisory = sess.run(["q_values", "advisory"], feed)
-    codes = advisor.decide(states, modes, tau)[0]
+    codes = advisor.decide(states, modes, tau, kind_share=share)[0]
     assert (advisory == codes).mean() > 0.999
     assert (advisory[:100] == COC).all()
     if tau is not None:

@@ -423,22 +423,24 @@ def test_a_refused_parameter_set_changes_nothing(rclpy_context):
 
 
 def test_the_reversal_margin_is_a_runtime_parameter(rclpy_context):
-    """reversal_margin: an online cost against a reversal (default none); a set changes the
-    decision rule and keeps the other margin; a memoryless policy refuses any but 0."""
-    from acas_dqn_ros.core.advisor import DEFAULT_REVERSAL_MARGIN
+    """reversal_margin: an online cost against a reversal (default: the one the shipped
+    network's weights file records); a set changes the decision rule and keeps the other
+    margin; a memoryless policy refuses any but 0."""
+    from acas_dqn_ros.core.policy import default_policy_path, load_policy_file
     from acas_dqn_ros.nodes.advisory_node import AdvisoryNode
     from rclpy.parameter import Parameter
 
+    recorded = load_policy_file(default_policy_path("dqn", "coherent")).default_reversal_margin
+    assert recorded is not None and recorded > 0
     threads = torch.get_num_threads()
     node = AdvisoryNode(context=rclpy_context, parameter_overrides=[Parameter("use_sim_time", value=False)])
     try:
-        assert node.get_parameter("reversal_margin").value == DEFAULT_REVERSAL_MARGIN == 0.0 \
-            == node.cycle.advisor.reversal_margin
-        assert node.set_parameters_atomically([Parameter("reversal_margin", value=0.25)]).successful
+        assert node.get_parameter("reversal_margin").value == recorded == node.cycle.advisor.reversal_margin
+        assert node.set_parameters_atomically([Parameter("reversal_margin", value=1.5)]).successful
         assert node.set_parameters_atomically([Parameter("coc_margin", value=0.1)]).successful
-        assert node.cycle.advisor.reversal_margin == 0.25 and node.cycle.advisor.coc_margin == 0.1
+        assert node.cycle.advisor.reversal_margin == 1.5 and node.cycle.advisor.coc_margin == 0.1
         refused = node.set_parameters_atomically([Parameter("reversal_margin", value=-1.0)])
-        assert not refused.successful and node.cycle.advisor.reversal_margin == 0.25
+        assert not refused.successful and node.cycle.advisor.reversal_margin == 1.5
     finally:
         node.destroy_node()
     node = AdvisoryNode(context=rclpy_context, parameter_overrides=[

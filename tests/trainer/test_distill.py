@@ -274,3 +274,24 @@ def test_the_depth_weight_fits_the_deep_values_closer(small_table, tmp_path):
     assert rmse(deep, deepest) < rmse(plain, deepest)
     with pytest.raises(ValueError, match="value_depth_weight"):
         DistillConfig(value_depth_weight=-0.1)
+
+
+def test_the_weights_file_records_the_configs_reversal_margin_and_the_fit_ignores_it(small_table, tmp_path):
+    # the margin is the decision rule's, chosen with the network: recorded, flown by default,
+    # and the tensors are those of a run without it
+    plain = distill(_config(small_table, total_steps=40), tmp_path / "plain", progress=False)
+    with_margin = distill(_config(small_table, total_steps=40, reversal_margin=0.25), tmp_path / "m", progress=False)
+    a, b = (torch.load(w, map_location="cpu", weights_only=True) for w in (plain, with_margin))
+    assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
+    assert (a["decision_rule"], b["decision_rule"]) == ({"reversal_margin": 0.0}, {"reversal_margin": 0.25})
+    assert Advisor(QNetworkPolicy.from_file(with_margin)).reversal_margin == 0.25
+    with pytest.raises(ValueError, match="reversal_margin"):
+        DistillConfig(table=str(small_table), reversal_margin=-1.0)
+
+
+def test_a_memoryless_tables_network_refuses_a_reversal_margin(tmp_path):
+    out = tmp_path / "table"
+    solve(SolveConfig(grid=TableGridConfig(n_xy=9, n_psi=7, n_v_own=2, n_v_int=2), policy_kind="memoryless"), out,
+          progress=False)
+    with pytest.raises(ValueError, match="no advisory mode"):
+        distill(_config(out / "table.npz", total_steps=5, reversal_margin=0.5), tmp_path / "d", progress=False)

@@ -9,8 +9,8 @@ import pytest
 import torch
 
 from acas_dqn_ros.core.policy import default_policy_path
-from acas_dqn_ros.core.table import load_table
-from acas_trainer.distill import DistillConfig, distill, table_codes_sha256
+from acas_trainer.distill import DistillConfig, distill, load_tables, table_codes_sha256
+from acas_trainer.make_default import DEFAULT_DISTILL_CONFIG
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -32,8 +32,14 @@ def test_the_first_steps_of_the_shipped_default_remake_bit_for_bit(shipped_defau
     training = shipped_default["training"]
     config = DistillConfig(**shipped_default["train_config"]["distill"])
     table_path = REPO / config.table
-    assert table_path.is_file(), f"{table_path} missing: ./setup.sh solves it"
-    assert table_codes_sha256(load_table(table_path)) == training["table_codes_sha256"], \
+    assert table_path.exists(), f"{table_path} missing: ./setup.sh solves it"
+    tables, _ = load_tables(table_path)
+    recorded_kinds = shipped_default.get("kinds", {}).get("tables_codes_sha256")
+    if recorded_kinds is not None:  # a network of both kinds: the kind solve's two tables
+        assert [table_codes_sha256(t) for t in tables] == recorded_kinds, \
+            "the kinds' tables that `acas-solve-table --config config/table/coherent.yaml` makes are not the " \
+            "ones the shipped default was distilled from"
+    assert table_codes_sha256(tables[-1]) == training["table_codes_sha256"], \
         "the score table that `acas-solve-table --config config/table/coherent.yaml` makes is not the one " \
         "the shipped default was distilled from"
     config.table = str(table_path)
@@ -48,12 +54,14 @@ def test_the_first_steps_of_the_shipped_default_remake_bit_for_bit(shipped_defau
 
 
 def test_the_documented_config_is_the_one_the_shipped_default_records(shipped_default):
-    # `acas-distill --config config/distill/coherent.yaml` must be the run that made it
+    # `acas-distill --config config/distill/coherent_kinds.yaml` (acas-make-default's) must be the run that made it
     import yaml
 
-    documented = yaml.safe_load((REPO / "config" / "distill" / "coherent.yaml").read_text())
+    documented = yaml.safe_load((REPO / DEFAULT_DISTILL_CONFIG).read_text())
     recorded = shipped_default["train_config"]["distill"]
     assert {key: recorded[key] for key in documented} == documented
+    # and the decision rule it records is the config's
+    assert shipped_default["decision_rule"]["reversal_margin"] == documented.get("reversal_margin", 0.0)
 
 
 # The Q-learning networks: `acas-train --config config/train/<preset>.yaml` re-makes each bit for bit.

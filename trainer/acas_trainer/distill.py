@@ -113,6 +113,12 @@ class DistillConfig(DictConfig):
     fit errs most where the choice is close. 0: the value regression alone."""
     decision_temperature_q: float = 0.1
     """Temperature of the decision term (Q units): differences of Q well under it count as ties."""
+    reversal_margin: float = 0.0
+    """The decision rule's online cost against a reversal (Q units) chosen with this network on
+    the tuning sets: recorded in its weights file (decision_rule), it is the margin the advisory
+    node, acas-eval, acas-verify and the ONNX export fly the network with unless told otherwise.
+    Not part of the fit: the network's tensors are the same for any value. 0: the policy's own
+    costs alone."""
 
     def __post_init__(self) -> None:
         self.hidden_sizes = [int(h) for h in self.hidden_sizes]
@@ -133,6 +139,8 @@ class DistillConfig(DictConfig):
             problems.append(f"value_depth_weight must be >= 0 (got {self.value_depth_weight})")
         if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
             problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
+        if not 0.0 <= self.reversal_margin <= 10.0:
+            problems.append(f"reversal_margin must be in [0, 10] (got {self.reversal_margin})")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
             problems.append("learning rates must be positive")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
@@ -244,6 +252,9 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     tables, kind_prior = load_tables(config.table)
     table = tables[-1]  # a kind solve's model is the turning kind's (its straight kind's intruder never banks)
     space = table.output_space
+    if config.reversal_margin and space.kind != "coherent":
+        raise ValueError(f"reversal_margin {config.reversal_margin:g}: a {space.kind} table's network has no "
+                         "advisory mode to reverse against; only 0")
     model = EncounterModel(table.model_config)
     rng = seed_everything(config.seed)
     periodic = [STATE_NAMES.index(n) for n in PERIODIC_INPUT_NAMES] if config.periodic_angles else []
@@ -344,6 +355,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
         "names": ["straight", "turning"], "tables_codes_sha256": [table_codes_sha256(t) for t in tables]}}
     weights = save_weights(
         out_dir / "weights.pt", network, table.model_config, outputs=space.metadata(), **kinds,
+        decision_rule={"reversal_margin": float(config.reversal_margin)},
         train_config={"distill": config.to_dict()}, seed=config.seed, code_version=code_version(),
         training={"method": "distillation", "table": str(config.table),
                   "table_solve_config": table.metadata.get("solve_config"), "steps": step,

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, DEFAULT_REVERSAL_MARGIN, Advisor
+from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, Advisor, policy_reversal_margin
 from acas_dqn_ros.core.weights_file import WeightsFileError
 from acas_dqn_ros.core.encounter_sets import (DEFAULT_INTRUDER_CLASS, DEFAULT_MIN_CLOSING_MPS, DEFAULT_POST_CPA_S,
                                               INTRUDER_CLASSES, default_sets)
@@ -22,7 +22,8 @@ def load_advisor(path: Path, coc_margin: float | None = None, reversal_margin: f
     """A DQN weights file (.pt) or a score table (.npz) with the decision rule, or several
     joined by + (a BandedPolicy: each answers the intruders of its speed band); a margin None
     is the advisory node's default for the policy's kind. Named after its run folder or file,
-    plus each margin that is not the default."""
+    plus each margin that is not its default (the node's for its kind; the reversal margin its weights
+    file records)."""
     parts = [Path(p) for p in str(path).split("+")]
     if len(parts) > 1:
         policy = with_bands(load_policy_file(parts[0], name=_policy_name(parts[0])), parts[1:],
@@ -35,7 +36,7 @@ def load_advisor(path: Path, coc_margin: float | None = None, reversal_margin: f
     advisor = Advisor(policy, coc_margin, reversal_margin=reversal_margin)
     if coc_margin is not None and coc_margin != DEFAULT_COC_MARGIN[kind]:
         advisor.name = f"{advisor.name}+coc{coc_margin:g}"
-    if reversal_margin is not None and reversal_margin != DEFAULT_REVERSAL_MARGIN:
+    if reversal_margin is not None and reversal_margin != policy_reversal_margin(policy):
         advisor.name = f"{advisor.name}+rev{reversal_margin:g}"
     return advisor
 
@@ -135,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--reversal-margin", type=float, nargs="+", default=None, metavar="Q",
                         help="evaluate each coherent policy with these online costs against a reversal (Q units on "
                              "top of the policy's own reversal cost, against the intruders of its main band; 0: the "
-                             "policy's costs alone, the advisory node's default)")
+                             "policy's costs alone); default: the margin the policy's weights file records, as the "
+                             "advisory node flies it (0 if none)")
     parser.add_argument("--kind-switch-prob", type=float, nargs="+", default=None, metavar="H",
                         help="fly each policy over the intruder's kind (a kind folder, a network of both kinds) "
                              "with its belief's switch probability per period set to each of these (the belief "

@@ -2,7 +2,8 @@
 independent steps side by side, and say whether each product is the shipped one bit for bit.
 
 The default node's policy is four products of four commands (docs/results.md):
-the coherent score table and the network distilled from it (the 10-20 m/s band), and the
+the coherent score table (a QMDP over the intruder's kind) and the network of both kinds
+distilled from its two kinds' tables (the 10-20 m/s band), and the
 slow and fast envelope band tables. Only the distillation waits for another step (the
 coherent table), so on a machine of two cores they run as two lanes: the coherent table then
 the distillation in one, the fast band (the longest) in the other, and the slow band in the
@@ -22,6 +23,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from acas_dqn_ros.core.policy import default_table_path, default_weights_path
+
+
+DEFAULT_DISTILL_CONFIG = "config/distill/coherent_kinds.yaml"
+"""The shipped network's recipe: one network of the intruder's two kinds, distilled from the
+coherent table's kind solve (the folder with kind_straight/ and kind_turning/)."""
 
 
 @dataclass
@@ -49,8 +55,8 @@ def default_steps(out: Path) -> list[Step]:
              default_table_path("coherent")),
         Step("table_coherent_fast", table + ["--config", "config/table/coherent_fast.yaml"], "table.npz",
              default_table_path("coherent_fast")),
-        Step("distill_coherent", ["acas-distill", "--no-eval", "--config",
-                                  "config/distill/coherent.yaml", "--table", str(out / "table_coherent" / "table.npz")],
+        Step("distill_coherent", ["acas-distill", "--no-eval", "--config", DEFAULT_DISTILL_CONFIG,
+                                  "--table", str(out / "table_coherent")],
              "weights.pt", default_weights_path("coherent"), after=("table_coherent",), checkpoint="checkpoint.pt"),
         Step("table_coherent_slow", table + ["--config", "config/table/coherent_slow.yaml"], "table.npz",
              default_table_path("coherent_slow")),
@@ -165,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lanes", type=int, default=2,
                         help="steps at a time, one thread each (default: %(default)s, this machine's cores)")
     args = parser.parse_args(argv)
-    if not Path("config/distill/coherent.yaml").is_file():
+    if not Path(DEFAULT_DISTILL_CONFIG).is_file():
         print("acas-make-default: error: run it at the repository root (config/ not found)", file=sys.stderr)
         return 2
     if args.lanes < 1:

@@ -233,8 +233,9 @@ def train(config: TrainConfig, out_dir: Path, resume: bool = False, progress: bo
 def export_all(weights: Path) -> tuple[Path, list[Path]]:
     """Write the ONNX and NNet exports next to a weights file: one NNet for a memoryless
     network, one per mode (`NAME.mode_<MODE>.nnet`) for a coherent one. The ONNX's
-    `advisory` output uses the advisory node's default online costs for the policy kind."""
-    from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, DEFAULT_REVERSAL_MARGIN, MODE_NAMES
+    `advisory` output uses the advisory node's default online costs for the policy: its kind's
+    COC margin and the reversal margin its weights file records."""
+    from acas_dqn_ros.core.advisor import DEFAULT_COC_MARGIN, MODE_NAMES, policy_reversal_margin
     from acas_dqn_ros.core.export import export_nnet, export_onnx
     from acas_dqn_ros.core.policy import QNetworkPolicy
 
@@ -244,7 +245,7 @@ def export_all(weights: Path) -> tuple[Path, list[Path]]:
     onnx_path = export_onnx(network, weights.with_suffix(".onnx"), {
         "dt_s": meta["dt_s"], "seed": meta.get("seed"), "code_version": meta.get("code_version", ""),
         "model_config": meta["model_config"]}, space=space, coc_margin=DEFAULT_COC_MARGIN[space.kind],
-        reversal_margin=DEFAULT_REVERSAL_MARGIN, range_max_m=model.config.range_max_m,
+        reversal_margin=policy_reversal_margin(policy), range_max_m=model.config.range_max_m,
         vertical=(model.config.vertical_threshold_m, model.config.tau_max_s) if model.config.vertical else None)
     low = np.append(model.state_low, 0.0) if model.config.vertical else model.state_low
     high = np.append(model.state_high, model.config.tau_max_s) if model.config.vertical else model.state_high

@@ -222,15 +222,24 @@ more than this many Q units. The memoryless policy needs it against nuisance ale
 on a tuning set, seed 999); the coherent policy prices alerting in its costs already."""
 
 DEFAULT_REVERSAL_MARGIN = 0.0
-"""The default online cost against a reversal: none, the policy's own costs alone. A coherent
-policy may be flown with a `reversal_margin`: a turn against the encounter's last turn sense is
-then charged that many Q units on top of the reversal cost the policy was made with (ACAS X's
-online costs). Measured on the shipped default (docs/results.md, "Reversals: an online cost
-against them"): 1.0 takes its reversals per drone conflict from 0.019 to 0.006 but lets
-through 6 % more NMACs against straight drones and 6 % more against drones that turn at random
-(paired p = 0.002 and 0.003), 26 % more against those on the sets of before: a reversal is
-also how a policy answers an intruder that turns, so the default keeps the NMACs and leaves
-the margin to the operator."""
+"""The online cost against a reversal of a policy that records none: the policy's own costs
+alone. A coherent policy may be flown with a `reversal_margin`: a turn against the encounter's
+last turn sense is then charged that many Q units on top of the reversal cost the policy was
+made with (ACAS X's online costs). A network records the margin chosen with it in its weights
+file (`decision_rule.reversal_margin`, policy_reversal_margin), and every tool flies it with
+that one unless told otherwise: the shipped network of both intruder kinds records 0.25, which
+takes its reversals per drone conflict from 0.011 to 0.006 with no NMAC measurably added
+(docs/results.md, "The network of both kinds as the default"). On the network of before, 1.0
+took them from 0.019 to 0.006 but let through 6 % more NMACs against straight and randomly
+turning drones ("Reversals: an online cost against them"): a reversal is also how a policy
+answers an intruder that turns."""
+
+
+def policy_reversal_margin(policy) -> float:
+    """The reversal margin a policy is flown with unless told otherwise: the one its weights
+    file records (a banded policy: its main band's), else DEFAULT_REVERSAL_MARGIN."""
+    recorded = getattr(policy, "default_reversal_margin", None)
+    return DEFAULT_REVERSAL_MARGIN if recorded is None else float(recorded)
 
 
 def online_costs(coc_margin: float, reversal_margin: float) -> np.ndarray:
@@ -284,7 +293,7 @@ class Advisor:
         if fusion not in FUSION_MODES:
             raise ValueError(f"unknown fusion mode {fusion!r}; expected one of {FUSION_MODES}")
         self.fusion = fusion
-        self.reversal_margin = DEFAULT_REVERSAL_MARGIN if reversal_margin is None else float(reversal_margin)
+        self.reversal_margin = policy_reversal_margin(policy) if reversal_margin is None else float(reversal_margin)
         if not self.reversal_margin >= 0:
             raise ValueError(f"reversal_margin must be >= 0 (got {reversal_margin})")
         if self.reversal_margin and self.space.kind != "coherent":

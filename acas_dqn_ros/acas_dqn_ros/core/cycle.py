@@ -253,8 +253,46 @@ class CycleCounters:
 
 
 @dataclass
+class BeliefTrack:
+    """What a track's belief over its kind reads (update_track_beliefs): its newest accepted
+    state, the belief, and the state it was last updated from (its time and heading)."""
+
+    kin: Kinematics | None = None
+    belief: float = math.nan
+    belief_t_s: float = math.nan
+    belief_heading_rad: float = math.nan
+
+
+def update_track_beliefs(belief, tracks, period_s: float) -> None:
+    """Each track's belief over its kind, from its newest accepted state (in place; the node's
+    cycle and the core's scenario runner both read tracks so): a new track gets the prior; one
+    whose newest state is at least half a period newer than the one its belief last used is
+    updated with its heading change scaled to one period (a feed that updates faster waits for
+    the period's change, one that missed updates gives its mean rate). The speed is the track's
+    as the policy reads it."""
+    due, changes, speeds = [], [], []
+    for track in tracks:
+        kin = track.kin
+        if kin is None:
+            continue
+        if track.belief != track.belief:  # NaN: first seen
+            track.belief = float(belief.config.prior_straight)
+        elif kin.t_s - track.belief_t_s >= 0.5 * period_s:
+            turn = math.remainder(kin.heading_rad - track.belief_heading_rad, math.tau)
+            due.append(track)
+            changes.append(turn * period_s / (kin.t_s - track.belief_t_s))
+            speeds.append(kin.speed_mps)
+        else:
+            continue
+        track.belief_t_s, track.belief_heading_rad = kin.t_s, kin.heading_rad
+    if due:
+        for track, value in zip(due, belief.update([t.belief for t in due], changes, speeds).tolist()):
+            track.belief = value
+
+
+@dataclass
 class _Track:
-    """What the cycle holds of one intruder track."""
+    """What the cycle holds of one intruder track (a BeliefTrack too)."""
 
     last_heard_s: float
     kin: Kinematics | None = None
@@ -446,30 +484,7 @@ class AdvisoryCycle:
 
     # ------------------------------------------------------------------ decision
     def _update_beliefs(self, belief) -> None:
-        """Each track's belief over its kind, from its newest accepted state: a new track gets
-        the prior; one whose newest state is at least half a period newer than the one its
-        belief last used is updated with its heading change scaled to one period (a feed that
-        updates faster waits for the period's change, one that missed updates gives its mean
-        rate). The speed is the track's as the policy reads it."""
-        period_s = self.model_config.dt_s
-        due, changes, speeds = [], [], []
-        for track in self.tracks.values():
-            kin = track.kin
-            if kin is None:
-                continue
-            if track.belief != track.belief:  # NaN: first seen
-                track.belief = float(belief.config.prior_straight)
-            elif kin.t_s - track.belief_t_s >= 0.5 * period_s:
-                turn = math.remainder(kin.heading_rad - track.belief_heading_rad, math.tau)
-                due.append(track)
-                changes.append(turn * period_s / (kin.t_s - track.belief_t_s))
-                speeds.append(kin.speed_mps)
-            else:
-                continue
-            track.belief_t_s, track.belief_heading_rad = kin.t_s, kin.heading_rad
-        if due:
-            for track, value in zip(due, belief.update([t.belief for t in due], changes, speeds).tolist()):
-                track.belief = value
+        update_track_beliefs(belief, self.tracks.values(), self.model_config.dt_s)
 
     def track_statuses(self, t_c: float, own: Kinematics | None) -> list[TrackStatus]:
         """The status of every track at cycle t_c (own: the ownship at t_c, None: unknown)."""

@@ -31,6 +31,25 @@ from .network import QNetwork, normalize_states
 from .vertical import policy_tau_one_s, policy_tau_s
 
 
+def recorded_reversal_margin(metadata: dict, space: OutputSpace, source: str) -> float | None:
+    """The reversal margin a weights file records with its network (decision_rule), or None;
+    WeightsFileError for one that is not a number >= 0, or not 0 for a memoryless policy."""
+    rule = metadata.get("decision_rule")
+    if rule is None:
+        return None
+    if not isinstance(rule, dict):
+        raise WeightsFileError(f"{source}: decision_rule must be a mapping (got {rule!r})")
+    if rule.get("reversal_margin") is None:
+        return None
+    margin = rule["reversal_margin"]
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0.0 <= float(margin) < float("inf"):
+        raise WeightsFileError(f"{source}: decision_rule.reversal_margin must be a number >= 0 (got {margin!r})")
+    if margin and space.kind != "coherent":
+        raise WeightsFileError(f"{source}: decision_rule.reversal_margin {margin:g} recorded for a {space.kind} "
+                               "policy, which has no advisory mode to reverse against")
+    return float(margin)
+
+
 class QNetworkPolicy:
     """A trained network used as a policy (CPU, float32, no autograd).
 
@@ -48,6 +67,9 @@ class QNetworkPolicy:
         if self.output_space.n_outputs != network.n_policy_outputs:
             raise WeightsFileError(f"{name}: network has {network.n_policy_outputs} outputs per kind, a "
                                    f"{self.output_space.kind} policy needs {self.output_space.n_outputs}")
+        self.default_reversal_margin = recorded_reversal_margin(self.metadata, self.output_space, name)
+        """The decision rule's reversal margin chosen with this network (its weights file's
+        decision_rule), or None: core.advisor.policy_reversal_margin."""
         self.kind_belief = None
         """For a network of the intruder's two kinds (straight, turning): the belief over the
         kind (core.kind_belief) whose share mixes them per intruder; else None."""
@@ -218,6 +240,8 @@ class BandedPolicy:
         self._upper_list_mps = self._upper_mps.tolist()
         self.band_range_max_m = np.array([p.model_config.range_max_m for p in bands])
         """The modelled range of each band (m): beyond it an intruder of that band is no threat."""
+        self.default_reversal_margin = getattr(main, "default_reversal_margin", None)
+        """The main band's recorded reversal margin (charged against its intruders, Advisor)."""
         self.kind_belief = getattr(main, "kind_belief", None)
         """The main band's belief over the intruder's kind (its values mix the kinds per
         intruder); the other bands answer at their own fixed share."""

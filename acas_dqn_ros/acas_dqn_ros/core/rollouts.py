@@ -123,7 +123,8 @@ class PairRollout(Rollout):
 def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.ndarray, noise: np.ndarray,
                    intruder_normals: np.ndarray, intruder_advisor: Advisor | None = None,
                    intruder_bank_deg: np.ndarray | None = None, record: bool = False,
-                   vertical: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> PairRollout:
+                   vertical: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                   initial_kind_share: np.ndarray | None = None) -> PairRollout:
     """Both aircraft in the world frame (ENU; the ownship starts at the origin heading east):
     every period each aircraft that is equipped decides from its own relative state and its
     own mode, flies straight for dt and turns at the period's end by its true bank (the
@@ -131,7 +132,10 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
     intruder_normals), and both speeds take their step. Unequipped, the intruder banks
     intruder_bank_deg (None: straight). Agrees with `simulate` when the intruder is
     unequipped (tests/core/test_evaluate.py checks it). vertical as in `simulate`; the
-    intruder's own view of it is h negated, the rates swapped."""
+    intruder's own view of it is h negated, the rates swapped. An advisor with a belief over
+    the other aircraft's kind carries it as `simulate` does (and as the node does per track):
+    the ownship's from initial_kind_share (None: its prior), updated each period from the
+    intruder's heading change; an equipped intruder's from its prior, from the ownship's."""
     c = model.config
     s0 = np.asarray(initial_states, dtype=np.float64)
     n, n_steps = len(s0), noise.shape[2]
@@ -143,6 +147,12 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
     int_speed = s0[:, 4].copy()
     modes = np.full(n, INITIAL_MODE, dtype=np.int64)
     int_modes = np.full(n, INITIAL_MODE, dtype=np.int64)
+    belief = int_belief = None
+    if advisor.kind_belief is not None:
+        belief = (advisor.kind_belief.initial(n) if initial_kind_share is None
+                  else np.array(initial_kind_share, dtype=np.float64))
+    if intruder_advisor is not None and intruder_advisor.kind_belief is not None:
+        int_belief = intruder_advisor.kind_belief.initial(n)
     sep = s0[:, RANGE].copy() if vertical is None else np.full(n, np.inf)
     los = sep.copy()
     horizontal = s0[:, RANGE].copy()
@@ -168,9 +178,10 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
             sep_t, los_t = _separations(model, states, h[:, t], h[:, t + 1])
             np.minimum(sep, sep_t, out=sep)
             np.minimum(los, los_t, out=los)
-        a, modes, _ = advisor.decide(states, modes, tau, with_q=False)
+        a, modes, _ = advisor.decide(states, modes, tau, with_q=False, kind_share=belief)
         if intruder_advisor is not None:
-            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes, tau_int, with_q=False)
+            a_int, int_modes, _ = intruder_advisor.decide(intruder_view(states), int_modes, tau_int, with_q=False,
+                                                          kind_share=int_belief)
             int_actions[t] = a_int
             int_bank = model.true_bank_deg(a_int, intruder_normals[:, t])
         else:
@@ -187,8 +198,14 @@ def simulate_world(advisor: Advisor, model: EncounterModel, initial_states: np.n
         actions[t] = a
         own = own + own_v * c.dt_s
         intr = intr + int_v * c.dt_s
-        own_heading = wrap_angle(own_heading + model.heading_change_rad(model.true_bank_deg(a, noise[0, :, t]), own_speed))
-        int_heading = wrap_angle(int_heading + model.intruder_turn_rad(int_bank, int_speed))
+        own_turn = model.heading_change_rad(model.true_bank_deg(a, noise[0, :, t]), own_speed)
+        int_turn = model.intruder_turn_rad(int_bank, int_speed)
+        if belief is not None:  # each track shows its heading change of this period
+            belief = advisor.kind_belief.update(belief, int_turn, int_speed)
+        if int_belief is not None:
+            int_belief = intruder_advisor.kind_belief.update(int_belief, own_turn, own_speed)
+        own_heading = wrap_angle(own_heading + own_turn)
+        int_heading = wrap_angle(int_heading + int_turn)
         own_speed = model.clip_own_speed(own_speed + c.speed_noise_mps * noise[1, :, t])
         int_speed = model.clip_intruder_speed(int_speed + c.speed_noise_mps * noise[2, :, t])
     return PairRollout(sep, actions, total_reward, history, mode_history, los if vertical is not None else sep,

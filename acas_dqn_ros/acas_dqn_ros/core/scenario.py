@@ -18,6 +18,7 @@ import yaml
 from .actions import COC
 from .advisor import INITIAL_MODE, Advisor
 from .config import EncounterModelConfig
+from .cycle import BeliefTrack, update_track_beliefs
 from .encounter_sets import EncounterSetConfig, make_encounter_set, world_model
 from .intruders import INTRUDER_KINDS, IntruderModel
 from .model import EncounterModel
@@ -226,6 +227,26 @@ def _result(scenario: Scenario, sep: EncounterSeparation, advisories: list[int],
                           intruder_advisories or {}, {k: float(f.nmac_range_m) for k, f in figures.items()})
 
 
+class _TrackBeliefs:
+    """Each aircraft's belief over the kind of every other one it sees, as the advisory node's
+    cycle carries it per track (core.cycle.update_track_beliefs), for a policy over the
+    intruder's kind; for any other policy, none."""
+
+    def __init__(self, advisor: Advisor | None, n_tracks: int, period_s: float):
+        self.belief = None if advisor is None else getattr(advisor, "kind_belief", None)
+        self.tracks = [BeliefTrack() for _ in range(n_tracks)]
+        self.period_s = period_s
+
+    def read(self, states: list[Kinematics]) -> np.ndarray | None:
+        """The beliefs after reading each track's state at this period's start (None: no belief)."""
+        if self.belief is None:
+            return None
+        for track, state in zip(self.tracks, states):
+            track.kin = state
+        update_track_beliefs(self.belief, self.tracks, self.period_s)
+        return np.array([t.belief for t in self.tracks])
+
+
 def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | None = None,
                  fusion: str | None = None, start_time_s: float = 0.0, initial_mode: int = INITIAL_MODE) -> ScenarioResult:
     """Fly a scenario closed loop in the world frame; advisor None is unequipped (COC).
@@ -233,7 +254,8 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     Advisory k is chosen from the state at the start of period k and held for the period,
     as the ROS graph does; noise comes from the scenario seed's per-aircraft streams.
     start_time_s is a period boundary (the clock the ROS graph's periods follow). The
-    separation is measured by core.world.EncounterSeparation, as the encounter monitor's.
+    separation is measured by core.world.EncounterSeparation, as the encounter monitor's. A
+    policy over the intruder's kind carries a belief per track as the node's cycle does.
     """
     model = scenario.world_model(model)
     c = model.config
@@ -247,12 +269,14 @@ def fly_scenario(scenario: Scenario, model: EncounterModel, advisor: Advisor | N
     advisories = []
     modes = []
     mode = int(initial_mode)
+    beliefs = _TrackBeliefs(advisor, len(intruders), c.dt_s)
     for _ in range(PeriodClock(c.dt_s).n_periods(scenario.duration_s)):
         code = COC
         if advisor is not None:
             states = np.stack([relative_to(own.state, i.state) for i in intruders])
             tau = advisor.tau_s(*vertical_at(own.state, [i.state for i in intruders], own.state.t_s))
-            code, mode, _ = advisor.decide_fused(states, mode, fusion, tau)
+            code, mode, _ = advisor.decide_fused(states, mode, fusion, tau,
+                                                 kind_share=beliefs.read([i.state for i in intruders]))
         modes.append(mode)
         own.begin_period(code)
         sep.offer_ownship(own.state)
@@ -274,6 +298,7 @@ def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | 
                                    spec.vertical_plan()) for i, spec in enumerate(scenario.intruders)]
     ids = scenario.aircraft_ids
     modes = [INITIAL_MODE] * len(pilots)
+    beliefs = [_TrackBeliefs(advisor, len(pilots) - 1, c.dt_s) for _ in pilots]
     advisories: dict[str, list[int]] = {i: [] for i in ids}
     own_modes = []
     for _ in range(PeriodClock(c.dt_s).n_periods(scenario.duration_s)):
@@ -284,7 +309,8 @@ def _fly_equipped(scenario: Scenario, model: EncounterModel, advisor: Advisor | 
                 rest = [p.state for j, p in enumerate(pilots) if j != k]
                 others = np.stack([relative_to(pilot.state, r) for r in rest])
                 tau = advisor.tau_s(*vertical_at(pilot.state, rest, pilot.state.t_s))
-                code, modes[k], _ = advisor.decide_fused(others, modes[k], fusion, tau)
+                code, modes[k], _ = advisor.decide_fused(others, modes[k], fusion, tau,
+                                                         kind_share=beliefs[k].read(rest))
             codes.append(code)
         own_modes.append(modes[0])
         for pilot, code, aircraft_id in zip(pilots, codes, ids):

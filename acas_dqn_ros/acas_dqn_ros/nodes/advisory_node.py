@@ -17,7 +17,7 @@ from acas_msgs_py.msg import Advisory, AircraftState, AircraftStateArray
 from .. import topics
 from ..common import StartupError, now_s, run_node
 from ..core.actions import ACTION_NAMES, advisory_label
-from ..core.advisor import MODE_NAMES, Advisor
+from ..core.advisor import MODE_NAMES, Advisor, policy_reversal_margin
 from ..core.cycle import AdvisoryCycle, CycleResult
 from ..core.policy import default_policy_path, envelope_band_paths, load_policy_file, with_bands
 from ..core.timing import PeriodClock
@@ -87,7 +87,7 @@ class AdvisoryAdapter:
             policy = with_bands(policy, bands)
             kind = policy.output_space.kind
             advisor = Advisor(policy, declare_coc_margin(self, kind), p.fusion,
-                              reversal_margin=declare_reversal_margin(self))
+                              reversal_margin=declare_reversal_margin(self, policy_reversal_margin(policy)))
         except (WeightsFileError, OSError, ValueError, KeyError) as exc:
             raise StartupError(f"advisory_node: cannot use envelope_bands {', '.join(bands)}: {exc}") from exc
         dt_s = policy.model_config.dt_s

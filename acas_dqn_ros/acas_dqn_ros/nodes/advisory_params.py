@@ -110,15 +110,17 @@ def declare_coc_margin(node, kind: str) -> float:
         raise StartupError(f"advisory_node: {exc}") from exc
 
 
-def declare_reversal_margin(node) -> float:
-    """reversal_margin (a memoryless policy takes only 0: its contract has no mode; the
-    Advisor refuses any other)."""
+def declare_reversal_margin(node, default: float = DEFAULT_REVERSAL_MARGIN) -> float:
+    """reversal_margin, whose default is the policy's (declared once the policy is loaded: the
+    margin its weights file records, core.advisor.policy_reversal_margin; a memoryless policy
+    takes only 0: its contract has no mode, and the Advisor refuses any other)."""
     if node.has_parameter("reversal_margin"):
         return float(node.get_parameter("reversal_margin").value)
     try:
-        return declare(node, "reversal_margin", DEFAULT_REVERSAL_MARGIN, "online cost against a reversal: a turn "
+        return declare(node, "reversal_margin", float(default), "online cost against a reversal: a turn "
                        "against the encounter's last turn sense is charged this much Q on top of the policy's own "
                        "reversal cost, against the intruders the main policy answers (0: the policy's costs alone; "
+                       f"default: the margin the policy's weights file records, here {float(default):g}; "
                        "a memoryless policy: 0 only)", min_value=0.0, max_value=10.0)
     except ValueError as exc:
         raise StartupError(f"advisory_node: {exc}") from exc
