@@ -467,7 +467,8 @@ def test_health_on_diagnostics(test_node, start_node):
     values = {kv.key: kv.value for kv in ok.values}
     assert values["policy"] == "dqn:acas_dqn_coherent.pt" + SHIPPED_BANDS and values["policy_kind"] == "coherent"
     assert values["envelope.own_speed_mps"] == "6..32" and values["envelope.intruder_speed_mps"] == "0..82"
-    assert values["coc_margin"] == "0" and values["reversal_margin"] == "0"
+    recorded = load_policy_file(default_weights_path("coherent")).default_reversal_margin
+    assert values["coc_margin"] == "0" and values["reversal_margin"] == f"{recorded:g}" != "0"
     assert float(values["cycle_rate_hz_wall"]) > 0 and int(values["valid_cycles"]) > 0
     assert "input_age_s.ownship" in values and "input_age_s.intruder_1" in values
     rig.feed_ownship = False  # stale ownship: the node reports WARN with the reason

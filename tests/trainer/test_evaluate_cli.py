@@ -62,28 +62,44 @@ def test_the_ownship_speeds_are_a_flag_the_report_records(tmp_path):
 
 
 def test_the_reversal_margin_is_a_flag_each_policy_flies_with(tmp_path):
-    """--reversal-margin flies each coherent policy with each margin on the same encounters;
-    the default is the node's (0: none), a memoryless policy keeps 0, and a margin that
-    charges reversals more never reverses more."""
+    """--reversal-margin flies each coherent policy with each margin on the same encounters; a
+    policy is named by the margins that are not its own (the one its weights file records, as
+    the node flies it), a memoryless policy keeps 0, and a margin that charges reversals more
+    never reverses more."""
+    from acas_dqn_ros.core.policy import QNetworkPolicy
+
+    recorded = QNetworkPolicy.from_file(default_weights_path("coherent")).default_reversal_margin
+    assert recorded is not None and 0 < recorded < 1
     out = tmp_path / "margins.json"
     proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
                            str(default_weights_path("paper")), "--encounters", "3000", "--flat", "--intruders",
-                           "straight", "--reversal-margin", "0", "1", "--json", str(out)],
+                           "straight", "--reversal-margin", "0", str(recorded), "1", "--json", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     policies = json.loads(out.read_text())["policies"]
-    assert set(policies) == {"COC", "acas_dqn_coherent", "acas_dqn_coherent+rev1", "acas_dqn_paper"}
-    assert policies["acas_dqn_coherent"]["conflict"]["reversal_margin"] == 0.0
+    assert set(policies) == {"COC", "acas_dqn_coherent+rev0", "acas_dqn_coherent", "acas_dqn_coherent+rev1",
+                             "acas_dqn_paper"}
+    assert policies["acas_dqn_coherent+rev0"]["conflict"]["reversal_margin"] == 0.0
+    assert policies["acas_dqn_coherent"]["conflict"]["reversal_margin"] == recorded
     assert policies["acas_dqn_coherent+rev1"]["conflict"]["reversal_margin"] == 1.0
     assert policies["acas_dqn_paper"]["conflict"]["reversal_margin"] == 0.0
-    assert (policies["acas_dqn_coherent+rev1"]["conflict"]["reversal_rate"]
-            <= policies["acas_dqn_coherent"]["conflict"]["reversal_rate"])
+    rates = [policies[name]["conflict"]["reversal_rate"]
+             for name in ("acas_dqn_coherent+rev0", "acas_dqn_coherent", "acas_dqn_coherent+rev1")]
+    assert rates == sorted(rates, reverse=True)
+    # without the flag, each policy flies its own margin
+    plain = tmp_path / "plain.json"
+    proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(default_weights_path("coherent")),
+                           "--encounters", "3000", "--flat", "--intruders", "straight", "--json", str(plain)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads(plain.read_text())["policies"]["acas_dqn_coherent"]["conflict"]["reversal_margin"] == recorded
 
 
 def test_the_belief_switch_probability_is_a_flag_each_policy_over_the_kind_flies_with(tmp_path):
     """--kind-switch-prob flies a policy over the intruder's kind (here a small network of two
     kinds) once per switch probability on the same encounters, records the belief's settings,
-    leaves other policies as they are, and refuses a probability the belief cannot take."""
+    leaves other policies as they are (the Q-learning network, of one kind), and refuses a
+    probability the belief cannot take."""
     import torch
 
     from acas_dqn_ros.core.advisor import NUM_MODES
@@ -99,16 +115,17 @@ def test_the_belief_switch_probability_is_a_flag_each_policy_over_the_kind_flies
                        (1, 2), 2, 0.3)
     kinds = save_weights(tmp_path / "kinds.pt", network, model.config, outputs=shipped.output_space.metadata())
     out = tmp_path / "switch.json"
+    one_kind = default_weights_path("coherent").with_name("acas_dqn_coherent_qlearning.pt")
     proc = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(kinds),
-                           str(default_weights_path("coherent")), "--encounters", "500", "--flat", "--intruders",
+                           str(one_kind), "--encounters", "500", "--flat", "--intruders",
                            "straight", "--track-history-periods", "2", "--kind-switch-prob", "0.05", "0.3",
                            "--json", str(out)], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     policies = json.loads(out.read_text())["policies"]
-    assert set(policies) == {"COC", "kinds+switch0.05", "kinds+switch0.3", "acas_dqn_coherent"}
+    assert set(policies) == {"COC", "kinds+switch0.05", "kinds+switch0.3", "acas_dqn_coherent_qlearning"}
     assert policies["kinds+switch0.3"]["conflict"]["kind_belief"]["switch_prob"] == 0.3
     assert policies["kinds+switch0.05"]["conflict"]["kind_belief"]["prior_straight"] == pytest.approx(0.3)
-    assert "kind_belief" not in policies["acas_dqn_coherent"]["conflict"]
+    assert "kind_belief" not in policies["acas_dqn_coherent_qlearning"]["conflict"]
     bad = subprocess.run([sys.executable, "-m", "acas_trainer.evaluate_cli", str(kinds), "--encounters", "100",
                           "--flat", "--kind-switch-prob", "0.6"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "switch_prob must be in (0, 0.5)" in bad.stderr

@@ -70,7 +70,8 @@ def test_the_default_steps_are_the_documented_commands(tmp_path):
             assert step.command[step.command.index("--threads") + 1] == "1"
     distill = steps["distill_coherent"]
     assert distill.after == ("table_coherent",)
-    assert distill.command[distill.command.index("--table") + 1] == str(tmp_path / "table_coherent" / "table.npz")
+    # the network of both kinds reads the kind solve's folder (kind_straight/, kind_turning/ beside table.npz)
+    assert distill.command[distill.command.index("--table") + 1] == str(tmp_path / "table_coherent")
 
 
 def test_the_status_line_is_the_steps_own_latest_progress_bar(tmp_path):

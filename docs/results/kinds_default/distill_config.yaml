@@ -1,4 +1,4 @@
-table: runs/make_default/table_coherent
+table: runs/table_coherent
 periodic_angles: true
 seed: 1
 hidden_sizes:

@@ -2,7 +2,7 @@
 unequipped pair comes within 300 m and the equipped pair keeps 500 m, each aircraft alerting
 once, with no reversal (a demonstration, not a statistic: acas-eval --intruders equipped gives
 those). Flies the core's scenario runner with the node's default policy (the network and its
-band tables).
+band tables) from acas-sim's start time, as the ROS graph flies it.
 Run: .venv/bin/python docs/results/kinds_default/scripts/pick_two_equipped_seed.py [MAX_SEED]
 """
 import dataclasses
@@ -14,6 +14,7 @@ from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import default_weights_path, envelope_band_paths, load_policy_file, with_bands
 from acas_dqn_ros.core.scenario import fly_scenario, load_scenario
+from acas_dqn_ros.core.timing import DEFAULT_ENCOUNTER_START_S
 
 
 def onsets_and_reversals(codes) -> tuple[int, int]:
@@ -26,13 +27,14 @@ def onsets_and_reversals(codes) -> tuple[int, int]:
 
 def main() -> None:
     max_seed = int(sys.argv[1]) if len(sys.argv) > 1 else 100
-    policy = with_bands(load_policy_file(default_weights_path()), envelope_band_paths("coherent"))
-    advisor, model = Advisor(policy), EncounterModel(policy.model_config)
+    main = load_policy_file(default_weights_path())
+    policy = with_bands(main, envelope_band_paths("coherent"))
+    advisor, model = Advisor(policy), EncounterModel(main.model_config)  # the sim nodes' world
     base = load_scenario("two_equipped")
     for seed in range(max_seed + 1):
         scenario = dataclasses.replace(base, seed=seed)
-        alone = fly_scenario(scenario, model, None).min_separation_m["uav2"]
-        pair = fly_scenario(scenario, model, advisor)
+        alone = fly_scenario(scenario, model, None, start_time_s=DEFAULT_ENCOUNTER_START_S).min_separation_m["uav2"]
+        pair = fly_scenario(scenario, model, advisor, start_time_s=DEFAULT_ENCOUNTER_START_S)
         kept = pair.min_separation_m["uav2"]
         counts = [onsets_and_reversals(c) for c in (pair.advisories, pair.intruder_advisories["uav2"])]
         ok = alone < 300.0 and kept >= 500.0 and all(o == 1 and r == 0 for o, r in counts)
