@@ -292,7 +292,8 @@ def update_track_beliefs(belief, tracks, period_s: float) -> None:
 
 @dataclass
 class _Track:
-    """What the cycle holds of one intruder track (a BeliefTrack too)."""
+    """What the cycle holds of one intruder track (update_track_beliefs reads its kin and belief
+    fields, a BeliefTrack's)."""
 
     last_heard_s: float
     kin: Kinematics | None = None
@@ -483,9 +484,6 @@ class AdvisoryCycle:
         return result
 
     # ------------------------------------------------------------------ decision
-    def _update_beliefs(self, belief) -> None:
-        update_track_beliefs(belief, self.tracks.values(), self.model_config.dt_s)
-
     def track_statuses(self, t_c: float, own: Kinematics | None) -> list[TrackStatus]:
         """The status of every track at cycle t_c (own: the ownship at t_c, None: unknown)."""
         where = None if own is None else (own.x_m, own.y_m, own.z_m, own.altitude_known)
@@ -541,7 +539,7 @@ class AdvisoryCycle:
             del self.tracks[who]  # left the area
         kind_belief = getattr(self.advisor, "kind_belief", None)
         if kind_belief is not None:
-            self._update_beliefs(kind_belief)
+            update_track_beliefs(kind_belief, self.tracks.values(), self.model_config.dt_s)
         own = self.ownship
         if own is None:
             reasons.append("no ownship state received")
