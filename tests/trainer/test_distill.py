@@ -276,6 +276,37 @@ def test_the_depth_weight_fits_the_deep_values_closer(small_table, tmp_path):
         DistillConfig(value_depth_weight=-0.1)
 
 
+def test_the_centred_error_ignores_a_common_level_per_kind():
+    target = torch.tensor([[1.0, 2.0, 3.0, -5.0, -6.0, -4.0]])
+    shifted = target + torch.tensor([[7.0, 7.0, 7.0, -2.0, -2.0, -2.0]])  # each kind's level moved
+    assert float(distill_module.centred_mse(shifted, target, n_kinds=2)) == pytest.approx(0.0, abs=1e-6)
+    swapped = target[:, [1, 0, 2, 3, 4, 5]]  # a difference within the first kind changed
+    assert float(distill_module.centred_mse(swapped, target, n_kinds=2)) == pytest.approx(2.0 / 6.0)
+    # one kind: the level over all outputs
+    assert float(distill_module.centred_mse(target + 3.0, target, n_kinds=1)) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_differences_term_fits_the_differences_closer(small_table, tmp_path):
+    """difference_loss_weight adds the centred error: the differences between the values (what
+    the decision rule reads) are fitted closer than by the plain regression, with the same seed
+    and draws."""
+    plain = QNetworkPolicy.from_file(distill(_config(small_table), tmp_path / "plain", progress=False))
+    centred = QNetworkPolicy.from_file(distill(_config(small_table, difference_loss_weight=5.0),
+                                               tmp_path / "centred", progress=False))
+    table = ScoreTablePolicy.from_file(small_table)
+    states = EncounterModel().random_states(20000, np.random.default_rng(4))
+    target = table.values(states)
+
+    def difference_rmse(policy):
+        error = policy.values(states) - target
+        return float(np.sqrt(((error - error.mean(axis=1, keepdims=True)) ** 2).mean()))
+
+    assert difference_rmse(centred) < difference_rmse(plain)
+    assert centred.metadata["train_config"]["distill"]["difference_loss_weight"] == 5.0
+    with pytest.raises(ValueError, match="difference_loss_weight"):
+        DistillConfig(difference_loss_weight=-1.0)
+
+
 def test_the_weights_file_records_the_configs_reversal_margin_and_the_fit_ignores_it(small_table, tmp_path):
     # the margin is the decision rule's, chosen with the network: recorded, flown by default,
     # and the tensors are those of a run without it

@@ -113,6 +113,13 @@ class DistillConfig(DictConfig):
     fit errs most where the choice is close. 0: the value regression alone."""
     decision_temperature_q: float = 0.1
     """Temperature of the decision term (Q units): differences of Q well under it count as ties."""
+    difference_loss_weight: float = 0.0
+    """Weight of the differences term added to the value regression: each kind's outputs
+    centred on their mean over the outputs, fitted to the table's centred values (mean squared
+    error). The decision rule reads only the differences between the values of the next
+    modes, never their common level; the plain regression weighs both alike, so where the
+    values are deep (a slow overtake's, -20 to -26) it spends the fit on the level. 0: the sums
+    of before."""
     reversal_margin: float = 0.0
     """The decision rule's online cost against a reversal (Q units) chosen with this network on
     the tuning sets: recorded in its weights file (decision_rule), it is the margin the advisory
@@ -139,6 +146,8 @@ class DistillConfig(DictConfig):
             problems.append(f"value_depth_weight must be >= 0 (got {self.value_depth_weight})")
         if not self.decision_loss_weight >= 0 or not self.decision_temperature_q > 0:
             problems.append("decision_loss_weight must be >= 0 and decision_temperature_q > 0")
+        if not self.difference_loss_weight >= 0:
+            problems.append(f"difference_loss_weight must be >= 0 (got {self.difference_loss_weight})")
         if not 0.0 <= self.reversal_margin <= 10.0:
             problems.append(f"reversal_margin must be in [0, 10] (got {self.reversal_margin})")
         if not self.learning_rate > 0 or not self.lr_final >= 0:
@@ -210,6 +219,16 @@ class DecisionTerm:
     def agreement(q_network: torch.Tensor, q_table: torch.Tensor) -> float:
         """Share of (state, mode) pairs whose best advisory is the table's."""
         return float((q_network.argmax(dim=-1) == q_table.argmax(dim=-1)).float().mean())
+
+
+def centred_mse(outputs: torch.Tensor, target: torch.Tensor, n_kinds: int) -> torch.Tensor:
+    """Mean squared error of each kind's outputs centred on their own mean over the outputs
+    against the table's values centred alike: the error of the differences between values, which
+    is what decides, apart from the common level."""
+    n = outputs.shape[0]
+    out = outputs.reshape(n, n_kinds, -1)
+    tgt = target.reshape(n, n_kinds, -1)
+    return F.mse_loss(out - out.mean(dim=2, keepdim=True), tgt - tgt.mean(dim=2, keepdim=True))
 
 
 def load_tables(path: str | Path) -> tuple[list, float | None]:
@@ -318,6 +337,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
                 loss = mse + config.decision_loss_weight * (kl / n_kinds)
             else:  # the value regression alone, its sums exactly those of before
                 loss = mse
+            if config.difference_loss_weight > 0:
+                loss = loss + config.difference_loss_weight * centred_mse(outputs, target, n_kinds)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
