@@ -15,7 +15,11 @@ STRAIGHT, R10, L10 = (ACTION_NAMES.index(n) for n in ("STRAIGHT", "RIGHT_10", "L
 
 
 def main(paths: list[str]) -> None:
-    advisors = [load_advisor(Path("runs/table_coherent"))] + [load_advisor(Path(p)) for p in paths]
+    show([load_advisor(Path("runs/table_coherent"))] + [load_advisor(Path(p)) for p in paths])
+
+
+def show(advisors: list) -> None:
+    """Print the values for these advisors (the first: the reference, the tables)."""
     print("columns: " + " | ".join(a.name for a in advisors))
     mode = MODE_NAMES.index("COC/none")
     for share, kind in ((1.0, "straight"), (0.0, "turning")):

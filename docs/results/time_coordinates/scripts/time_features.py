@@ -11,6 +11,8 @@ skipped, and the network loaded back here.
 Run: .venv/bin/python docs/results/time_coordinates/scripts/time_features.py distill CONFIG OUT
      .venv/bin/python docs/results/time_coordinates/scripts/time_features.py behind OUT/weights.pt
      .venv/bin/python docs/results/time_coordinates/scripts/time_features.py tuning OUT/weights.pt [BASELINE.pt]
+     .venv/bin/python docs/results/time_coordinates/scripts/time_features.py values OUT/weights.pt [OUT2/weights.pt ...]
+(values: each kind's values behind as docs/results/difference_fit/scripts/values_behind.py prints them)
 """
 import sys
 from pathlib import Path
@@ -104,10 +106,24 @@ def tuning(path: str, baseline: str | None) -> None:
     model = EncounterModel(advisors[0].model_config)
     sets = default_sets(30_000, 999, flat=True, track_history_periods=3)
     intruders = [m for m in default_intruder_models() if m.name in ("straight", "random_turn_10deg", "manoeuvre")]
-    print(format_report(evaluate_policies(advisors, model, sets, intruders)))
+    report = evaluate_policies(advisors, model, sets, intruders)
+    print(format_report(report))
+    n = sets[0].n_encounters
+    for name, per_model in report["intruder_models"].items():
+        counts = ", ".join(f"{p} {round(f['conflict']['p_nmac'] * n)}" for p, f in per_model["policies"].items())
+        pairs = "; ".join(f"{k}: {v['only_a']} / {v['only_b']} discordant, p = {v['p_value']:.3f}"
+                          for k, v in per_model["paired_nmac"].items())
+        print(f"NMACs against {name}: {counts}" + (f" ({pairs})" if pairs else ""))
+
+
+def values(paths: list[str]) -> None:
+    sys.path.insert(0, "docs/results/difference_fit/scripts")
+    from values_behind import show
+    show([load_advisor(Path("runs/table_coherent")), load_advisor(Path("acas_dqn_ros/acas_dqn_ros/weights/acas_dqn_coherent.pt"))]
+         + [load(p, f"time_features:{Path(p).parent.name}") for p in paths])
 
 
 if __name__ == "__main__":
     verb = sys.argv[1]
-    {"distill": lambda: do_distill(sys.argv[2], sys.argv[3]), "behind": lambda: behind(sys.argv[2]),
+    {"values": lambda: values(sys.argv[2:]), "distill": lambda: do_distill(sys.argv[2], sys.argv[3]), "behind": lambda: behind(sys.argv[2]),
      "tuning": lambda: tuning(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)}[verb]()
