@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 from acas_dqn_ros.core.encounter_sets import default_sets, make_encounter_set, world_model
-from acas_dqn_ros.core.intruders import IntruderModel
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import CocPolicy
 from acas_dqn_ros.core.advisor import Advisor
@@ -50,7 +49,6 @@ def main() -> None:
     cfg = [s for s in default_sets(args.n, seed=args.seed, flat=True) if s.name == "benign"][0]
     world = world_model(cfg, model)
     enc = make_encounter_set(cfg, world)
-    assert IntruderModel().kind == "straight"
     coc = simulate(Advisor(CocPolicy(model.config)), world, enc.initial_states, enc.noise)
     run = simulate(advisor, world, enc.initial_states, enc.noise, record=True)
     alert = IS_ALERT[run.actions]  # (T, N)
