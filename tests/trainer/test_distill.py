@@ -326,3 +326,14 @@ def test_a_memoryless_tables_network_refuses_a_reversal_margin(tmp_path):
           progress=False)
     with pytest.raises(ValueError, match="no advisory mode"):
         distill(_config(out / "table.npz", total_steps=5, reversal_margin=0.5), tmp_path / "d", progress=False)
+
+
+def test_a_network_that_reads_the_closest_approach_inputs_distills_and_exports(small_table, tmp_path):
+    weights = distill(_config(small_table, closest_approach_inputs=True), tmp_path / "ca", progress=False)
+    policy = QNetworkPolicy.from_file(weights)
+    assert policy.network.closest_approach and policy.network.mlp_input_dim == policy.network.input_dim + 3
+    assert (tmp_path / "ca" / "weights.onnx").is_file() and len(list((tmp_path / "ca").glob("weights.mode_*.nnet"))) == 10
+    table = ScoreTablePolicy.from_file(small_table)
+    states = EncounterModel().random_states(4000, np.random.default_rng(1))
+    err = np.abs(policy.values(states) - table.values(states))
+    assert np.sqrt((err ** 2).mean()) < 0.5 * table.values(states).std()  # learned, not noise

@@ -49,6 +49,10 @@ class TrainConfig(DictConfig):
     """Gradient updates to run; the run ends there."""
     hidden_sizes: list = field(default_factory=lambda: [64, 64, 64])
     """Widths of the hidden ReLU layers, input to output."""
+    closest_approach_inputs: bool = False
+    """Feed the network the straight-line time to the closest approach, the miss of the
+    relative track and the closing speed beside its inputs (core.network; ONNX export only, no
+    NNet). False: the inputs alone, the paper's network."""
     replay_initial_samples: int = 50_000
     """D_Initial_Size: samples generated with random actions before training starts."""
     replay_capacity: int = 400_000

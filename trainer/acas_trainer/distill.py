@@ -47,6 +47,11 @@ class DistillConfig(DictConfig):
     """Feed the bearing and the relative heading to the network as periodic pairs
     (core.network): no seam at +-180 deg, where a raw angle's input box ends (from behind,
     head-on). False: raw angles, the networks of before."""
+    closest_approach_inputs: bool = False
+    """Feed the network the straight-line time to the closest approach, the miss of the
+    relative track and the closing speed beside its inputs (core.network): a slow overtake's
+    pit is a plain region in them. Such a network exports to ONNX (its graph computes them) and
+    not to NNet; the verifier bounds them over each box. False: the inputs alone."""
     seed: int = 0
     """Seed of the network initialization and the sampled states."""
     hidden_sizes: list = field(default_factory=lambda: [128, 128, 128, 128])
@@ -279,7 +284,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     periodic = [STATE_NAMES.index(n) for n in PERIODIC_INPUT_NAMES] if config.periodic_angles else []
     n_kinds = len(tables)
     network = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, space.n_outputs * n_kinds,
-                       model.input_dim, periodic, n_kinds, kind_prior)
+                       model.input_dim, periodic, n_kinds, kind_prior, config.closest_approach_inputs)
     k_out = space.n_outputs
     optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
     step, wall_before = 0, 0.0

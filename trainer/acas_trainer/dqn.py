@@ -32,8 +32,9 @@ class QLearner:
         self.device = device
         self.space = output_space(config.policy_kind, config.costs)
         n_out = self.space.n_outputs
-        self.online = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, n_out, model.input_dim).to(device)
-        self.target = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, n_out, model.input_dim).to(device)
+        self.online, self.target = (
+            QNetwork(config.hidden_sizes, model.input_mean, model.input_range, n_out, model.input_dim,
+                     closest_approach=config.closest_approach_inputs).to(device) for _ in range(2))
         self.input_dim = model.input_dim
         self._column = torch.as_tensor(self.space.column, device=device)
         self._coherence = torch.as_tensor(self.space.rewards, dtype=torch.float32, device=device)

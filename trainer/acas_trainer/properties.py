@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from acas_dqn_ros.core.network import denormalize_states, normalize_states
+from acas_dqn_ros.core.network import closest_approach_bounds, denormalize_states, normalize_states
 import yaml
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, PSI, STATE_DIM, THETA
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES, Advisor, mode_by_name
@@ -254,6 +254,17 @@ class VerifiablePolicy:
         self.network = ReluNetwork([w for w, _ in layers], [b for _, b in layers])
         self.state_mean = net.state_mean.double().numpy()
         self.state_range = net.state_range.double().numpy()
+        self.closest_approach = bool(getattr(net, "closest_approach", False))
+
+    def lift(self, x_lo: np.ndarray, x_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The box of the MLP's input over a box of normalized inputs: itself, and for a network
+        that reads the closest-approach inputs their bounds over it beside it
+        (core.network.closest_approach_bounds)."""
+        if not self.closest_approach:
+            return x_lo, x_hi
+        a, b = self.to_raw(x_lo), self.to_raw(x_hi)
+        f_lo, f_hi = closest_approach_bounds(np.minimum(a, b), np.maximum(a, b))
+        return np.concatenate([x_lo, f_lo]), np.concatenate([x_hi, f_hi])
 
     @property
     def kind(self) -> str:

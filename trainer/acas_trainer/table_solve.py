@@ -41,6 +41,7 @@ from acas_dqn_ros.core.table import (TableGridConfig, UniformGrid, grid_points_t
 from tqdm import tqdm
 
 from .config import DictConfig, add_config_arguments, resolve_run
+from .reproducible import numpy_dispatch_targets, pin_numpy_dispatch
 from .run_folder import RunFolder
 from .train import code_version
 
@@ -466,6 +467,8 @@ def _solve_one(config: SolveConfig, out_dir: Path, resume: bool, progress: bool)
         "converged": converged,
         "peak_rss_mb": round(_peak_rss_mb(), 1),
         "threads": torch.get_num_threads(),
+        # numpy's kernels in force: the table's bits follow them (acas_trainer.reproducible)
+        "numpy_dispatch": numpy_dispatch_targets(),
     }
     table_path = save_table(out_dir / "table.npz", q_out,
                             config.grid, config.model, quantize=config.quantize, outputs=solver.space.metadata(),
@@ -537,6 +540,7 @@ def ship_table(table: Path, variant: str) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    pin_numpy_dispatch(argv)  # the same table bits on every x86-64 CPU (acas_trainer.reproducible)
     try:
         config, args = build_config(argv)
         summary = solve(config, args.out, resume=bool(args.resume), progress=not args.no_progress)

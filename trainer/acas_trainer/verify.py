@@ -274,20 +274,30 @@ class BoxResult:
 
 
 def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, options: VerifyOptions,
-               deadline: float | None = None) -> BoxResult:
+               deadline: float | None = None, lift=None) -> BoxResult:
     """Decide whether any case holds somewhere in the box [x_lo, x_hi] (normalized inputs).
 
     `is_violation(x (N, d)) -> bool (N,)` is the ground truth on concrete points (the real
-    network and decision rule): every counterexample returned satisfies it."""
+    network and decision rule): every counterexample returned satisfies it.
+
+    `lift(lo, hi) -> (u_lo, u_hi)`, for a network whose MLP reads inputs computed from the
+    state (the closest-approach inputs): the box of the MLP's input (the d normalized inputs,
+    then bounds of the computed ones over the box). The bounds and the MILP then run on that
+    box, which holds every state of the box and more (the computed inputs move there as if
+    free), so a refutation is still a proof; a MILP point is only a candidate, checked through
+    `is_violation` on its d inputs, and the box is split on those d inputs when it is not one."""
     rng = np.random.default_rng(options.seed)
     x_lo, x_hi = np.asarray(x_lo, dtype=np.float64), np.asarray(x_hi, dtype=np.float64)
+    d = len(x_lo)
+    lifted = lift if lift is not None else (lambda lo, hi: (lo, hi))
     root_volume = float(np.prod(np.maximum(x_hi - x_lo, 1e-12)))
     deadline = deadline if deadline is not None else time.monotonic() + options.time_limit_s
     stack = [(x_lo, x_hi, 0, list(range(len(cases))))]
     result = BoxResult("proven")
     if options.root_samples:
-        pts = [rng.uniform(x_lo, x_hi, size=(options.root_samples, len(x_lo)))]
-        pts += [attack_case(net, c, x_lo, x_hi, rng) for c in cases]
+        pts = [rng.uniform(x_lo, x_hi, size=(options.root_samples, d))]
+        u_lo, u_hi = lifted(x_lo, x_hi)
+        pts += [attack_case(net, c, u_lo, u_hi, rng)[:, :d] for c in cases]
         pts = np.vstack(pts)
         bad = is_violation(pts)
         if bad.any():
@@ -296,22 +306,45 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
             return result
     proven_volume, gave_up = 0.0, 0
     sensitivity = np.abs(net.weights[0]).sum(axis=0)
+    corners = ((np.arange(2 ** d)[:, None] >> np.arange(d)) & 1).astype(bool)
+
+    def split_dimension(lo, hi, u_lo, u_hi) -> int:
+        """The input to halve: the one whose halving shrinks the first layer's input box most,
+        each input's width weighted by the first layer's weights on it; a computed input's
+        width shrinks with whichever state inputs it depends on, so each candidate halving
+        is lifted and measured."""
+        gain = (hi - lo) / 2.0 * sensitivity[:d]
+        if lift is not None:
+            for j in range(d):
+                mid = (lo[j] + hi[j]) / 2.0
+                halves_hi, halves_lo = hi.copy(), lo.copy()
+                halves_hi[j], halves_lo[j] = mid, mid
+                a_lo, a_hi = lifted(lo, halves_hi)
+                b_lo, b_hi = lifted(halves_lo, hi)
+                narrower = np.maximum(a_hi[d:] - a_lo[d:], b_hi[d:] - b_lo[d:])
+                gain[j] += float(((u_hi[d:] - u_lo[d:]) - narrower) @ sensitivity[d:])
+        return int(np.argmax(gain))
     while stack:
         if time.monotonic() > deadline:
             result.verdict, result.note = "unknown", "time limit"
             break
         lo, hi, depth, open_cases = stack.pop()
         result.boxes += 1
-        # 1. concrete points: the centre, the corners' neighbourhood by chance
-        pts = np.vstack([(lo + hi) / 2.0, rng.uniform(lo, hi, size=(options.samples_per_box, len(lo)))])
+        # 1. concrete points: the centre, the corners' neighbourhood by chance (lifted: the corners
+        # too, where the computed inputs take their extremes and a violation's sliver may sit)
+        pts = [(lo + hi) / 2.0, rng.uniform(lo, hi, size=(options.samples_per_box, len(lo)))]
+        if lift is not None:
+            pts.append(np.where(corners, hi, lo))
+        pts = np.vstack(pts)
         bad = is_violation(pts)
         if bad.any():
             result.verdict, result.counterexample, result.case = "counterexample", pts[np.argmax(bad)], "sampled"
             break
         # 2. bounds
-        bounds = hidden_bounds(net, lo, hi)
+        u_lo, u_hi = lifted(lo, hi)
+        bounds = hidden_bounds(net, u_lo, u_hi)
         tol = options.tolerance
-        still = [c for c in open_cases if not (case_upper_bounds(net, bounds, cases[c], lo, hi) < -tol).any()]
+        still = [c for c in open_cases if not (case_upper_bounds(net, bounds, cases[c], u_lo, u_hi) < -tol).any()]
         if not still:
             proven_volume += float(np.prod(np.maximum(hi - lo, 1e-12)))
             continue
@@ -320,18 +353,21 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
             undecided = []
             for c in still:
                 left = max(0.0, deadline - time.monotonic())
-                status, x = solve_case_milp(net, bounds, cases[c], lo, hi, min(options.milp_time_limit_s, left),
+                status, u = solve_case_milp(net, bounds, cases[c], u_lo, u_hi, min(options.milp_time_limit_s, left),
                                             margin=-tol)
                 result.milps += 1
                 if status == "feasible":
+                    x = u[:d]
                     if is_violation(x[None, :])[0]:
                         result.verdict, result.counterexample, result.case = "counterexample", x, cases[c].label
                         break
-                    # a tie or a rounding artefact: look for a clear one
-                    status, x = solve_case_milp(net, bounds, cases[c], lo, hi,
+                    # a tie or a rounding artefact (or, lifted, a point of the lifted box only): look
+                    # for a clear one; none, and the box is split (lifted: its bounds tighten)
+                    status, u = solve_case_milp(net, bounds, cases[c], u_lo, u_hi,
                                                 min(options.milp_time_limit_s, max(0.0, deadline - time.monotonic())),
                                                 margin=tol)
                     result.milps += 1
+                    x = u[:d] if u is not None else None
                     if status == "feasible" and is_violation(x[None, :])[0]:
                         result.verdict, result.counterexample, result.case = "counterexample", x, cases[c].label
                         break
@@ -353,7 +389,7 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
             gave_up += 1
             result.verdict, result.note = "unknown", f"box too hard at depth {depth}"
             break
-        dim = int(np.argmax((hi - lo) * sensitivity))
+        dim = split_dimension(lo, hi, u_lo, u_hi)
         mid = (lo[dim] + hi[dim]) / 2.0
         hi_a, lo_b = hi.copy(), lo.copy()
         hi_a[dim], lo_b[dim] = mid, mid

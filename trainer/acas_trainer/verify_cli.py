@@ -97,7 +97,7 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
                 return prop.violated(codes, q)
 
             r = verify_box(policy.network, prop.cases(q_matrix, q_offset), policy.to_norm(lo), policy.to_norm(hi),
-                           is_violation, options, deadline)
+                           is_violation, options, deadline, lift=policy.lift if policy.closest_approach else None)
             boxes, milps = boxes + r.boxes, milps + r.milps
             r_verdict, r_note, r_fraction = r.verdict, r.note, r.proven_fraction
             raw_cx = policy.to_raw(r.counterexample) if r.verdict == "counterexample" else None

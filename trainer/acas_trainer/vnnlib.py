@@ -20,13 +20,29 @@ import numpy as np
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES
 from acas_dqn_ros.core.export import relu_mlp_nodes, save_onnx
+from acas_dqn_ros.core.network import CLOSEST_APPROACH_INPUTS, closest_approach_bounds
 
 from .properties import Property, VerifiablePolicy, _action
 
 
+CLOSEST_APPROACH_SCALES = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
+
+
 def input_names(policy: VerifiablePolicy) -> list[str]:
-    """The network's inputs: the five states, and tau_s (s) for an altitude-aware policy."""
-    return list(STATE_NAMES) + ["tau_s"] * (policy.input_dim - STATE_DIM)
+    """The verification network's inputs: the five states, tau_s (s) for an altitude-aware
+    policy, then the closest-approach inputs (SI) for a network that reads them."""
+    return (list(STATE_NAMES) + ["tau_s"] * (policy.input_dim - STATE_DIM)
+            + ([spec["name"] for spec in CLOSEST_APPROACH_INPUTS] if policy.closest_approach else []))
+
+
+def input_box(policy: VerifiablePolicy, raw_lo: np.ndarray, raw_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box of the verification network's inputs over a raw box: itself, then the bounds of
+    the closest-approach inputs over it (SI) for a network that reads them."""
+    if not policy.closest_approach:
+        return np.asarray(raw_lo, dtype=np.float64), np.asarray(raw_hi, dtype=np.float64)
+    f_lo, f_hi = closest_approach_bounds(raw_lo, raw_hi)
+    return (np.concatenate([raw_lo, f_lo * CLOSEST_APPROACH_SCALES]),
+            np.concatenate([raw_hi, f_hi * CLOSEST_APPROACH_SCALES]))
 
 
 def n_modes(policy: VerifiablePolicy) -> int:
@@ -38,8 +54,11 @@ def write_verification_onnx(policy: VerifiablePolicy, path: Path) -> Path:
 
     maps = [policy.q_map(m) for m in range(n_modes(policy))]
     full = policy.network.with_output_map(np.vstack([m for m, _ in maps]), np.concatenate([o for _, o in maps]))
-    nodes, inits = relu_mlp_nodes(list(zip(full.weights, full.biases)), policy.state_mean, policy.state_range,
-                                  "q_all")
+    mean, scale = policy.state_mean, policy.state_range
+    if policy.closest_approach:  # the three computed inputs follow the states, in SI
+        mean = np.concatenate([mean, np.zeros(len(CLOSEST_APPROACH_INPUTS))])
+        scale = np.concatenate([scale, CLOSEST_APPROACH_SCALES])
+    nodes, inits = relu_mlp_nodes(list(zip(full.weights, full.biases)), mean, scale, "q_all")
     modes = [MODE_NAMES[m] for m in range(n_modes(policy))] if policy.kind == "coherent" else ["any"]
     names = input_names(policy)
     meta = {"state_order": names, "action_order": list(ACTION_NAMES), "mode_order": modes,
@@ -64,12 +83,18 @@ def vnnlib_text(prop: Property, policy: VerifiablePolicy, mode: int, raw_lo: np.
              f"; policy {policy.advisor.name}, mode in force "
              f"{MODE_NAMES[mode] if policy.kind == 'coherent' else 'any (memoryless)'}",
              "; X: state " + ", ".join(input_names(policy)) + " (SI, angles rad); Y: q_all of the .verify.onnx",
-             "; the assertions describe a violation: sat = counterexample, unsat = the property holds", ""]
-    lines += [f"(declare-const X_{i} Real)" for i in range(policy.input_dim)]
+             "; the assertions describe a violation: sat = counterexample, unsat = the property holds"]
+    x_lo, x_hi = input_box(policy, raw_lo, raw_hi)
+    if policy.closest_approach:
+        lines += [f"; X_{policy.input_dim}..X_{len(x_lo) - 1} are computed from the states (time to CPA, miss, "
+                  "closing speed; acas_dqn_ros.core.network): their bounds here hold over this box, so unsat "
+                  "proves the property and a sat point is a candidate to check on its states"]
+    lines.append("")
+    lines += [f"(declare-const X_{i} Real)" for i in range(len(x_lo))]
     lines += [f"(declare-const Y_{j} Real)" for j in range(n_out)]
     lines.append("")
-    for i in range(policy.input_dim):
-        lines += [f"(assert (>= X_{i} {_num(raw_lo[i])}))", f"(assert (<= X_{i} {_num(raw_hi[i])}))"]
+    for i in range(len(x_lo)):
+        lines += [f"(assert (>= X_{i} {_num(x_lo[i])}))", f"(assert (<= X_{i} {_num(x_hi[i])}))"]
     kind, arg = prop.claim_kind, prop.claim[prop.claim_kind]
     if kind in ("advisory_in", "advisory_not_in"):
         terms = []

@@ -11,7 +11,8 @@ import numpy as np
 from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS
 from .network import denormalize_states, normalize_states, relu_mlp_forward
 from .advisor import MODE_LOOKUP, OutputSpace, online_costs, output_space
-from .network import QNetwork
+from .network import (CLOSEST_APPROACH_INPUTS, RELATIVE_SPEED_FLOOR_SQ, QNetwork, closest_approach_bounds,
+                      closest_approach_inputs)
 from .vertical import TAU_INPUT_NAME, VERTICAL_INPUT_NAMES
 
 
@@ -59,15 +60,74 @@ def tau_nodes(threshold_m: float, tau_max_s: float) -> tuple[list, list]:
     return nodes, inits
 
 
-def relu_mlp_nodes(layers, state_mean, state_range, output: str, input_name: str = "state") -> tuple[list, list]:
-    """ONNX nodes and initializers of `input_name` -> (x - mean) / range -> Gemm/Relu layers ->
-    `output`: the network's arithmetic node by node (no tracing exporter)."""
+def closest_approach_nodes(input_name: str, output: str = "closest_approach") -> tuple[list, list]:
+    """ONNX nodes of core.network.closest_approach_inputs on the raw states `input_name` [N, >=5]:
+    `output` [N, 3], the clipped and scaled time to CPA, miss and closing speed."""
+    from onnx import helper, numpy_helper
+
+    def const(name, value, dtype=np.float32):
+        return numpy_helper.from_array(np.asarray(value, dtype=dtype), name)
+
+    inits = [const(f"ca_col_{name}", [i], np.int64) for i, name in enumerate(("r", "theta", "psi", "v_own", "v_int"))]
+    inits.append(const("ca_speed_floor", RELATIVE_SPEED_FLOOR_SQ))
+    nodes = [helper.make_node("Gather", [input_name, f"ca_col_{name}"], [f"ca_{name}"], axis=1)
+             for name in ("r", "theta", "psi", "v_own", "v_int")]
+
+    def op(kind, inputs, out):
+        nodes.append(helper.make_node(kind, inputs, [out]))
+
+    op("Sub", ["ca_psi", "ca_theta"], "ca_dpsi")
+    for angle in ("dpsi", "theta", "psi"):
+        op("Cos", [f"ca_{angle}"], f"ca_cos_{angle}")
+        op("Sin", [f"ca_{angle}"], f"ca_sin_{angle}")
+    op("Mul", ["ca_v_int", "ca_cos_dpsi"], "ca_a1")
+    op("Mul", ["ca_v_own", "ca_cos_theta"], "ca_a2")
+    op("Sub", ["ca_a1", "ca_a2"], "ca_along")
+    op("Mul", ["ca_v_int", "ca_sin_dpsi"], "ca_c1")
+    op("Mul", ["ca_v_own", "ca_sin_theta"], "ca_c2")
+    op("Add", ["ca_c1", "ca_c2"], "ca_across")
+    op("Mul", ["ca_v_int", "ca_cos_psi"], "ca_vx1")
+    op("Sub", ["ca_vx1", "ca_v_own"], "ca_vx")
+    op("Mul", ["ca_v_int", "ca_sin_psi"], "ca_vy")
+    op("Mul", ["ca_vx", "ca_vx"], "ca_vx2")
+    op("Mul", ["ca_vy", "ca_vy"], "ca_vy2")
+    op("Add", ["ca_vx2", "ca_vy2"], "ca_v2")
+    op("Add", ["ca_v2", "ca_speed_floor"], "ca_speed_sq")
+    op("Mul", ["ca_r", "ca_along"], "ca_r_along")
+    op("Neg", ["ca_r_along"], "ca_r_closing")
+    op("Relu", ["ca_r_closing"], "ca_r_closing_pos")
+    op("Div", ["ca_r_closing_pos", "ca_speed_sq"], "ca_raw_0")
+    op("Mul", ["ca_r", "ca_across"], "ca_r_across")
+    op("Sqrt", ["ca_speed_sq"], "ca_speed")
+    op("Div", ["ca_r_across", "ca_speed"], "ca_raw_1")
+    op("Neg", ["ca_along"], "ca_raw_2")
+    columns = []
+    for k, spec in enumerate(CLOSEST_APPROACH_INPUTS):
+        value = f"ca_raw_{k}"
+        if spec["clip"] is not None:
+            inits += [const(f"ca_lo_{k}", spec["clip"][0]), const(f"ca_hi_{k}", spec["clip"][1])]
+            op("Clip", [value, f"ca_lo_{k}", f"ca_hi_{k}"], f"ca_clipped_{k}")
+            value = f"ca_clipped_{k}"
+        inits.append(const(f"ca_scale_{k}", spec["scale"]))
+        op("Div", [value, f"ca_scale_{k}"], f"ca_input_{k}")
+        columns.append(f"ca_input_{k}")
+    nodes.append(helper.make_node("Concat", columns, [output], axis=1))
+    return nodes, inits
+
+
+def relu_mlp_nodes(layers, state_mean, state_range, output: str, input_name: str = "state",
+                   extra_inputs: str | None = None) -> tuple[list, list]:
+    """ONNX nodes and initializers of `input_name` -> (x - mean) / range (then the columns of
+    `extra_inputs` beside it) -> Gemm/Relu layers -> `output`: the network's arithmetic node by
+    node (no tracing exporter)."""
     from onnx import helper, numpy_helper
 
     inits = [numpy_helper.from_array(np.asarray(state_mean, dtype=np.float32), "state_mean"),
              numpy_helper.from_array(np.asarray(state_range, dtype=np.float32), "state_range")]
     nodes = [helper.make_node("Sub", [input_name, "state_mean"], ["centered"]),
-             helper.make_node("Div", ["centered", "state_range"], ["h0"])]
+             helper.make_node("Div", ["centered", "state_range"], ["normalized" if extra_inputs else "h0"])]
+    if extra_inputs:
+        nodes.append(helper.make_node("Concat", ["normalized", extra_inputs], ["h0"], axis=1))
     current = "h0"
     for i, (w, b) in enumerate(layers):
         inits.append(numpy_helper.from_array(np.asarray(w, dtype=np.float32), f"W{i}"))
@@ -133,10 +193,14 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     pre_nodes, pre_inits = tau_nodes(*vertical) if vertical is not None else ([], [])
     values_name = "q_values" if space.kind == "memoryless" else "g_values"
     kinds = network.n_kinds == 2
+    net_input = "net_input" if vertical is not None else "state"
+    if network.closest_approach:
+        ca_nodes, ca_inits = closest_approach_nodes(net_input)
+        pre_nodes, pre_inits = pre_nodes + ca_nodes, pre_inits + ca_inits
     nodes, inits = relu_mlp_nodes(network.relu_mlp_layers(keep_kinds=True) if kinds else layer_arrays(network),
                                   network.state_mean.cpu().numpy(), network.state_range.cpu().numpy(),
-                                  "kind_values" if kinds else values_name,
-                                  "net_input" if vertical is not None else "state")
+                                  "kind_values" if kinds else values_name, net_input,
+                                  "closest_approach" if network.closest_approach else None)
     nodes, inits = pre_nodes + nodes, pre_inits + inits
     if kinds:  # values = turning + straight_belief * (straight - turning), per row
         k = network.n_policy_outputs
@@ -216,6 +280,8 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
             "; straight_belief [N] float32: the belief that the intruder flies straight (core.kind_belief; "
             f"the prior {network.kind_prior:g} for a track first seen), which mixes the two kinds' values")
         meta["kinds"] = json.dumps({"names": ["straight", "turning"], "prior_straight": network.kind_prior})
+    if network.closest_approach:
+        meta["closest_approach_inputs"] = json.dumps(list(CLOSEST_APPROACH_INPUTS))
     meta.update(metadata or {})
     outputs = [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
                helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])]
@@ -229,7 +295,12 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
 
     A coherent network is written for one mode: its last layer is composed with that mode's
     selection of outputs and its coherence rewards, so the file's six outputs are Q(s, mode, a)
-    (one file per mode, as the ACAS Xu networks are one per previous advisory)."""
+    (one file per mode, as the ACAS Xu networks are one per previous advisory).
+
+    A network that reads the closest-approach inputs is written as the ReLU MLP it is over the
+    states and those three, which follow the states as inputs in SI units (s, m, m/s), with
+    their bounds over [input_min, input_max] as their input bounds: the file holds the network
+    exactly, and a verifier reading it treats the three as free within their bounds."""
     path = Path(path)
     layers = layer_arrays(network)
     if space is not None and space.kind == "coherent":
@@ -238,18 +309,36 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
         w, b = layers[-1]
         select, offset = space.q_map(mode)
         layers[-1] = (select @ w, select @ b + offset)
-    n_in = network.input_dim
-    input_names = list(STATE_NAMES) + [TAU_INPUT_NAME] * (n_in - STATE_DIM)
-    input_units = list(STATE_UNITS) + ["s"] * (n_in - STATE_DIM)
+    n_state = network.input_dim
+    input_names = list(STATE_NAMES) + [TAU_INPUT_NAME] * (n_state - STATE_DIM)
+    input_units = list(STATE_UNITS) + ["s"] * (n_state - STATE_DIM)
+    input_min, input_max = [float(v) for v in input_min], [float(v) for v in input_max]
+    mean = [float(v) for v in network.state_mean]
+    rng = [float(v) for v in network.state_range]
+    if network.closest_approach:  # inputs in SI after the states; the file's normalization scales them
+        scales = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
+        f_lo, f_hi = closest_approach_bounds(input_min, input_max)
+        input_names += [spec["name"] for spec in CLOSEST_APPROACH_INPUTS]
+        input_units += ["s", "m", "m/s"]
+        input_min += [float(v) for v in f_lo * scales]
+        input_max += [float(v) for v in f_hi * scales]
+        mean += [0.0] * len(scales)
+        rng += [float(v) for v in scales]
+    n_in = len(input_names)
     sizes = [n_in] + [w.shape[0] for w, _ in layers]
-    mean = [float(v) for v in network.state_mean] + [0.0]
-    rng = [float(v) for v in network.state_range] + [1.0]
+    mean, rng = mean + [0.0], rng + [1.0]
 
     def row(values) -> str:
         return ",".join(f"{float(v):.10g}" for v in values) + ",\n"
 
     lines = [f"// acas-dqn Q-network. Inputs: {', '.join(f'{n} ({u})' for n, u in zip(input_names, input_units))}.\n",
              f"// Outputs: Q-values in order {', '.join(ACTION_NAMES)}; highest is best.\n"]
+    if network.closest_approach:
+        lines.append(f"// Inputs {n_state + 1}-{n_in} are computed from the first five (acas_dqn_ros.core.network."
+                     "closest_approach_inputs: the straight-line time to the closest approach, 0 when diverging, "
+                     "clipped to 0-120 s; the signed miss, clipped to +-1500 m; the closing speed). Their bounds "
+                     "below hold over the input box; a verifier that treats them as free inputs checks an "
+                     "over-approximation (a proof holds, a counterexample must be checked on the real inputs).\n")
     for text in comment.splitlines():
         lines.append(f"// {text}\n")
     lines.append(row([len(layers), n_in, NUM_ACTIONS, max(sizes)]))
@@ -291,13 +380,23 @@ class NNetModel:
             b = np.array([r[0] for r in rows[cursor:cursor + sizes[i + 1]]])
             cursor += sizes[i + 1]
             self.layers.append((w, b))
-        if n_in not in (STATE_DIM, STATE_DIM + 1) or n_out != NUM_ACTIONS:
+        n_derived = len(CLOSEST_APPROACH_INPUTS)
+        if n_in not in (STATE_DIM, STATE_DIM + 1, STATE_DIM + n_derived, STATE_DIM + 1 + n_derived) \
+                or n_out != NUM_ACTIONS:
             raise ValueError(f"{path}: {n_in} inputs and {n_out} outputs, expected {STATE_DIM} (or {STATE_DIM + 1} "
-                             f"with tau_s) and {NUM_ACTIONS}")
+                             f"with tau_s; {n_derived} more with the closest-approach inputs) and {NUM_ACTIONS}")
         self.n_inputs = n_in
+        self.closest_approach = n_in >= STATE_DIM + n_derived
+        self.n_state_inputs = n_in - (n_derived if self.closest_approach else 0)
 
     def evaluate(self, states: np.ndarray) -> np.ndarray:
-        x = np.clip(np.asarray(states, dtype=np.float64), self.input_min, self.input_max)
+        """Q of raw states (N, n_state_inputs), or (N, n_inputs) with the closest-approach inputs
+        given in SI after them; the file's own clipping and normalization."""
+        x = np.asarray(states, dtype=np.float64)
+        if self.closest_approach and x.shape[1] == self.n_state_inputs:
+            scales = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
+            x = np.concatenate([x, closest_approach_inputs(x) * scales], axis=1)
+        x = np.clip(x, self.input_min, self.input_max)
         h = normalize_states(x, self.mean[:-1], self.range[:-1])
         out = relu_mlp_forward([w for w, _ in self.layers], [b for _, b in self.layers], h)
         return denormalize_states(out, self.mean[-1], self.range[-1])

@@ -19,6 +19,18 @@ Two options a weights file records in its architecture:
 - kinds: the outputs of n_kinds policies side by side (kind-major), one per intruder kind of
   a QMDP over the kind (core.kind_belief), mixed per intruder by the belief. Exports and the
   verifier see the mixture at the prior (`relu_mlp_layers`).
+
+And a third, the one that is not piecewise linear:
+
+- closest-approach inputs: the straight-line time to the closest approach, the signed miss of
+  the relative track and the closing speed (`closest_approach_inputs`), computed from the five
+  horizontal states and read beside them. A slow overtake is a thin pit in (range, bearing,
+  relative heading, speeds) that fits leave too shallow (docs/results.md, "The false-alert
+  target against its floor, and a fit of the differences"); in these coordinates it is a
+  plain region (miss near 0, time 30-80 s). The network is then a ReLU MLP over the
+  normalized inputs *and* these three (`relu_mlp_layers`): the ONNX export computes them in
+  its graph, the NNet format (a ReLU MLP over the raw inputs) cannot hold them, and the
+  verifier bounds them over each box (`closest_approach_bounds`).
 """
 from __future__ import annotations
 
@@ -73,10 +85,123 @@ def periodic_pair(angle_rad):
     return c, s
 
 
+CLOSEST_APPROACH_INPUTS = (
+    {"name": "t_cpa_s", "scale": 60.0, "clip": [0.0, 120.0]},
+    {"name": "cpa_miss_m", "scale": 1000.0, "clip": [-1500.0, 1500.0]},
+    {"name": "closing_speed_mps", "scale": 40.0, "clip": None},
+)
+"""The closest-approach inputs as a weights file records them: each value is clipped (None:
+not) and divided by its scale before the network reads it. t_cpa_s is 0 for a diverging
+pair; cpa_miss_m is the signed distance of the relative track's line from the ownship, positive
+where the line of sight to the intruder turns counter-clockwise (left) as it passes."""
+RELATIVE_SPEED_FLOOR_SQ = 1e-3
+"""(m/s)^2 added to the relative speed's square: the time and the miss stay finite for two
+aircraft flying the same velocity (the time is then 0 or clipped, the miss clipped)."""
+
+
+def closest_approach_raw(states):
+    """(time to CPA s, miss m, closing speed m/s), each (N,), unclipped, from raw states
+    (range, theta, psi, v_own, v_int first; numpy or torch). The straight-line relative track:
+    d(range)/dt = v_int cos(psi - theta) - v_own cos(theta), the across-track rate v_int
+    sin(psi - theta) + v_own sin(theta); time = -range along / |v|^2 (0 when diverging),
+    miss = range across / |v|, closing = -along."""
+    if isinstance(states, torch.Tensor):
+        cos, sin, sqrt, relu = torch.cos, torch.sin, torch.sqrt, torch.relu
+    else:
+        states = np.asarray(states)
+        cos, sin, sqrt, relu = np.cos, np.sin, np.sqrt, (lambda v: np.maximum(v, 0.0))
+    r, theta, psi, v_own, v_int = (states[:, i] for i in range(5))
+    along = v_int * cos(psi - theta) - v_own * cos(theta)
+    across = v_int * sin(psi - theta) + v_own * sin(theta)
+    vx, vy = v_int * cos(psi) - v_own, v_int * sin(psi)
+    speed_sq = vx * vx + vy * vy + RELATIVE_SPEED_FLOOR_SQ
+    return relu(-r * along) / speed_sq, r * across / sqrt(speed_sq), -along
+
+
+def closest_approach_inputs(states):
+    """(N, 3): the closest-approach inputs as the network reads them (clipped, scaled; numpy or
+    torch, the dtype of the states)."""
+    columns = []
+    for value, spec in zip(closest_approach_raw(states), CLOSEST_APPROACH_INPUTS):
+        if spec["clip"] is not None:
+            lo, hi = spec["clip"]
+            value = torch.clamp(value, lo, hi) if isinstance(value, torch.Tensor) else np.clip(value, lo, hi)
+        columns.append(value / spec["scale"])
+    return torch.stack(columns, dim=1) if isinstance(states, torch.Tensor) else np.stack(columns, axis=1)
+
+
+def _cos_interval(lo: float, hi: float) -> tuple[float, float]:
+    """Exact range of cos over [lo, hi] (rad)."""
+    if hi - lo >= 2.0 * np.pi:
+        return -1.0, 1.0
+    values = [np.cos(lo), np.cos(hi)]
+    k = np.ceil(lo / np.pi)
+    while k * np.pi <= hi:  # the extrema of cos at multiples of pi inside the interval
+        values.append(1.0 if int(k) % 2 == 0 else -1.0)
+        k += 1
+    return min(values), max(values)
+
+
+def _sin_interval(lo: float, hi: float) -> tuple[float, float]:
+    return _cos_interval(lo - HALF_PI, hi - HALF_PI)
+
+
+def _mul(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    products = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
+    return min(products), max(products)
+
+
+def _add(a, b):
+    return a[0] + b[0], a[1] + b[1]
+
+
+def _square(a):
+    lo, hi = a
+    if lo >= 0.0:
+        return lo * lo, hi * hi
+    if hi <= 0.0:
+        return hi * hi, lo * lo
+    return 0.0, max(lo * lo, hi * hi)
+
+
+def _divide_by_positive(a, b):
+    """a / b with b > 0."""
+    return min(a[0] / b[0], a[0] / b[1]), max(a[1] / b[0], a[1] / b[1])
+
+
+def closest_approach_bounds(raw_lo, raw_hi) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds (lo, hi) (3,) of `closest_approach_inputs` over the box of raw states [raw_lo,
+    raw_hi] (range m >= 0, angles rad, speeds m/s >= 0; further columns ignored), by interval
+    arithmetic on the formulas of closest_approach_raw: sound (every state in the box has its
+    inputs inside), not tight (the dependencies between the factors are dropped), and tighter
+    as the box shrinks. Widened by a relative 1e-6 against rounding."""
+    r, theta, psi, v_own, v_int = ((float(raw_lo[i]), float(raw_hi[i])) for i in range(5))
+    along = _add(_mul(v_int, _cos_interval(psi[0] - theta[1], psi[1] - theta[0])),
+                 _mul((-v_own[1], -v_own[0]), _cos_interval(*theta)))
+    across = _add(_mul(v_int, _sin_interval(psi[0] - theta[1], psi[1] - theta[0])),
+                  _mul(v_own, _sin_interval(*theta)))
+    vx = _add(_mul(v_int, _cos_interval(*psi)), (-v_own[1], -v_own[0]))
+    vy = _mul(v_int, _sin_interval(*psi))
+    speed_sq = _add(_add(_square(vx), _square(vy)), (RELATIVE_SPEED_FLOOR_SQ, RELATIVE_SPEED_FLOOR_SQ))
+    speed = (np.sqrt(speed_sq[0]), np.sqrt(speed_sq[1]))
+    time = _divide_by_positive(_mul(r, (max(-along[1], 0.0), max(-along[0], 0.0))), speed_sq)
+    miss = _divide_by_positive(_mul(r, across), speed)
+    closing = (-along[1], -along[0])
+    lo, hi = [], []
+    for (a, b), spec in zip((time, miss, closing), CLOSEST_APPROACH_INPUTS):
+        if spec["clip"] is not None:
+            a, b = np.clip(a, *spec["clip"]), np.clip(b, *spec["clip"])
+        slack = 1e-6 * max(abs(a), abs(b), 1.0)
+        lo.append((a - slack) / spec["scale"])
+        hi.append((b + slack) / spec["scale"])
+    return np.array(lo), np.array(hi)
+
+
 class QNetwork(nn.Module):
     def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],
                  state_range: Sequence[float], n_outputs: int = NUM_ACTIONS, input_dim: int = STATE_DIM,
-                 periodic_inputs: Sequence[int] = (), n_kinds: int = 1, kind_prior: float | None = None):
+                 periodic_inputs: Sequence[int] = (), n_kinds: int = 1, kind_prior: float | None = None,
+                 closest_approach: bool = False):
         super().__init__()
         self.n_outputs = int(n_outputs)
         # the five horizontal inputs, then tau_s for an altitude-aware (3-D) policy
@@ -95,10 +220,12 @@ class QNetwork(nn.Module):
             raise ValueError(f"a network of {n_kinds} kinds needs its prior share of the first in (0, 1), "
                              f"got {kind_prior}")
         self.kind_prior = None if self.n_kinds == 1 else float(kind_prior)
+        self.closest_approach = bool(closest_approach)
         self.register_buffer("state_mean", torch.as_tensor(state_mean, dtype=torch.float32).reshape(self.input_dim))
         self.register_buffer("state_range", torch.as_tensor(state_range, dtype=torch.float32).reshape(self.input_dim))
         layers: list[nn.Module] = []
-        width = self.input_dim + len(self.periodic_inputs)  # a periodic input is a pair
+        # a periodic input is a pair; the closest-approach inputs come last
+        width = self.input_dim + len(self.periodic_inputs) + (len(CLOSEST_APPROACH_INPUTS) if self.closest_approach else 0)
         for h in self.hidden_sizes:
             layers += [nn.Linear(width, h), nn.ReLU()]
             width = h
@@ -110,35 +237,53 @@ class QNetwork(nn.Module):
         """Outputs of one kind (the policy's output space)."""
         return self.n_outputs // self.n_kinds
 
+    @property
+    def mlp_input_dim(self) -> int:
+        """Width of the input of the plain ReLU MLP of `relu_mlp_layers`: the normalized inputs,
+        then the closest-approach inputs when the network reads them."""
+        return self.input_dim + (len(CLOSEST_APPROACH_INPUTS) if self.closest_approach else 0)
+
+    def mlp_inputs(self, raw: np.ndarray, dtype=np.float64) -> np.ndarray:
+        """The input of the plain ReLU MLP of `relu_mlp_layers` for raw states (numpy)."""
+        raw = np.asarray(raw, dtype=dtype)
+        x = normalize_states(raw, self.state_mean.numpy().astype(dtype), self.state_range.numpy().astype(dtype))
+        if self.closest_approach:
+            x = np.concatenate([x, closest_approach_inputs(raw).astype(dtype)], axis=1)
+        return x
+
     def features(self, state: torch.Tensor) -> torch.Tensor:
         """The first learned layer's inputs: the normalized states, each periodic input as its
-        pair in its place."""
+        pair in its place, then the closest-approach inputs when the network reads them."""
         x = normalize_states(state, self.state_mean, self.state_range)
-        if not self.periodic_inputs:
-            return x
-        columns = []
-        for i in range(self.input_dim):
-            if i in self.periodic_inputs:
-                columns.extend(periodic_pair(state[:, i]))
-            else:
-                columns.append(x[:, i])
-        return torch.stack(columns, dim=1)
+        if self.periodic_inputs:
+            columns = []
+            for i in range(self.input_dim):
+                if i in self.periodic_inputs:
+                    columns.extend(periodic_pair(state[:, i]))
+                else:
+                    columns.append(x[:, i])
+            x = torch.stack(columns, dim=1)
+        if self.closest_approach:
+            x = torch.cat([x, closest_approach_inputs(state)], dim=1)
+        return x
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         return self.layers(self.features(state))
 
     def encoding_layers(self) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
-        """The periodic encoding as a ReLU layer on the normalized inputs and its readout:
-        ((W, b) of the units, E, e) with features = E relu(W x + b) + e (float64, exact)."""
+        """The periodic encoding as a ReLU layer on the MLP's input (`mlp_input_dim`: the
+        normalized inputs, then the closest-approach ones) and its readout: ((W, b) of the
+        units, E, e) with features = E relu(W x + b) + e (float64, exact)."""
         mean = self.state_mean.double().numpy()
         scale = self.state_range.double().numpy()
         rows, biases, readout, offsets = [], [], [], []
-        n_units = 2 * self.input_dim + 2 * len(self.periodic_inputs)
+        width = self.mlp_input_dim
+        n_units = 2 * width + 2 * len(self.periodic_inputs)
         unit = 0
-        for i in range(self.input_dim):
+        for i in range(width):
             if i in self.periodic_inputs:  # a = scale x + mean: relu(a), relu(-a), relu(a - pi/2), relu(-a - pi/2)
                 for sign, shift in ((1.0, 0.0), (-1.0, 0.0), (1.0, -HALF_PI), (-1.0, -HALF_PI)):
-                    w = np.zeros(self.input_dim)
+                    w = np.zeros(width)
                     w[i] = sign * scale[i]
                     rows.append(w)
                     biases.append(sign * mean[i] + shift)
@@ -150,7 +295,7 @@ class QNetwork(nn.Module):
                 unit += 4
             else:  # x = relu(x) - relu(-x)
                 for sign in (1.0, -1.0):
-                    w = np.zeros(self.input_dim)
+                    w = np.zeros(width)
                     w[i] = sign
                     rows.append(w)
                     biases.append(0.0)
@@ -163,7 +308,8 @@ class QNetwork(nn.Module):
 
     def relu_mlp_layers(self, kind_share: float | None = None,
                         keep_kinds: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(weight, bias) of each layer of the plain ReLU MLP over the normalized inputs that
+        """(weight, bias) of each layer of the plain ReLU MLP over the normalized inputs (then
+        the closest-approach inputs, when the network reads them: `mlp_inputs`) that
         computes this network (float64, input first): the periodic encoding folded in front,
         and for a network of two kinds its last layer mixed at kind_share, the first kind's share
         (None: its prior), to n_policy_outputs outputs (keep_kinds: every kind's outputs, as

@@ -27,7 +27,7 @@ from .shipped import (  # noqa: F401  (re-exported: the names of the shipped pol
     default_table_path,
     default_weights_path,
 )
-from .network import QNetwork, normalize_states
+from .network import QNetwork, closest_approach_inputs, normalize_states
 from .vertical import policy_tau_one_s, policy_tau_s
 
 
@@ -150,7 +150,8 @@ class QNetworkPolicy:
         states: 0.13 ms here against 0.35 ms), and float32 weights are half the memory a cycle
         after an idle period reads back into the caches. The same values as the torch pass to
         float32 rounding (tested). A periodic encoding is the plain MLP's first layer here
-        (QNetwork.relu_mlp_layers); every kind's outputs come out."""
+        (QNetwork.relu_mlp_layers), the closest-approach inputs computed beside the normalized
+        ones; every kind's outputs come out."""
         if self._numpy_layers is None:
             with torch.no_grad():
                 layers = self.network.relu_mlp_layers(keep_kinds=True)
@@ -159,7 +160,10 @@ class QNetworkPolicy:
                                       self.network.state_mean.numpy().astype(np.float32),
                                       self.network.state_range.numpy().astype(np.float32))
         weights_t, biases, mean, scale = self._numpy_layers
-        h = normalize_states(np.asarray(x, dtype=np.float32), mean, scale)
+        x = np.asarray(x, dtype=np.float32)
+        h = normalize_states(x, mean, scale)
+        if self.network.closest_approach:
+            h = np.concatenate([h, closest_approach_inputs(x)], axis=1)
         for w_t, b in zip(weights_t[:-1], biases[:-1]):
             h = h @ w_t
             h += b

@@ -17,7 +17,7 @@ import torch
 
 from .actions import ACTION_BANK_DEG, ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES, STATE_UNITS, action_table
 from .config import EncounterModelConfig
-from .network import PERIODIC_INPUT_NAMES, QNetwork
+from .network import CLOSEST_APPROACH_INPUTS, PERIODIC_INPUT_NAMES, QNetwork
 
 FORMAT_NAME = "acas-dqn-weights"
 FORMAT_VERSION = 1
@@ -57,7 +57,9 @@ def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **ex
                          "n_outputs": int(network.n_outputs), "input_dim": int(network.input_dim),
                          "input_names": policy_input_names(model_config),
                          "periodic_inputs": [policy_input_names(model_config)[i] for i in network.periodic_inputs],
-                         "n_kinds": int(network.n_kinds), "kind_prior": network.kind_prior},
+                         "n_kinds": int(network.n_kinds), "kind_prior": network.kind_prior,
+                         "closest_approach_inputs": [dict(spec) for spec in CLOSEST_APPROACH_INPUTS]
+                         if network.closest_approach else []},
         "normalization": {
             "mean": [float(v) for v in network.state_mean],
             "range": [float(v) for v in network.state_range],
@@ -139,10 +141,16 @@ def load_weights(path: str | os.PathLike) -> tuple[QNetwork, dict]:
         if unknown:
             raise WeightsFileError(f"{path}: periodic inputs {unknown} are not angles this code encodes "
                                    f"({list(PERIODIC_INPUT_NAMES)})")
+        derived = arch.get("closest_approach_inputs") or []
+        if derived and [dict(d) for d in derived] != [dict(d) for d in CLOSEST_APPROACH_INPUTS]:
+            raise WeightsFileError(f"{path}: closest-approach inputs {derived} differ from the ones this code "
+                                   f"computes ({list(CLOSEST_APPROACH_INPUTS)})")
         network = QNetwork(arch["hidden_sizes"], norm["mean"], norm["range"], int(arch.get("n_outputs", NUM_ACTIONS)),
                            int(arch.get("input_dim", STATE_DIM)), [names.index(n) for n in periodic],
-                           int(arch.get("n_kinds", 1)), arch.get("kind_prior"))
+                           int(arch.get("n_kinds", 1)), arch.get("kind_prior"), closest_approach=bool(derived))
         network.load_state_dict(payload["state_dict"])
+    except WeightsFileError:
+        raise
     except (KeyError, RuntimeError, ValueError, TypeError) as exc:
         raise WeightsFileError(f"{path}: tensors do not fit the declared architecture: {exc}") from exc
     expected = len(policy_input_names(model_config_of(meta)))
