@@ -3,9 +3,10 @@ outputs a shipped policy records the checksum of.
 
 numpy dispatches its float64 exp, log and tan (among others) to AVX-512 kernels where the CPU
 has them, and those round differently in the last bit from the AVX2 kernels every other x86-64
-CPU of the last decade runs. A score table built on an AVX-512 machine therefore differed from
-the same solve on an AVX2 one in 0.2 % of its quantized codes (one step each), and the shipped
-default's record (its kinds' table checksums) could not be re-made there; with numpy's AVX-512
+CPU of the last decade runs. Value iteration carries such bits on: a score table solved on an
+AVX-512 machine differed from the same solve on an AVX2 one by more than 0.01 in 0.2 % of its
+values (up to 0.4), and the shipped default's record (its kinds' table checksums) could not be
+re-made there; with numpy's AVX-512
 targets disabled the same machine re-makes the recorded tables and the shipped network's first
 steps bit for bit (docs/results.md, "The same tables on every x86-64 CPU").
 numpy reads its dispatch from NPY_DISABLE_CPU_FEATURES once, at import, so a command that

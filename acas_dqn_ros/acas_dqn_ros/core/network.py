@@ -24,13 +24,13 @@ And a third, the one that is not piecewise linear:
 
 - closest-approach inputs: the straight-line time to the closest approach, the signed miss of
   the relative track and the closing speed (`closest_approach_inputs`), computed from the five
-  horizontal states and read beside them. A slow overtake is a thin pit in (range, bearing,
-  relative heading, speeds) that fits leave too shallow (docs/results.md, "The false-alert
-  target against its floor, and a fit of the differences"); in these coordinates it is a
-  plain region (miss near 0, time 30-80 s). The network is then a ReLU MLP over the
-  normalized inputs *and* these three (`relu_mlp_layers`): the ONNX export computes them in
-  its graph, the NNet format (a ReLU MLP over the raw inputs) cannot hold them, and the
-  verifier bounds them over each box (`closest_approach_bounds`).
+  horizontal states and read beside them: time-based coordinates, in which a slow overtake
+  (a thin pit in range, bearing, relative heading and speeds) is a plain region (miss near 0,
+  time 30-80 s). The network is then a ReLU MLP over the normalized inputs *and* these three
+  (`relu_mlp_layers`, `mlp_inputs`): the ONNX export computes them in its graph, the NNet and
+  VNN-LIB exports take them as inputs after the states, and the verifier bounds them over each
+  box (`closest_approach_bounds`). Measured, they did not fit that pit deeper
+  (docs/results.md, "The closest-approach inputs as a network option").
 """
 from __future__ import annotations
 
