@@ -17,6 +17,9 @@ The method (sound and complete for ReLU networks, up to the LP tolerances of the
    y >= 0, y >= z, y <= z - l (1 - s), y <= u s with s binary, big-M constants l, u from step 1.
 3. Otherwise (or at a MILP time limit) the box is bisected and both halves go back to 1.
 Sampled points are tried on every box first: a cheap way to find counterexamples early.
+A network that also reads inputs computed from the state (core.network's closest-approach
+inputs) is verified on lifted boxes: the state box with interval bounds of those inputs beside
+it (`verify_box(..., lift=...)`), sound but looser, so such boxes split more often.
 
 ROS-free and torch-free: the network arrives as numpy weights (see `ReluNetwork`).
 """
