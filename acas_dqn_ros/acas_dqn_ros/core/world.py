@@ -101,27 +101,28 @@ def decision_rows_at(own: Kinematics, intruders: list[Kinematics], t_s: float,
     """`decision_inputs_at` as Python values, what an advisory cycle hands on: (states as
     rows [range, theta, psi, v_own, v_int], h list, vz_own (one rate), vz_int list).
 
-    One pass in scalar Python and one numpy call (the range): an advisory cycle holds a few
-    dozen tracks, and there each numpy call costs more than its arithmetic (after the node's
-    idle period, about 10 us a call with the caches cold). The same values as
-    `model.relative_state` bit for bit (math's cos, sin, atan2 and float % are the C
-    library's, as numpy's; the range is numpy's hypot, which math's does not match: they
-    differ in 0.6 % of random pairs here); tests/core/test_world.py holds them to it."""
+    One pass in scalar Python and two numpy calls (the range and the bearing): an advisory
+    cycle holds a few dozen tracks, and there each numpy call costs more than its arithmetic
+    (after the node's idle period, about 10 us a call with the caches cold). The same values
+    as `model.relative_state` bit for bit (float % is the C library's fmod, as numpy's; the
+    range and the bearing are numpy's hypot and arctan2, which math's do not match: hypot
+    differs in 0.6 % of random pairs, and where numpy runs its AVX-512 kernels atan2 in 7.6 %);
+    tests/core/test_world.py holds them to it."""
     ox, oy, oz = own.position_at(t_s)
     oh, ov, own_known = own.heading_rad, own.speed_mps, own.altitude_known
     rows, dxs, dys, h, vz_int = [], [], [], [], []
-    nan, atan2 = math.nan, math.atan2
+    nan = math.nan
     for i, (x, y, z) in zip(intruders, positions or [i.position_at(t_s) for i in intruders]):
-        dx, dy = x - ox, y - oy
-        dxs.append(dx)
-        dys.append(dy)
-        rows.append([0.0, wrap_angle_one(atan2(dy, dx) - oh), wrap_angle_one(i.heading_rad - oh), ov, i.speed_mps])
+        dxs.append(x - ox)
+        dys.append(y - oy)
+        rows.append([0.0, 0.0, wrap_angle_one(i.heading_rad - oh), ov, i.speed_mps])
         known = i.altitude_known
         h.append(z - oz if known and own_known else nan)
         vz_int.append(i.vz_mps if known else 0.0)
     if rows:
-        for row, r in zip(rows, np.hypot(dxs, dys).tolist()):
+        for row, r, bearing in zip(rows, np.hypot(dxs, dys).tolist(), np.arctan2(dys, dxs).tolist()):
             row[0] = r
+            row[1] = wrap_angle_one(bearing - oh)
     return rows, h, (own.vz_mps if own_known else 0.0), vz_int
 
 
