@@ -11,8 +11,9 @@ from acas_dqn_ros.core.advisor import INITIAL_MODE, NUM_MODES, Advisor, output_s
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.export import NNetModel, export_nnet, export_onnx
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.network import (CLOSEST_APPROACH_INPUTS, RELATIVE_SPEED_FLOOR_SQ, QNetwork, closest_approach_bounds,
-                                       closest_approach_inputs, closest_approach_raw, relu_mlp_forward)
+from acas_dqn_ros.core.network import (CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, RELATIVE_SPEED_FLOOR_SQ,
+                                       QNetwork, closest_approach_bounds, closest_approach_inputs,
+                                       closest_approach_raw, relu_mlp_forward)
 from acas_dqn_ros.core.policy import QNetworkPolicy, load_policy_file
 from acas_dqn_ros.core.weights_file import WeightsFileError, save_weights
 
@@ -144,8 +145,7 @@ def test_a_network_that_reads_them_is_one_function_on_every_path(tmp_path, n_kin
     assert nnet.n_inputs == 9 and nnet.closest_approach
     expected = advisor.q_values(states, INITIAL_MODE, tau)
     np.testing.assert_allclose(nnet.evaluate(raw), expected, atol=2e-5)
-    scales = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
-    given = np.column_stack([raw, closest_approach_inputs(raw) * scales])
+    given = np.column_stack([raw, closest_approach_inputs(raw) * CLOSEST_APPROACH_SCALES])
     assert (given[:, 6:] >= nnet.input_min[6:]).all() and (given[:, 6:] <= nnet.input_max[6:]).all()
     np.testing.assert_allclose(nnet.evaluate(given), expected, atol=2e-5)
 

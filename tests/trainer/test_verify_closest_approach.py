@@ -110,7 +110,8 @@ def test_the_vnnlib_export_gives_the_computed_inputs_as_bounded_inputs(tmp_path)
     the file's violation are the policy's."""
     import onnxruntime as ort
     from acas_dqn_ros.core.network import closest_approach_inputs
-    from acas_trainer.vnnlib import CLOSEST_APPROACH_SCALES, case_holds, export_properties, parse_vnnlib
+    from acas_dqn_ros.core.network import CLOSEST_APPROACH_SCALES
+    from acas_trainer.vnnlib import case_holds, export_properties, parse_vnnlib
 
     model = EncounterModel(EncounterModelConfig())
     torch.manual_seed(3)

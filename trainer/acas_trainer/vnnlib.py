@@ -6,7 +6,10 @@ float32 [1, 5] in raw SI units (range m, angles rad, speeds m/s; normalization i
 output `q_all` float32 [1, 6 * modes]: Q(s, mode, advisory) for every mode in force, mode
 major (Q index = 6 * mode + advisory), coherence rewards and COC margin included, so the
 advisory is the argmax of the mode's six. Piecewise linear only (Gemm, Relu, Sub, Div), as
-VNN-COMP tools require. A memoryless policy has one mode.
+VNN-COMP tools require. A memoryless policy has one mode. A network that reads the
+closest-approach inputs takes them as inputs after the states, in SI (`state` [1, 8] or [1, 9]),
+each .vnnlib bounding them over its box: an unsat proves the property, a sat point is a
+candidate to check on its states.
 
 Each (property, mode, box piece) gets one `.vnnlib` file: the box on X_0..X_4 and the
 violation on Y (VNN-LIB convention: `sat` means a counterexample exists).
@@ -20,12 +23,9 @@ import numpy as np
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES
 from acas_dqn_ros.core.export import relu_mlp_nodes, save_onnx
-from acas_dqn_ros.core.network import CLOSEST_APPROACH_INPUTS, closest_approach_bounds
+from acas_dqn_ros.core.network import CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, closest_approach_bounds
 
 from .properties import Property, VerifiablePolicy, _action
-
-
-CLOSEST_APPROACH_SCALES = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
 
 
 def input_names(policy: VerifiablePolicy) -> list[str]:

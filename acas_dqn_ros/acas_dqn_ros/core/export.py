@@ -11,8 +11,8 @@ import numpy as np
 from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS
 from .network import denormalize_states, normalize_states, relu_mlp_forward
 from .advisor import MODE_LOOKUP, OutputSpace, online_costs, output_space
-from .network import (CLOSEST_APPROACH_INPUTS, RELATIVE_SPEED_FLOOR_SQ, QNetwork, closest_approach_bounds,
-                      closest_approach_inputs)
+from .network import (CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, RELATIVE_SPEED_FLOOR_SQ, QNetwork,
+                      closest_approach_bounds, closest_approach_inputs)
 from .vertical import TAU_INPUT_NAME, VERTICAL_INPUT_NAMES
 
 
@@ -316,7 +316,7 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
     mean = [float(v) for v in network.state_mean]
     rng = [float(v) for v in network.state_range]
     if network.closest_approach:  # inputs in SI after the states; the file's normalization scales them
-        scales = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
+        scales = CLOSEST_APPROACH_SCALES
         f_lo, f_hi = closest_approach_bounds(input_min, input_max)
         input_names += [spec["name"] for spec in CLOSEST_APPROACH_INPUTS]
         input_units += ["s", "m", "m/s"]
@@ -394,7 +394,7 @@ class NNetModel:
         given in SI after them; the file's own clipping and normalization."""
         x = np.asarray(states, dtype=np.float64)
         if self.closest_approach and x.shape[1] == self.n_state_inputs:
-            scales = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
+            scales = CLOSEST_APPROACH_SCALES
             x = np.concatenate([x, closest_approach_inputs(x) * scales], axis=1)
         x = np.clip(x, self.input_min, self.input_max)
         h = normalize_states(x, self.mean[:-1], self.range[:-1])

@@ -94,6 +94,8 @@ CLOSEST_APPROACH_INPUTS = (
 not) and divided by its scale before the network reads it. t_cpa_s is 0 for a diverging
 pair; cpa_miss_m is the signed distance of the relative track's line from the ownship, positive
 where the line of sight to the intruder turns counter-clockwise (left) as it passes."""
+CLOSEST_APPROACH_SCALES = np.array([spec["scale"] for spec in CLOSEST_APPROACH_INPUTS])
+"""Their scales (s, m, m/s): the network reads value / scale; the NNet and VNN-LIB inputs are SI."""
 RELATIVE_SPEED_FLOOR_SQ = 1e-3
 """(m/s)^2 added to the relative speed's square: the time and the miss stay finite for two
 aircraft flying the same velocity (the time is then 0 or clipped, the miss clipped)."""
