@@ -51,8 +51,8 @@ class TrainConfig(DictConfig):
     """Widths of the hidden ReLU layers, input to output."""
     closest_approach_inputs: bool = False
     """Feed the network the straight-line time to the closest approach, the miss of the
-    relative track and the closing speed beside its inputs (core.network; ONNX export only, no
-    NNet). False: the inputs alone, the paper's network."""
+    relative track and the closing speed beside its inputs (core.network; the NNet files take
+    them as inputs after the states). False: the inputs alone, the paper's network."""
     replay_initial_samples: int = 50_000
     """D_Initial_Size: samples generated with random actions before training starts."""
     replay_capacity: int = 400_000

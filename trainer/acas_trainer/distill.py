@@ -50,8 +50,9 @@ class DistillConfig(DictConfig):
     closest_approach_inputs: bool = False
     """Feed the network the straight-line time to the closest approach, the miss of the
     relative track and the closing speed beside its inputs (core.network): a slow overtake's
-    pit is a plain region in them. Such a network exports to ONNX (its graph computes them) and
-    not to NNet; the verifier bounds them over each box. False: the inputs alone."""
+    pit is a plain region in them. Its ONNX graph computes them, its NNet files take them as
+    inputs after the states, and the verifier bounds them over each box. False: the inputs
+    alone."""
     seed: int = 0
     """Seed of the network initialization and the sampled states."""
     hidden_sizes: list = field(default_factory=lambda: [128, 128, 128, 128])

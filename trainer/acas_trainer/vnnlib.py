@@ -23,7 +23,7 @@ import numpy as np
 from acas_dqn_ros.core.actions import ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES
 from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES
 from acas_dqn_ros.core.export import relu_mlp_nodes, save_onnx
-from acas_dqn_ros.core.network import CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, closest_approach_bounds
+from acas_dqn_ros.core.network import CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, closest_approach_bounds_si
 
 from .properties import Property, VerifiablePolicy, _action
 
@@ -40,9 +40,8 @@ def input_box(policy: VerifiablePolicy, raw_lo: np.ndarray, raw_hi: np.ndarray) 
     the closest-approach inputs over it (SI) for a network that reads them."""
     if not policy.closest_approach:
         return np.asarray(raw_lo, dtype=np.float64), np.asarray(raw_hi, dtype=np.float64)
-    f_lo, f_hi = closest_approach_bounds(raw_lo, raw_hi)
-    return (np.concatenate([raw_lo, f_lo * CLOSEST_APPROACH_SCALES]),
-            np.concatenate([raw_hi, f_hi * CLOSEST_APPROACH_SCALES]))
+    f_lo, f_hi = closest_approach_bounds_si(raw_lo, raw_hi)
+    return np.concatenate([raw_lo, f_lo]), np.concatenate([raw_hi, f_hi])
 
 
 def n_modes(policy: VerifiablePolicy) -> int:

@@ -12,7 +12,7 @@ from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAM
 from .network import denormalize_states, normalize_states, relu_mlp_forward
 from .advisor import MODE_LOOKUP, OutputSpace, online_costs, output_space
 from .network import (CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, RELATIVE_SPEED_FLOOR_SQ, QNetwork,
-                      closest_approach_bounds, closest_approach_inputs)
+                      closest_approach_bounds_si, closest_approach_inputs)
 from .vertical import TAU_INPUT_NAME, VERTICAL_INPUT_NAMES
 
 
@@ -316,14 +316,13 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
     mean = [float(v) for v in network.state_mean]
     rng = [float(v) for v in network.state_range]
     if network.closest_approach:  # inputs in SI after the states; the file's normalization scales them
-        scales = CLOSEST_APPROACH_SCALES
-        f_lo, f_hi = closest_approach_bounds(input_min, input_max)
+        f_lo, f_hi = closest_approach_bounds_si(input_min, input_max)
         input_names += [spec["name"] for spec in CLOSEST_APPROACH_INPUTS]
         input_units += ["s", "m", "m/s"]
-        input_min += [float(v) for v in f_lo * scales]
-        input_max += [float(v) for v in f_hi * scales]
-        mean += [0.0] * len(scales)
-        rng += [float(v) for v in scales]
+        input_min += [float(v) for v in f_lo]
+        input_max += [float(v) for v in f_hi]
+        mean += [0.0] * len(CLOSEST_APPROACH_SCALES)
+        rng += [float(v) for v in CLOSEST_APPROACH_SCALES]
     n_in = len(input_names)
     sizes = [n_in] + [w.shape[0] for w, _ in layers]
     mean, rng = mean + [0.0], rng + [1.0]
@@ -394,8 +393,7 @@ class NNetModel:
         given in SI after them; the file's own clipping and normalization."""
         x = np.asarray(states, dtype=np.float64)
         if self.closest_approach and x.shape[1] == self.n_state_inputs:
-            scales = CLOSEST_APPROACH_SCALES
-            x = np.concatenate([x, closest_approach_inputs(x) * scales], axis=1)
+            x = np.concatenate([x, closest_approach_inputs(x) * CLOSEST_APPROACH_SCALES], axis=1)
         x = np.clip(x, self.input_min, self.input_max)
         h = normalize_states(x, self.mean[:-1], self.range[:-1])
         out = relu_mlp_forward([w for w, _ in self.layers], [b for _, b in self.layers], h)
