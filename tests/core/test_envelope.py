@@ -109,6 +109,23 @@ def test_traffic_classes_fly_their_speeds_in_their_own_world():
         assert enc.initial_states[:, 0].max() <= traffic.start_range_m
 
 
+def test_every_world_clips_its_speed_walk_whatever_the_policy_believes():
+    """A policy whose model tapers the speed noise at the edges (speed_noise_edge_sds) is still
+    flown in the evaluator's and the scenarios' world of before: its clipped walk."""
+    import math
+
+    from acas_dqn_ros.core.scenario import load_scenario
+    tapered = EncounterModel(EncounterModelConfig(speed_noise_edge_sds=math.sqrt(3.0)))
+    world = world_model(default_sets(100, 5, flat=True)[0], tapered)
+    assert world.config.speed_noise_edge_sds == 0.0
+    speeds = np.full(200_000, 20.0)
+    z = np.random.default_rng(1).standard_normal(speeds.shape)
+    assert world.next_speed(speeds, z, "intruder").mean() < 19.5  # the clip's pull inward
+    assert tapered.next_speed(speeds, z, "intruder").tolist() == speeds.tolist()  # an edge holds
+    scenario = load_scenario("overtaken")
+    assert scenario.world_model(tapered).config.speed_noise_edge_sds == 0.0
+    assert scenario.world_model(EncounterModel()).config == EncounterModel().config
+
 
 def test_the_ownship_speeds_of_a_set_can_be_chosen_for_every_class():
     model = EncounterModel(EncounterModelConfig(own_speed_min_mps=8.0, own_speed_max_mps=30.0))

@@ -92,18 +92,42 @@ def test_speed_transition_is_a_probability_and_keeps_the_mean_inside():
     model = EncounterModel()
     speeds = np.linspace(10.0, 20.0, 5)
     z, w = noise_quadrature("sigma", 3, None)
-    t = speed_transition(model.clip_own_speed, model.config.speed_noise_mps, UniformGrid([10.0], [20.0], [5]), z, w)
+    own_walk = lambda v, zz: model.next_speed(v, zz, "ownship")  # noqa: E731
+    t = speed_transition(own_walk, UniformGrid([10.0], [20.0], [5]), z, w)
     np.testing.assert_allclose(t.sum(axis=1), 1.0)
     assert (t >= 0).all()
     assert t[2] @ speeds == pytest.approx(15.0)  # middle speed: symmetric noise, no clipping
+    assert t[0] @ speeds > 10.5  # the clipped walk pulls the lower edge inward (10.58)
     # uneven nodes (a wide intruder envelope): still a probability, and the mean kept where no clip
     nodes = (0.0, 5.0, 10.0, 20.0, 40.0, 80.0)
     wide = EncounterModel(EncounterModelConfig(intruder_speed_min_mps=0.0, intruder_speed_max_mps=80.0))
     axis = UniformGrid([0.0], [80.0], [len(nodes)], [NodesWarp(nodes)])
     np.testing.assert_allclose(axis.axes()[0], nodes)
-    t = speed_transition(wide.clip_intruder_speed, 2.0, axis, z, w)
+    t = speed_transition(lambda v, zz: wide.next_speed(v, zz, "intruder"), axis, z, w)
     np.testing.assert_allclose(t.sum(axis=1), 1.0)
     assert (t >= 0).all() and t[3] @ np.array(nodes) == pytest.approx(20.0)
+
+
+def test_tapered_speed_walk_keeps_every_grid_speed_on_average():
+    """speed_noise_edge_sds = sqrt(3): the 3-point quadrature never crosses an edge, so the
+    expected next speed is the speed itself at every node (the edges are absorbing), while the
+    middle keeps the full noise."""
+    model = EncounterModel(EncounterModelConfig(speed_noise_edge_sds=math.sqrt(3.0)))
+    speeds = np.linspace(10.0, 20.0, 5)
+    z, w = noise_quadrature("sigma", 3, None)
+    t = speed_transition(lambda v, zz: model.next_speed(v, zz, "ownship"), UniformGrid([10.0], [20.0], [5]), z, w)
+    np.testing.assert_allclose(t.sum(axis=1), 1.0)
+    np.testing.assert_allclose(t @ speeds, speeds, atol=1e-12)
+    assert t[0, 0] == pytest.approx(1.0) and t[4, 4] == pytest.approx(1.0)
+    clipped = speed_transition(lambda v, zz: EncounterModel().next_speed(v, zz, "ownship"),
+                               UniformGrid([10.0], [20.0], [5]), z, w)
+    np.testing.assert_array_equal(t[2], clipped[2])  # 5 m/s from both edges: the same noise
+    # sampled steps: no drift near an edge, and never past it
+    rng = np.random.default_rng(3)
+    near_edge = np.full(400_000, 11.0)
+    stepped = model.next_speed(near_edge, rng.standard_normal(near_edge.shape), "ownship")
+    assert abs(stepped.mean() - 11.0) < 0.02 and stepped.min() >= 10.0  # (the clip past 3 sds: +0.01)
+    assert EncounterModel().next_speed(near_edge, rng.standard_normal(near_edge.shape), "ownship").mean() > 11.2
 
 
 def test_killed_solve_resumes_to_the_same_table(tmp_path):

@@ -133,14 +133,13 @@ def noise_quadrature(kind: str, n_points: int, rng: np.random.Generator) -> tupl
     return rng.standard_normal(n_points), np.full(n_points, 1.0 / n_points)
 
 
-def speed_transition(clip, speed_noise_mps: float, axis: UniformGrid, nodes: np.ndarray,
-                     weights: np.ndarray) -> np.ndarray:
+def speed_transition(next_speed, axis: UniformGrid, nodes: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """T[i, j]: weight of grid speed j in the interpolated expectation from grid speed i of the
-    1-D grid axis, the speed's random walk clipped by clip (the ownship's or the intruder's
-    envelope)."""
+    1-D grid axis, the speed's walk next_speed(speed, z) (EncounterModel.next_speed, the
+    ownship's or the intruder's)."""
     speeds_mps = axis.axes()[0]
     n, k = len(speeds_mps), len(nodes)
-    nxt = clip(speeds_mps[:, None] + speed_noise_mps * nodes[None, :])  # (n, k)
+    nxt = next_speed(np.broadcast_to(speeds_mps[:, None], (n, k)), np.broadcast_to(nodes[None, :], (n, k)))
     index, w = axis.weights(nxt.reshape(-1, 1))  # (n * k, 2)
     w = w * np.tile(weights, n)[:, None]
     t = np.zeros((n, n))
@@ -172,10 +171,10 @@ class TableSolver:
         self.intruder_banks_deg = np.tile(int_banks, len(own_nodes))
         self.bank_weights = np.outer(own_weights, int_weights).ravel()
         speed_nodes, speed_weights = noise_quadrature(config.noise_quadrature, config.speed_points, rng)
-        noise = config.model.speed_noise_mps
-        self.t_own = speed_transition(self.model.clip_own_speed, noise, self.grid.axis(3), speed_nodes, speed_weights)
-        self.t_int = speed_transition(self.model.clip_intruder_speed, noise, self.grid.axis(4), speed_nodes,
-                                      speed_weights)
+        self.t_own = speed_transition(lambda v, z: self.model.next_speed(v, z, "ownship"), self.grid.axis(3),
+                                      speed_nodes, speed_weights)
+        self.t_int = speed_transition(lambda v, z: self.model.next_speed(v, z, "intruder"), self.grid.axis(4),
+                                      speed_nodes, speed_weights)
         states = grid_points_to_states(self.grid.points())
         # Grid nodes beyond range_max_m (the square's corners) are terminal: utility 0.
         self.active = states[:, RANGE] <= config.model.range_max_m

@@ -42,6 +42,15 @@ class EncounterModelConfig:
     """Standard deviation of the true bank around 0 under clear-of-conflict (deg)."""
     speed_noise_mps: float = 2.0
     """Standard deviation of each aircraft's speed change per advisory period (m/s)."""
+    speed_noise_edge_sds: float = 0.0
+    """How the speed walk meets the envelope's edges in the policy's model. 0: the step is
+    clipped there, which pulls a speed at an edge inward on average (+0.58 m/s a period at the
+    lower edge under the table's 3-point quadrature), so a 20 m/s intruder closing from behind
+    on a 10 m/s ownship looks to the model like an overtake that fades. k > 0: the noise's sd
+    tapers near an edge to min(speed_noise_mps, d / k), d the distance to the nearer edge, so a
+    speed has no drift of its own (exactly, for the table's quadrature, at k = sqrt(3), its
+    outer point; a sampled step past an edge is still clipped). The worlds the evaluator and
+    the simulators fly clip, whatever a policy's model says."""
     r_min_m: float = 500.0
     """Minimum allowable separation: the centre of the sigmoid separation penalty R1 (m)."""
     smoothing_c_m: float = 100.0
@@ -106,7 +115,7 @@ class EncounterModelConfig:
         for who in ("own", "intruder"):
             if not getattr(self, f"{who}_speed_max_mps") > getattr(self, f"{who}_speed_min_mps"):
                 problems.append(f"{who}_speed_max_mps must be greater than {who}_speed_min_mps")
-        for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "r_min_m",
+        for name in ("bank_noise_deg", "coc_bank_noise_deg", "speed_noise_mps", "speed_noise_edge_sds", "r_min_m",
                      "bank_penalty_per_deg2", "alert_penalty", "separation_weight", "nmac_penalty",
                      "intruder_turn_bank_deg", "tau_max_s"):
             if getattr(self, name) < 0:

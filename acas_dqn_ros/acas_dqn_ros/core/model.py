@@ -143,6 +143,19 @@ class EncounterModel:
     def clip_intruder_speed(self, speed_mps: np.ndarray) -> np.ndarray:
         return np.clip(speed_mps, self.config.intruder_speed_min_mps, self.config.intruder_speed_max_mps)
 
+    def next_speed(self, speed_mps: np.ndarray, z: np.ndarray, who: str) -> np.ndarray:
+        """The policy's model's speed after one period for standard-normal draws z (who: ownship
+        or intruder): the walk clipped to the envelope, its noise tapered near the edges when
+        speed_noise_edge_sds > 0 (EncounterModelConfig)."""
+        c = self.config
+        lo, hi = c.speed_range_mps(who)
+        clip = self.clip_own_speed if who == "ownship" else self.clip_intruder_speed
+        if c.speed_noise_edge_sds <= 0.0:  # the sums of before, bit for bit
+            return clip(speed_mps + c.speed_noise_mps * z)
+        edge_m = np.maximum(np.minimum(speed_mps - lo, hi - speed_mps), 0.0)
+        sd = np.minimum(c.speed_noise_mps, edge_m / c.speed_noise_edge_sds)
+        return clip(speed_mps + sd * z)
+
     def relative_segment(self, states: np.ndarray):
         """The intruder's straight relative path over one period: start (x0, y0) and step
         (dx, dy), ownship frame (x ahead, y left, m), equations (3)-(4)."""
@@ -182,8 +195,8 @@ class EncounterModel:
         nxt[..., THETA] = wrap_angle(np.arctan2(y1, x1) + dpsi)  # (7)
         dpsi_int = self.intruder_turn_rad(intruder_bank_deg, v_int) if np.any(intruder_bank_deg) else 0.0
         nxt[..., PSI] = wrap_angle(psi + dpsi + dpsi_int)  # (8), and the intruder's own turn
-        nxt[..., V_OWN] = self.clip_own_speed(v_own + c.speed_noise_mps * z_v_own)
-        nxt[..., V_INT] = self.clip_intruder_speed(v_int + c.speed_noise_mps * z_v_int)
+        nxt[..., V_OWN] = self.next_speed(v_own, z_v_own, "ownship")
+        nxt[..., V_INT] = self.next_speed(v_int, z_v_int, "intruder")
         r_sep = np.broadcast_to(r_sep, shape)
         rewards = self.reward(r_sep, np.broadcast_to(actions, shape))
         terminal = nxt[..., RANGE] > c.range_max_m

@@ -75,10 +75,11 @@ class Scenario:
     clipped to the world's intruder speeds, not to the main policy's."""
 
     def world_model(self, model: EncounterModel) -> EncounterModel:
-        """model with this scenario's world fields (model itself when it has none)."""
-        if not self.world:
+        """model with this scenario's world fields (model itself when it has none and the
+        policy's model clips its speed walk as every world does)."""
+        if not self.world and model.config.speed_noise_edge_sds == 0.0:
             return model
-        return EncounterModel(dataclasses.replace(model.config, **self.world))
+        return EncounterModel(dataclasses.replace(model.config, **{"speed_noise_edge_sds": 0.0, **self.world}))
 
     @property
     def aircraft_ids(self) -> list[str]:
