@@ -185,10 +185,10 @@ def main(argv: list[str] | None = None) -> int:
     differ = sorted({k for p in policies for k, v in p.model_config.to_dict().items() if first.get(k) != v})
     if differ:
         # what a policy believes about the intruder only shaped it: the intruder flown is the
-        # --intruders model's, the reward fields only enter mean_total_reward, and every set's
-        # world takes the speeds and the range from its traffic class
+        # --intruders model's, the reward fields only enter mean_total_reward, every set's
+        # world takes the speeds and the range from its traffic class, and clips its speed walk
         belief = {k for k in differ if k.startswith("intruder_") or k in REWARD_FIELDS or k in CLASS_WORLD_FIELDS
-                  or k in ("tau_max_s", "vertical_threshold_m")}
+                  or k in ("tau_max_s", "vertical_threshold_m", "speed_noise_edge_sds")}
         if set(differ) - belief:
             print(f"acas-eval: warning: the policies were made for different encounter models ({', '.join(differ)}); "
                   "flying the first one's", file=sys.stderr)
