@@ -29,9 +29,14 @@ from acas_trainer import distill as distill_module
 from acas_trainer.verify_cli import MIRROR_MODE
 
 
-def fold_states(states: np.ndarray) -> np.ndarray:
-    """Rows with a negative bearing mirrored (in place)."""
-    neg = states[:, THETA] < 0
+def negative_bearing(states: np.ndarray) -> np.ndarray:
+    """The rows this fold mirrors: those with a negative bearing."""
+    return states[:, THETA] < 0
+
+
+def fold_states(states: np.ndarray, mirrored=negative_bearing) -> np.ndarray:
+    """The rows that mirrored(states) marks mirrored (in place)."""
+    neg = mirrored(states)
     states[neg, THETA] *= -1.0
     states[neg, PSI] *= -1.0
     return states
@@ -39,19 +44,20 @@ def fold_states(states: np.ndarray) -> np.ndarray:
 
 class Folded:
     """A network fitted on folded states, answering every state through the fold (values(...)
-    and values_of_rows(...): the advisor's paths)."""
+    and values_of_rows(...): the advisor's paths); mirrored: which rows the fold mirrors."""
 
-    def __init__(self, policy):
+    def __init__(self, policy, mirrored=negative_bearing, suffix: str = "+fold"):
         self.inner = policy
-        self.name = policy.name + "+fold"
+        self.mirrored = mirrored
+        self.name = policy.name + suffix
 
     def __getattr__(self, item):
         return getattr(self.inner, item)
 
     def values(self, states, tau_s=None, kind_share=None):
         states = np.array(states, dtype=np.float64, copy=True)
-        neg = states[:, THETA] < 0
-        q = self.inner.values(fold_states(states), tau_s, kind_share)
+        neg = self.mirrored(states)
+        q = self.inner.values(fold_states(states, self.mirrored), tau_s, kind_share)
         n_modes = len(MIRROR_MODE)
         perm = np.concatenate([MIRROR_MODE + k * n_modes for k in range(q.shape[1] // n_modes)])
         q[neg] = q[neg][:, perm]
@@ -61,19 +67,20 @@ class Folded:
         return self.values(np.asarray(rows, dtype=np.float64), tau_s, kind_share)
 
 
-def folded_advisor(path: str) -> Advisor:
+def folded_advisor(path: str, mirrored=negative_bearing, suffix: str = "+fold") -> Advisor:
     from acas_trainer.evaluate_cli import load_advisor
     base = load_advisor(Path(path))
-    advisor = Advisor(Folded(base.policy))
-    advisor.name = base.name + "+fold"
+    advisor = Advisor(Folded(base.policy, mirrored, suffix))
+    advisor.name = base.name + suffix
     return advisor
 
 
-def run_distill(argv: list[str]) -> int:
+def run_distill(argv: list[str], mirrored=negative_bearing) -> int:
+    """acas-distill with every draw folded by mirrored (the same config, recipe and seed)."""
     plain = distill_module.sample_states
 
     def folded_draws(*args, **kwargs):
-        return fold_states(plain(*args, **kwargs))
+        return fold_states(plain(*args, **kwargs), mirrored)
 
     distill_module.sample_states = folded_draws
     return distill_module.main(argv + ["--no-eval"])

@@ -25,13 +25,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from acas_dqn_ros.core.actions import PSI, STATE_DIM, THETA
+from acas_dqn_ros.core.actions import STATE_DIM
 from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.network import closest_approach_raw
-from acas_trainer import distill as distill_module
-from acas_trainer.verify_cli import MIRROR_MODE
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parents[1] / "mirror_fold" / "scripts"))
+import fold as bearing_fold  # noqa: E402  (the bearing fold's wrapper, with this fold's side)
 
 
 def passes_right(states: np.ndarray) -> np.ndarray:
@@ -41,51 +41,15 @@ def passes_right(states: np.ndarray) -> np.ndarray:
 
 def fold_states(states: np.ndarray) -> np.ndarray:
     """Rows with a negative miss mirrored (in place)."""
-    neg = passes_right(states)
-    states[neg, THETA] *= -1.0
-    states[neg, PSI] *= -1.0
-    return states
-
-
-class MissFolded:
-    """A network fitted on folded states, answering every state through the fold."""
-
-    def __init__(self, policy):
-        self.inner = policy
-        self.name = policy.name + "+missfold"
-
-    def __getattr__(self, item):
-        return getattr(self.inner, item)
-
-    def values(self, states, tau_s=None, kind_share=None):
-        states = np.array(states, dtype=np.float64, copy=True)
-        neg = passes_right(states)
-        q = self.inner.values(fold_states(states), tau_s, kind_share)
-        n_modes = len(MIRROR_MODE)
-        perm = np.concatenate([MIRROR_MODE + k * n_modes for k in range(q.shape[1] // n_modes)])
-        q[neg] = q[neg][:, perm]
-        return q
-
-    def values_of_rows(self, rows, tau_s=None, kind_share=None):
-        return self.values(np.asarray(rows, dtype=np.float64), tau_s, kind_share)
+    return bearing_fold.fold_states(states, passes_right)
 
 
 def folded_advisor(path: str) -> Advisor:
-    from acas_trainer.evaluate_cli import load_advisor
-    base = load_advisor(Path(path))
-    advisor = Advisor(MissFolded(base.policy))
-    advisor.name = base.name + "+missfold"
-    return advisor
+    return bearing_fold.folded_advisor(path, passes_right, "+missfold")
 
 
 def run_distill(argv: list[str]) -> int:
-    plain = distill_module.sample_states
-
-    def folded_draws(*args, **kwargs):
-        return fold_states(plain(*args, **kwargs))
-
-    distill_module.sample_states = folded_draws
-    return distill_module.main(argv + ["--no-eval"])
+    return bearing_fold.run_distill(argv, passes_right)
 
 
 def run_behind(folded: str) -> None:
