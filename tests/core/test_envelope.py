@@ -2,6 +2,7 @@
 and the evaluator's traffic classes."""
 from __future__ import annotations
 
+import math
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from acas_dqn_ros.core.encounter_sets import INTRUDER_CLASSES, default_sets, mak
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_class_summary
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.policy import BandedPolicy
+from acas_dqn_ros.core.scenario import load_scenario
 from acas_dqn_ros.core.weights_file import WeightsFileError
 
 A = {n: i for i, n in enumerate(ACTION_NAMES)}
@@ -112,9 +114,6 @@ def test_traffic_classes_fly_their_speeds_in_their_own_world():
 def test_every_world_clips_its_speed_walk_whatever_the_policy_believes():
     """A policy whose model tapers the speed noise at the edges (speed_noise_edge_sds) is still
     flown in the evaluator's and the scenarios' world of before: its clipped walk."""
-    import math
-
-    from acas_dqn_ros.core.scenario import load_scenario
     tapered = EncounterModel(EncounterModelConfig(speed_noise_edge_sds=math.sqrt(3.0)))
     world = world_model(default_sets(100, 5, flat=True)[0], tapered)
     assert world.config.speed_noise_edge_sds == 0.0

@@ -190,6 +190,12 @@ class EncounterModelConfig:
                 "intruder_vertical_rate_max_mps": self.intruder_vertical_rate_max_mps,
                 "range_max_m": self.range_max_m, "look_ahead_s": round(self.look_ahead_s, 3)}
 
+    def as_world(self, **fields) -> "EncounterModelConfig":
+        """The model a world flies, from a policy's (its dynamics, noise and NMAC definition),
+        with these fields over it: a world's speed walk is always the clipped one
+        (speed_noise_edge_sds 0), whatever the policy's model believes of it."""
+        return dataclasses.replace(self, **{"speed_noise_edge_sds": 0.0, **fields})
+
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 

@@ -40,10 +40,8 @@ class IntruderClass:
 
     def world(self, config):
         """The encounter model the aircraft fly in (speed random walks clipped to this class),
-        from the policy's config (dynamics, noise and NMAC definition unchanged; the speed walk
-        the world's own, clipped, whatever the policy's model believes of it)."""
-        return dataclasses.replace(
-            config, speed_noise_edge_sds=0.0,
+        from the policy's config (EncounterModelConfig.as_world)."""
+        return config.as_world(
             own_speed_min_mps=self.own_speed_mps[0], own_speed_max_mps=self.own_speed_mps[1],
             intruder_speed_min_mps=self.intruder_speed_mps[0], intruder_speed_max_mps=self.intruder_speed_mps[1],
             intruder_vertical_rate_max_mps=self.intruder_vertical_rate_max_mps, range_max_m=self.start_range_m)

@@ -149,12 +149,10 @@ class EncounterModel:
         speed_noise_edge_sds > 0 (EncounterModelConfig)."""
         c = self.config
         lo, hi = c.speed_range_mps(who)
-        clip = self.clip_own_speed if who == "ownship" else self.clip_intruder_speed
-        if c.speed_noise_edge_sds <= 0.0:  # the sums of before, bit for bit
-            return clip(speed_mps + c.speed_noise_mps * z)
-        edge_m = np.maximum(np.minimum(speed_mps - lo, hi - speed_mps), 0.0)
-        sd = np.minimum(c.speed_noise_mps, edge_m / c.speed_noise_edge_sds)
-        return clip(speed_mps + sd * z)
+        sd = c.speed_noise_mps
+        if c.speed_noise_edge_sds > 0.0:
+            sd = np.minimum(sd, np.maximum(np.minimum(speed_mps - lo, hi - speed_mps), 0.0) / c.speed_noise_edge_sds)
+        return np.clip(speed_mps + sd * z, lo, hi)
 
     def relative_segment(self, states: np.ndarray):
         """The intruder's straight relative path over one period: start (x0, y0) and step

@@ -199,11 +199,11 @@ def closest_approach_bounds(raw_lo, raw_hi) -> tuple[np.ndarray, np.ndarray]:
     return np.array(lo), np.array(hi)
 
 
-
 def closest_approach_bounds_si(raw_lo, raw_hi) -> tuple[np.ndarray, np.ndarray]:
     """`closest_approach_bounds` in SI (s, m, m/s), as the NNet and VNN-LIB exports take them."""
     lo, hi = closest_approach_bounds(raw_lo, raw_hi)
     return lo * CLOSEST_APPROACH_SCALES, hi * CLOSEST_APPROACH_SCALES
+
 
 class QNetwork(nn.Module):
     def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],

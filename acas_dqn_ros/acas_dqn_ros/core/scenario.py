@@ -6,7 +6,6 @@ dynamics and the same seeded noise streams, which is what the graph is checked a
 """
 from __future__ import annotations
 
-import dataclasses
 import os
 import sys
 from dataclasses import dataclass, field
@@ -75,11 +74,10 @@ class Scenario:
     clipped to the world's intruder speeds, not to the main policy's."""
 
     def world_model(self, model: EncounterModel) -> EncounterModel:
-        """model with this scenario's world fields (model itself when it has none and the
-        policy's model clips its speed walk as every world does)."""
-        if not self.world and model.config.speed_noise_edge_sds == 0.0:
-            return model
-        return EncounterModel(dataclasses.replace(model.config, **{"speed_noise_edge_sds": 0.0, **self.world}))
+        """model as the world this scenario's aircraft fly (EncounterModelConfig.as_world, with
+        its world fields; model itself when that changes nothing)."""
+        world = model.config.as_world(**self.world)
+        return model if world == model.config else EncounterModel(world)
 
     @property
     def aircraft_ids(self) -> list[str]:
