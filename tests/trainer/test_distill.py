@@ -337,3 +337,36 @@ def test_a_network_that_reads_the_closest_approach_inputs_distills_and_exports(s
     states = EncounterModel().random_states(4000, np.random.default_rng(1))
     err = np.abs(policy.values(states) - table.values(states))
     assert np.sqrt((err ** 2).mean()) < 0.5 * table.values(states).std()  # learned, not noise
+
+
+def test_a_folded_distillation_fits_one_side_and_answers_both(small_table, tmp_path, monkeypatch):
+    """mirror_fold "miss": every draw the network is fitted on has a miss >= 0 (the rest are
+    mirrored before the table is looked up); the weights file records the fold, and the policy
+    it gives is the table's mirror-symmetric fit on both sides; the same config without the
+    fold draws the same stream unfolded."""
+    from acas_dqn_ros.core.network import closest_approach_raw
+
+    seen = []
+    plain = distill_module.sample_states
+
+    def recording(*args, **kwargs):
+        states = plain(*args, **kwargs)
+        seen.append(states)  # the array the distillation then folds in place
+        return states
+
+    monkeypatch.setattr(distill_module, "sample_states", recording)
+    weights = distill(_config(small_table, mirror_fold="miss"), tmp_path / "f", progress=False)
+    drawn = np.concatenate(seen)
+    assert (closest_approach_raw(drawn)[1] >= 0).all()
+    policy = QNetworkPolicy.from_file(weights)
+    assert policy.network.mirror_fold == "miss"
+    meta = torch.load(weights, map_location="cpu", weights_only=True)
+    assert meta["architecture"]["mirror_fold"] == {"by": "miss", "output_mirror": list(policy.output_space.mirror)}
+    table = ScoreTablePolicy.from_file(small_table)
+    states = EncounterModel().random_states(4000, np.random.default_rng(1))
+    miss = closest_approach_raw(states)[1]
+    for side in (miss > 0, miss < 0):  # learned on both sides, though fitted on one
+        err = policy.values(states[side]) - table.values(states[side])
+        assert np.sqrt((err ** 2).mean()) < 0.5 * table.values(states[side]).std()
+    with pytest.raises(ValueError, match="mirror_fold"):
+        DistillConfig(mirror_fold="bearing")

@@ -23,7 +23,7 @@ import torch.nn.functional as F
 from acas_dqn_ros.core.weights_file import save_weights
 from acas_dqn_ros.core.actions import PSI, STATE_NAMES, THETA, V_INT, V_OWN
 from acas_dqn_ros.core.model import EncounterModel
-from acas_dqn_ros.core.network import PERIODIC_INPUT_NAMES, QNetwork
+from acas_dqn_ros.core.network import MIRROR_FOLDS, PERIODIC_INPUT_NAMES, QNetwork, fold_states
 from acas_dqn_ros.core.table import load_table
 from tqdm import tqdm
 
@@ -53,6 +53,14 @@ class DistillConfig(DictConfig):
     pit is a plain region in them. Its ONNX graph computes them, its NNet files take them as
     inputs after the states, and the verifier bounds them over each box. False: the inputs
     alone."""
+    mirror_fold: str = ""
+    """Fold the network by the left/right mirror (core.network): "miss" fits it only on states
+    whose straight-line miss is >= 0 (every drawn state with a negative miss is mirrored before
+    the table is looked up) and answers a state with a negative miss as the mirror of its
+    mirror image, so the step of each turn's value exactly behind (the mirror's fixed point) is
+    the fold, not a rounded-off ridge. Its weights file records the fold; the core policy, the
+    ONNX export and the verifier answer through it, its NNet files hold the side it fits. "":
+    no fold, the networks of before."""
     seed: int = 0
     """Seed of the network initialization and the sampled states."""
     hidden_sizes: list = field(default_factory=lambda: [128, 128, 128, 128])
@@ -160,6 +168,8 @@ class DistillConfig(DictConfig):
             problems.append("learning rates must be positive")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             problems.append("hidden_sizes must be positive widths")
+        if self.mirror_fold not in ("",) + MIRROR_FOLDS:
+            problems.append(f"mirror_fold must be one of {[''] + list(MIRROR_FOLDS)} (got {self.mirror_fold!r})")
         if problems:
             raise ValueError("invalid distillation config: " + "; ".join(problems))
 
@@ -284,8 +294,10 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
     rng = seed_everything(config.seed)
     periodic = [STATE_NAMES.index(n) for n in PERIODIC_INPUT_NAMES] if config.periodic_angles else []
     n_kinds = len(tables)
+    fold = config.mirror_fold or None
     network = QNetwork(config.hidden_sizes, model.input_mean, model.input_range, space.n_outputs * n_kinds,
-                       model.input_dim, periodic, n_kinds, kind_prior, config.closest_approach_inputs)
+                       model.input_dim, periodic, n_kinds, kind_prior, config.closest_approach_inputs,
+                       mirror_fold=fold, output_mirror=space.mirror if fold else None)
     k_out = space.n_outputs
     optimizer = torch.optim.Adam(network.parameters(), lr=config.learning_rate)
     step, wall_before = 0, 0.0
@@ -320,6 +332,8 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             states = sample_states(model, config.batch_size, config.near_fraction, config.near_range_m, rng,
                                    config.seam_fraction, config.seam_width_rad, config.behind_fraction,
                                    config.behind_width_rad, config.behind_psi_width_rad, config.speed_margin_mps)
+            if fold:  # the side the network fits (its forward folds the rest onto it)
+                states = fold_states(states)
             if model.config.vertical:
                 tau = sample_tau(model, config.batch_size, config.tau_zero_fraction, rng)
                 looked_up = [t.lookup(states, tau) for t in tables]
@@ -331,7 +345,7 @@ def distill(config: DistillConfig, out_dir: Path, resume: bool = False, progress
             lr = _lr_at(step, config)
             for group in optimizer.param_groups:
                 group["lr"] = lr
-            outputs = network(torch.from_numpy(states.astype(np.float32)))
+            outputs = network.side_forward(torch.from_numpy(states.astype(np.float32)))
             if config.value_depth_weight > 0:
                 depth = 1.0 + config.value_depth_weight * target.mean(dim=1, keepdim=True).abs()
                 mse = (depth * (outputs - target) ** 2).sum() / (depth.sum() * target.shape[1])

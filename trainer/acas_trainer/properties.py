@@ -255,6 +255,30 @@ class VerifiablePolicy:
         self.state_mean = net.state_mean.double().numpy()
         self.state_range = net.state_range.double().numpy()
         self.closest_approach = bool(getattr(net, "closest_approach", False))
+        self.mirror_fold = getattr(net, "mirror_fold", None)
+        """A network folded by the miss (core.network): its MLP answers the states whose
+        straight-line miss is >= 0, the rest through their mirror image (`branches`)."""
+        self.output_mirror = None if self.mirror_fold is None else np.asarray(net.output_mirror, dtype=np.int64)
+
+    def branches(self, mode: int, raw_lo: np.ndarray, raw_hi: np.ndarray) -> list["Branch"]:
+        """The plain MLP problems whose proofs together prove a claim over the raw box in mode:
+        the box itself, and for a folded network also its mirror image (bearing and relative
+        heading negated), where the MLP answers the box's states of negative miss with its
+        outputs mirrored (Q = matrix @ P y + offset, P the outputs' mirror). Each keeps to the
+        states of its side (`Branch.meets`): the MLP never answers the other side there."""
+        q_matrix, q_offset = self.q_map(mode)
+        direct = Branch(self, raw_lo, raw_hi, q_matrix, q_offset, mirrored=False)
+        if self.mirror_fold is None:
+            return [direct]
+        lo, hi = mirror_box(raw_lo, raw_hi)
+        return [direct, Branch(self, lo, hi, q_matrix @ self.output_mirror_matrix(), q_offset, mirrored=True)]
+
+    def output_mirror_matrix(self) -> np.ndarray:
+        """P with (P y)[i] = y[output_mirror[i]]: a folded network's outputs of a state from its
+        mirror image's."""
+        permutation = np.zeros((len(self.output_mirror), len(self.output_mirror)))
+        permutation[np.arange(len(self.output_mirror)), self.output_mirror] = 1.0
+        return permutation
 
     def lift(self, x_lo: np.ndarray, x_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The box of the MLP's input over a box of normalized inputs: itself, and for a network
@@ -293,6 +317,45 @@ class VerifiablePolicy:
         tau = raw[:, STATE_DIM] if self.input_dim > STATE_DIM else None
         codes, _, q = self.advisor.decide(raw[:, :STATE_DIM], mode, tau)
         return codes, q
+
+
+def mirror_box(raw_lo: np.ndarray, raw_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mirror image of a raw box: its bearing and relative heading intervals negated."""
+    lo, hi = np.array(raw_lo, dtype=np.float64), np.array(raw_hi, dtype=np.float64)
+    for i in (THETA, PSI):
+        lo[i], hi[i] = -raw_hi[i], -raw_lo[i]
+    return lo, hi
+
+
+@dataclass
+class Branch:
+    """One plain MLP problem of a claim (VerifiablePolicy.branches): the raw box its inputs
+    range over, the linear map from the MLP's outputs to Q, and for a folded network which side
+    it answers (mirrored: the mirror images of the states whose miss is negative)."""
+
+    policy: VerifiablePolicy
+    raw_lo: np.ndarray
+    raw_hi: np.ndarray
+    q_matrix: np.ndarray
+    q_offset: np.ndarray
+    mirrored: bool
+
+    def to_state(self, x_norm: np.ndarray) -> np.ndarray:
+        """The real states (raw) of the MLP's normalized inputs in this branch."""
+        raw = np.array(self.policy.to_raw(np.atleast_2d(x_norm)), dtype=np.float64)
+        if self.mirrored:
+            raw[:, THETA] *= -1.0
+            raw[:, PSI] *= -1.0
+        return raw
+
+    def meets(self, x_lo: np.ndarray, x_hi: np.ndarray) -> bool:
+        """Whether a box of normalized inputs may hold an input the MLP answers in this branch:
+        for a folded network, one of miss >= 0 (by core.network.closest_approach_bounds, sound)."""
+        if self.policy.mirror_fold is None:
+            return True
+        a, b = self.policy.to_raw(x_lo), self.policy.to_raw(x_hi)
+        miss_lo, miss_hi = closest_approach_bounds(np.minimum(a, b), np.maximum(a, b))
+        return bool(miss_hi[1] >= 0.0)
 
 
 def policy_bounds(policy: VerifiablePolicy) -> tuple[np.ndarray, np.ndarray]:

@@ -277,7 +277,7 @@ class BoxResult:
 
 
 def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, options: VerifyOptions,
-               deadline: float | None = None, lift=None) -> BoxResult:
+               deadline: float | None = None, lift=None, meets=None) -> BoxResult:
     """Decide whether any case holds somewhere in the box [x_lo, x_hi] (normalized inputs).
 
     `is_violation(x (N, d)) -> bool (N,)` is the ground truth on concrete points (the real
@@ -288,7 +288,11 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
     then bounds of the computed ones over the box). The bounds and the MILP then run on that
     box, which holds every state of the box and more (the computed inputs move there as if
     free), so a refutation is still a proof; a MILP point is only a candidate, checked through
-    `is_violation` on its d inputs, and the box is split on those d inputs when it is not one."""
+    `is_violation` on its d inputs, and the box is split on those d inputs when it is not one.
+
+    `meets(lo, hi) -> bool`, for a network that answers only part of the input space (a folded
+    one's side): False where the box holds none of it, so nothing there needs proving (a sound
+    test: True whenever the box may hold some)."""
     rng = np.random.default_rng(options.seed)
     x_lo, x_hi = np.asarray(x_lo, dtype=np.float64), np.asarray(x_hi, dtype=np.float64)
     d = len(x_lo)
@@ -333,6 +337,9 @@ def verify_box(net: ReluNetwork, cases: list[Case], x_lo, x_hi, is_violation, op
             break
         lo, hi, depth, open_cases = stack.pop()
         result.boxes += 1
+        if meets is not None and not meets(lo, hi):
+            proven_volume += float(np.prod(np.maximum(hi - lo, 1e-12)))
+            continue
         # 1. concrete points: the centre, the corners' neighbourhood by chance (lifted: the corners
         # too, where the computed inputs take their extremes and a violation's sliver may sit)
         pts = [(lo + hi) / 2.0, rng.uniform(lo, hi, size=(options.samples_per_box, len(lo)))]

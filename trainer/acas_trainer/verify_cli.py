@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 from acas_dqn_ros.core.actions import ACTION_NAMES, COC, MIRROR_ACTION, NUM_ACTIONS, PSI, STATE_DIM, THETA
-from acas_dqn_ros.core.advisor import MODE_NAMES, MODES, NUM_MODES
+from acas_dqn_ros.core.advisor import MIRROR_MODE, MODE_NAMES, NUM_MODES
 from acas_dqn_ros.core.model import EncounterModel
 from tqdm import tqdm
 
@@ -26,8 +26,6 @@ from .properties import (Property, VerifiablePolicy, default_property_files, loa
                          policy_bounds)
 from .verify import VerifyOptions, verify_box
 from .verify_table import VerifiableTable, verify_table_box
-
-MIRROR_MODE = np.array([MODES.index((int(MIRROR_ACTION[a]), -int(s))) for a, s in MODES])
 
 
 def _state_dict(raw: np.ndarray) -> dict:
@@ -92,16 +90,28 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
             r_verdict, r_note, r_fraction = t["verdict"], t["note"], t["proven_fraction"] or 0.0
             raw_cx, found_by = t.get("state"), "a piece's corner or centre, through the decision rule"
         else:
-            def is_violation(x_norm, mode=mode):
-                codes, q = policy.decide(policy.to_raw(np.atleast_2d(x_norm)), mode)
-                return prop.violated(codes, q)
+            r_verdict, r_note, r_fraction, raw_cx, found_by = "proven", "", 1.0, None, ""
+            for branch in policy.branches(mode, lo, hi):  # a folded network: both sides' MLP problems
+                def is_violation(x_norm, mode=mode, branch=branch):  # the real policy at the real states
+                    codes, q = policy.decide(branch.to_state(x_norm), mode)
+                    return prop.violated(codes, q)
 
-            r = verify_box(policy.network, prop.cases(q_matrix, q_offset), policy.to_norm(lo), policy.to_norm(hi),
-                           is_violation, options, deadline, lift=policy.lift if policy.closest_approach else None)
-            boxes, milps = boxes + r.boxes, milps + r.milps
-            r_verdict, r_note, r_fraction = r.verdict, r.note, r.proven_fraction
-            raw_cx = policy.to_raw(r.counterexample) if r.verdict == "counterexample" else None
-            found_by = "search (random states, gradient ascent)" if r.case == "sampled" else f"MILP ({r.case})"
+                r = verify_box(policy.network, prop.cases(branch.q_matrix, branch.q_offset),
+                               policy.to_norm(branch.raw_lo), policy.to_norm(branch.raw_hi), is_violation, options,
+                               deadline, lift=policy.lift if policy.closest_approach else None,
+                               meets=branch.meets if policy.mirror_fold is not None else None)
+                boxes, milps = boxes + r.boxes, milps + r.milps
+                side = " (the mirrored side)" if branch.mirrored else ""
+                if r.note:
+                    r_note = "; ".join(n for n in (r_note, r.note + side) if n)
+                r_fraction = max(0.0, r_fraction + r.proven_fraction - 1.0)  # the unproven parts add up at worst
+                if r.verdict == "counterexample":
+                    r_verdict, raw_cx = "counterexample", branch.to_state(r.counterexample)[0]
+                    found_by = ("search (random states, gradient ascent)" if r.case == "sampled"
+                                else f"MILP ({r.case})") + side
+                    break
+                if r.verdict == "unknown":
+                    r_verdict = "unknown"
         proven_volume += r_fraction * volume
         if r_note:
             notes.append(f"{mode_label(policy, mode)}: {r_note}")
@@ -370,7 +380,9 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as exc:
             print(f"acas-verify: error: {exc}", file=sys.stderr)
             return 1
-        print(f"acas-verify: {len(written) - 2} VNN-LIB files and {written[0].name} in {args.vnnlib}")
+        onnx_names = " and ".join(w.name for w in written if w.suffix == ".onnx")
+        print(f"acas-verify: {sum(w.suffix == '.vnnlib' for w in written)} VNN-LIB files and {onnx_names} in "
+              f"{args.vnnlib}")
     if args.expect_proven and counts["proven"] != len(results):
         return 2
     return 0

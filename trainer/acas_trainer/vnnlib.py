@@ -25,7 +25,7 @@ from acas_dqn_ros.core.advisor import MODE_NAMES, NUM_MODES
 from acas_dqn_ros.core.export import relu_mlp_nodes, save_onnx
 from acas_dqn_ros.core.network import CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, closest_approach_bounds_si
 
-from .properties import Property, VerifiablePolicy, _action
+from .properties import Property, VerifiablePolicy, _action, mirror_box
 
 
 def input_names(policy: VerifiablePolicy) -> list[str]:
@@ -48,10 +48,14 @@ def n_modes(policy: VerifiablePolicy) -> int:
     return NUM_MODES if policy.kind == "coherent" else 1
 
 
-def write_verification_onnx(policy: VerifiablePolicy, path: Path) -> Path:
+def write_verification_onnx(policy: VerifiablePolicy, path: Path, mirrored: bool = False) -> Path:
+    """The verification ONNX; mirrored (a folded network): the one of the mirrored side, whose
+    Q are those of the states whose mirror images are its inputs (outputs mirrored inside)."""
     from onnx import TensorProto, helper
 
     maps = [policy.q_map(m) for m in range(n_modes(policy))]
+    if mirrored:
+        maps = [(matrix @ policy.output_mirror_matrix(), offset) for matrix, offset in maps]
     full = policy.network.with_output_map(np.vstack([m for m, _ in maps]), np.concatenate([o for _, o in maps]))
     mean, scale = policy.state_mean, policy.state_range
     if policy.closest_approach:  # the three computed inputs follow the states, in SI
@@ -64,6 +68,13 @@ def write_verification_onnx(policy: VerifiablePolicy, path: Path) -> Path:
             "policy": policy.advisor.name,
             "output": "q_all[6 * mode + advisory]: Q with coherence rewards and COC margin; "
                       "argmax over a mode's six is the advisory"}
+    if policy.mirror_fold is not None:
+        meta["mirror_fold"] = (
+            "the network is folded by the sign of the straight-line miss; this ONNX answers "
+            + ("the mirror images (theta, psi negated) of the states whose miss is negative: its inputs are "
+               "those images, its Q the real states'" if mirrored else "the states whose miss is >= 0")
+            + ". Each property has a .vnnlib for each side; both unsat proves it, a sat point is a candidate "
+              "to check on the real policy (the side's miss sign is not in the box)")
     return save_onnx(nodes, inits, [helper.make_tensor_value_info("state", TensorProto.FLOAT, [1, len(names)])],
                      [helper.make_tensor_value_info("q_all", TensorProto.FLOAT, [1, NUM_ACTIONS * len(modes)])],
                      "acas_dqn_verify", meta, path, producer="acas-dqn acas-verify")
@@ -120,17 +131,25 @@ def export_properties(props: list[Property], policy: VerifiablePolicy, out_dir: 
     """<out_dir>/<stem>.verify.onnx (stem: the policy's name) and one .vnnlib per (property,
     mode, box piece), with instances.csv listing the (onnx, vnnlib) pairs."""
     out_dir = Path(out_dir)
-    written = [write_verification_onnx(policy, out_dir / f"{stem or policy.advisor.name}.verify.onnx")]
+    name = stem or policy.advisor.name
+    written = [write_verification_onnx(policy, out_dir / f"{name}.verify.onnx")]
+    sides = [("", written[0])]
+    if policy.mirror_fold is not None:  # a folded network: the mirrored side's ONNX and files too
+        mirrored_onnx = write_verification_onnx(policy, out_dir / f"{name}.verify.mirrored.onnx", mirrored=True)
+        sides.append(("__mirrored", mirrored_onnx))
     index = []
     for prop in props:
         for mode in prop.mode_codes(policy.kind):
             for k, (lo, hi) in enumerate(prop.raw_boxes(low, high)):
                 suffix = (f"__{MODE_NAMES[mode].replace('/', '_')}" if policy.kind == "coherent" else "") + \
                          (f"__box{k}" if len(prop.raw_boxes(low, high)) > 1 else "")
-                path = out_dir / f"{prop.name}{suffix}.vnnlib"
-                path.write_text(vnnlib_text(prop, policy, mode, lo, hi))
-                written.append(path)
-                index.append(f"{written[0].name},{path.name}")
+                for side, onnx_path in sides:
+                    box = mirror_box(lo, hi) if side else (lo, hi)
+                    path = out_dir / f"{prop.name}{suffix}{side}.vnnlib"
+                    path.write_text(vnnlib_text(prop, policy, mode, *box))
+                    written.append(path)
+                    index.append(f"{onnx_path.name},{path.name}")
+    written[1:1] = [p for _, p in sides[1:]]
     (out_dir / "instances.csv").write_text("\n".join(index) + "\n")  # VNN-COMP's onnx,vnnlib list
     return written + [out_dir / "instances.csv"]
 

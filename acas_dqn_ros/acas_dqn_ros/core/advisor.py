@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import (ACTION_NAMES, BANK_MEAN_DEG, COC, NUM_ACTIONS, PSI, RANGE, STATE_DIM, STRAIGHT, THETA, TURN_SENSE,
+from .actions import (ACTION_NAMES, BANK_MEAN_DEG, COC, MIRROR_ACTION, NUM_ACTIONS, PSI, RANGE, STATE_DIM, STRAIGHT, THETA, TURN_SENSE,
                       V_INT, V_OWN)
 from .vertical import vertical_tau_one_s, vertical_tau_s
 
@@ -59,6 +59,8 @@ MODE_NAMES: tuple[str, ...] = tuple(
     ACTION_NAMES[a] if TURN_SENSE[a] != 0 else f"{ACTION_NAMES[a]}/{SENSE_NAMES[s]}" for a, s in MODES)
 INITIAL_MODE = MODES.index((COC, SENSE_NONE))
 """The mode of an aircraft with no intruder in range: COC, no sense yet."""
+MIRROR_MODE = np.array([MODES.index((int(MIRROR_ACTION[a]), -int(s))) for a, s in MODES], dtype=np.int64)
+"""The mode seen in a left/right mirror (RIGHT_20 <-> LEFT_20, STRAIGHT/left <-> STRAIGHT/right, ...)."""
 
 # MODE_LOOKUP[advisory, sense + 1]: the mode of an (advisory, last sense) pair; a turning
 # advisory implies its own sense whatever sense is given with it.
@@ -168,6 +170,12 @@ class OutputSpace:
     @property
     def output_names(self) -> tuple[str, ...]:
         return MODE_NAMES if self.kind == "coherent" else ACTION_NAMES
+
+    @property
+    def mirror(self) -> np.ndarray:
+        """The outputs of a mirrored state: G(mirror s, .) = G(s, .)[mirror] (the model is
+        left/right symmetric): the modes' mirror, or the advisories'."""
+        return MIRROR_MODE.copy() if self.kind == "coherent" else MIRROR_ACTION.copy()
 
     def q_from_values(self, values: np.ndarray, modes) -> np.ndarray:
         """Q (N, 6) from policy outputs (N, n_outputs) in modes (N,) (or one mode for all)."""

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .actions import ACTION_NAMES, COC, NUM_ACTIONS, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS
+from .actions import ACTION_NAMES, COC, NUM_ACTIONS, PSI, RANGE, STATE_DIM, STATE_NAMES, STATE_UNITS, THETA
 from .network import denormalize_states, normalize_states, relu_mlp_forward
 from .advisor import MODE_LOOKUP, OutputSpace, online_costs, output_space
 from .network import (CLOSEST_APPROACH_INPUTS, CLOSEST_APPROACH_SCALES, RELATIVE_SPEED_FLOOR_SQ, QNetwork,
@@ -60,13 +60,14 @@ def tau_nodes(threshold_m: float, tau_max_s: float) -> tuple[list, list]:
     return nodes, inits
 
 
-def closest_approach_nodes(input_name: str, output: str = "closest_approach") -> tuple[list, list]:
+def closest_approach_nodes(input_name: str, output: str = "closest_approach", prefix: str = "ca") -> tuple[list, list]:
     """ONNX nodes of core.network.closest_approach_inputs on the raw states `input_name` [N, >=5]:
-    `output` [N, 3], the clipped and scaled time to CPA, miss and closing speed."""
+    `output` [N, 3], the clipped and scaled time to CPA, miss and closing speed (and, unclipped,
+    `{prefix}_raw_0`, `_1`, `_2` [N, 1]); every other name they make starts with prefix."""
     from onnx import helper, numpy_helper
 
     def const(name, value, dtype=np.float32):
-        return numpy_helper.from_array(np.asarray(value, dtype=dtype), name)
+        return numpy_helper.from_array(np.asarray(value, dtype=dtype), name.replace("ca_", f"{prefix}_", 1))
 
     inits = [const(f"ca_col_{name}", [i], np.int64) for i, name in enumerate(("r", "theta", "psi", "v_own", "v_int"))]
     inits.append(const("ca_speed_floor", RELATIVE_SPEED_FLOOR_SQ))
@@ -112,6 +113,40 @@ def closest_approach_nodes(input_name: str, output: str = "closest_approach") ->
         op("Div", [value, f"ca_scale_{k}"], f"ca_input_{k}")
         columns.append(f"ca_input_{k}")
     nodes.append(helper.make_node("Concat", columns, [output], axis=1))
+    if prefix != "ca":
+        for node in nodes:
+            for names in (node.input, node.output):
+                for i, name in enumerate(names):
+                    if name.startswith("ca_"):
+                        names[i] = f"{prefix}_" + name[3:]
+    return nodes, inits
+
+
+def mirror_fold_nodes(input_name: str, n_inputs: int, output: str = "folded_input") -> tuple[list, list]:
+    """ONNX nodes of the miss fold on the raw states `input_name` [N, n_inputs]: `output`, the
+    states whose straight-line miss is negative mirrored (bearing and relative heading negated),
+    and `fold_mirrored` [N, 1] bool, which rows were (core.network.fold_states; the sign decided
+    in float32)."""
+    from onnx import helper, numpy_helper
+
+    nodes, inits = closest_approach_nodes(input_name, "fold_closest_approach", prefix="fold")
+    sign = np.ones(n_inputs, dtype=np.float32)
+    sign[[THETA, PSI]] = -1.0
+    inits += [numpy_helper.from_array(sign, "fold_sign"), numpy_helper.from_array(np.float32(0.0), "fold_zero")]
+    nodes += [helper.make_node("Less", ["fold_raw_1", "fold_zero"], ["fold_mirrored"]),
+              helper.make_node("Mul", [input_name, "fold_sign"], ["fold_mirror_image"]),
+              helper.make_node("Where", ["fold_mirrored", "fold_mirror_image", input_name], [output])]
+    return nodes, inits
+
+
+def unfold_nodes(side_output: str, permutation: np.ndarray, output: str) -> tuple[list, list]:
+    """ONNX nodes that put a folded network's outputs `side_output` [N, K] back on each state's
+    own side: the mirrored rows' (fold_mirrored) outputs permuted by their mirror."""
+    from onnx import helper, numpy_helper
+
+    inits = [numpy_helper.from_array(np.asarray(permutation, dtype=np.int64), "fold_output_mirror")]
+    nodes = [helper.make_node("Gather", [side_output, "fold_output_mirror"], ["fold_side_mirrored"], axis=1),
+             helper.make_node("Where", ["fold_mirrored", "fold_side_mirrored", side_output], [output])]
     return nodes, inits
 
 
@@ -194,14 +229,22 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
     values_name = "q_values" if space.kind == "memoryless" else "g_values"
     kinds = network.n_kinds == 2
     net_input = "net_input" if vertical is not None else "state"
+    mlp_output = "kind_values" if kinds else values_name
+    if network.mirror_fold is not None:  # the MLP answers the folded states, its outputs unfolded after it
+        fold_nodes, fold_inits = mirror_fold_nodes(net_input, network.input_dim)
+        pre_nodes, pre_inits = pre_nodes + fold_nodes, pre_inits + fold_inits
+        net_input, mlp_output = "folded_input", "side_" + mlp_output
     if network.closest_approach:
         ca_nodes, ca_inits = closest_approach_nodes(net_input)
         pre_nodes, pre_inits = pre_nodes + ca_nodes, pre_inits + ca_inits
     nodes, inits = relu_mlp_nodes(network.relu_mlp_layers(keep_kinds=True) if kinds else layer_arrays(network),
                                   network.state_mean.cpu().numpy(), network.state_range.cpu().numpy(),
-                                  "kind_values" if kinds else values_name, net_input,
-                                  "closest_approach" if network.closest_approach else None)
+                                  mlp_output, net_input, "closest_approach" if network.closest_approach else None)
     nodes, inits = pre_nodes + nodes, pre_inits + inits
+    if network.mirror_fold is not None:
+        permutation = network.output_permutation() if kinds else np.asarray(network.output_mirror)
+        post_nodes, post_inits = unfold_nodes(mlp_output, permutation, mlp_output[len("side_"):])
+        nodes, inits = nodes + post_nodes, inits + post_inits
     if kinds:  # values = turning + straight_belief * (straight - turning), per row
         k = network.n_policy_outputs
         inits += [numpy_helper.from_array(np.array([v], dtype=np.int64), name)
@@ -282,6 +325,11 @@ def export_onnx(network: QNetwork, path: str | os.PathLike, metadata: dict | Non
         meta["kinds"] = json.dumps({"names": ["straight", "turning"], "prior_straight": network.kind_prior})
     if network.closest_approach:
         meta["closest_approach_inputs"] = json.dumps(list(CLOSEST_APPROACH_INPUTS))
+    if network.mirror_fold is not None:
+        meta["mirror_fold"] = json.dumps({
+            "by": network.mirror_fold, "output_mirror": list(network.output_mirror),
+            "rule": "a state whose straight-line miss is negative is mirrored (theta, psi negated) before the "
+                    "network and its outputs mirrored after it (inside this graph)"})
     meta.update(metadata or {})
     outputs = [helper.make_tensor_value_info("q_values", TensorProto.FLOAT, ["N", NUM_ACTIONS]),
                helper.make_tensor_value_info("advisory", TensorProto.INT64, ["N"])]
@@ -338,6 +386,12 @@ def export_nnet(network: QNetwork, path: str | os.PathLike, input_min, input_max
                      "clipped to 0-120 s; the signed miss, clipped to +-1500 m; the closing speed). Their bounds "
                      "below hold over the input box; a verifier that treats them as free inputs checks an "
                      "over-approximation (a proof holds, a counterexample must be checked on the real inputs).\n")
+    if network.mirror_fold is not None:
+        lines.append("// Folded by the sign of the straight-line miss (acas_dqn_ros.core.network.mirror_fold_rows): "
+                     "this file holds the network of the states whose miss is >= 0. A state whose miss is negative "
+                     "is answered as its mirror image's (theta, psi negated) with the outputs mirrored: Q(s, mode, a) "
+                     "= Q(mirror s, mirror mode, mirror a), mirror swapping LEFT and RIGHT (the file of the mirror "
+                     "mode). Over a box that holds both sides, this file alone covers the side of miss >= 0.\n")
     for text in comment.splitlines():
         lines.append(f"// {text}\n")
     lines.append(row([len(layers), n_in, NUM_ACTIONS, max(sizes)]))

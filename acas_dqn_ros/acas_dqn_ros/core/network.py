@@ -31,6 +31,21 @@ And a third, the one that is not piecewise linear:
   VNN-LIB exports take them as inputs after the states, and the verifier bounds them over each
   box (`closest_approach_bounds`). Measured, they did not fit that pit deeper
   (docs/results.md, "The closest-approach inputs as a network option").
+
+And a fourth, on the outside of the MLP:
+
+- the mirror fold (`mirror_fold="miss"`): the encounter model is left/right symmetric (a state
+  mirrored, bearing and relative heading negated, has its outputs mirrored: `output_mirror`,
+  the permutation of core.advisor's OutputSpace.mirror). Exactly behind on the ownship's
+  heading is the mirror's fixed point, where the value of each turn steps (away from the side
+  the intruder passes is good, toward it bad), and an MLP over both sides rounds the step off
+  and holds STRAIGHT there. Folded, the MLP (`side_forward`) is fitted and asked only on states
+  whose straight-line miss is >= 0 (`fold_rows`): a state with a negative miss is answered as
+  the mirror of its mirror image, so the step is the fold itself, exact. `forward` is the
+  folded function. The fold's side is decided in float64 from the raw state
+  (`mirror_fold_rows`) by every numpy path (the policy, the verifier); the torch `forward`
+  decides it in its input's dtype, which can differ where the miss is within float32 rounding
+  of 0 (under a millimetre), where the folded function steps anyway.
 """
 from __future__ import annotations
 
@@ -40,7 +55,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from .actions import NUM_ACTIONS, STATE_DIM
+from .actions import NUM_ACTIONS, PSI, STATE_DIM, THETA
 
 
 def normalize_states(raw, state_mean, state_range):
@@ -205,11 +220,48 @@ def closest_approach_bounds_si(raw_lo, raw_hi) -> tuple[np.ndarray, np.ndarray]:
     return lo * CLOSEST_APPROACH_SCALES, hi * CLOSEST_APPROACH_SCALES
 
 
+MIRROR_FOLDS = ("miss",)
+"""The mirror folds a network may record: "miss", by the sign of the straight-line miss."""
+
+
+def mirror_fold_rows(states):
+    """The rows the miss fold mirrors (bool (N,)): those whose straight-line miss is negative
+    (numpy: decided in float64, whatever the states' dtype; torch: in the tensor's dtype)."""
+    if not isinstance(states, torch.Tensor):
+        states = np.asarray(states, dtype=np.float64)
+    return closest_approach_raw(states[:, :STATE_DIM])[1] < 0
+
+
+def mirror_states(states, rows):
+    """The states with the given rows mirrored (bearing and relative heading negated); numpy
+    states are changed in place and returned, torch ones copied."""
+    if isinstance(states, torch.Tensor):
+        sign = torch.ones(states.shape[1], dtype=states.dtype)
+        sign[THETA] = sign[PSI] = -1.0
+        return torch.where(rows[:, None], states * sign, states)
+    states[rows, THETA] *= -1.0
+    states[rows, PSI] *= -1.0
+    return states
+
+
+def fold_states(states: np.ndarray) -> np.ndarray:
+    """Raw states (numpy) folded onto the side the miss fold fits: the rows with a negative
+    miss mirrored, in place (the distillation's draws)."""
+    return mirror_states(states, mirror_fold_rows(states))
+
+
+def kind_major_permutation(output_mirror: Sequence[int], n_kinds: int) -> np.ndarray:
+    """One kind's output permutation applied to each of n_kinds kind-major blocks."""
+    perm = np.asarray(output_mirror, dtype=np.int64)
+    return np.concatenate([perm + k * len(perm) for k in range(n_kinds)])
+
+
 class QNetwork(nn.Module):
     def __init__(self, hidden_sizes: Sequence[int], state_mean: Sequence[float],
                  state_range: Sequence[float], n_outputs: int = NUM_ACTIONS, input_dim: int = STATE_DIM,
                  periodic_inputs: Sequence[int] = (), n_kinds: int = 1, kind_prior: float | None = None,
-                 closest_approach: bool = False):
+                 closest_approach: bool = False, mirror_fold: str | None = None,
+                 output_mirror: Sequence[int] | None = None):
         super().__init__()
         self.n_outputs = int(n_outputs)
         # the five horizontal inputs, then tau_s for an altitude-aware (3-D) policy
@@ -229,6 +281,16 @@ class QNetwork(nn.Module):
                              f"got {kind_prior}")
         self.kind_prior = None if self.n_kinds == 1 else float(kind_prior)
         self.closest_approach = bool(closest_approach)
+        if mirror_fold is not None and mirror_fold not in MIRROR_FOLDS:
+            raise ValueError(f"unknown mirror fold {mirror_fold!r}; this code folds by {list(MIRROR_FOLDS)}")
+        self.mirror_fold = mirror_fold
+        self.output_mirror = None
+        if mirror_fold is not None:
+            k = self.n_outputs // self.n_kinds
+            if output_mirror is None or sorted(int(i) for i in output_mirror) != list(range(k)):
+                raise ValueError(f"a folded network needs its outputs' mirror, a permutation of {k} outputs "
+                                 f"(got {output_mirror})")
+            self.output_mirror = tuple(int(i) for i in output_mirror)
         self.register_buffer("state_mean", torch.as_tensor(state_mean, dtype=torch.float32).reshape(self.input_dim))
         self.register_buffer("state_range", torch.as_tensor(state_range, dtype=torch.float32).reshape(self.input_dim))
         layers: list[nn.Module] = []
@@ -275,8 +337,21 @@ class QNetwork(nn.Module):
             x = torch.cat([x, closest_approach_inputs(state)], dim=1)
         return x
 
-    def forward(self, state: torch.Tensor) -> torch.Tensor:
+    def side_forward(self, state: torch.Tensor) -> torch.Tensor:
+        """The MLP itself: for a folded network, its answer on the side it fits (miss >= 0)."""
         return self.layers(self.features(state))
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        if self.mirror_fold is None:
+            return self.side_forward(state)
+        rows = mirror_fold_rows(state)
+        out = self.side_forward(mirror_states(state, rows))
+        perm = torch.as_tensor(self.output_permutation())
+        return torch.where(rows[:, None], out[:, perm], out)
+
+    def output_permutation(self) -> np.ndarray:
+        """The mirror of every output (kind-major), for a folded network."""
+        return kind_major_permutation(self.output_mirror, self.n_kinds)
 
     def encoding_layers(self) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
         """The periodic encoding as a ReLU layer on the MLP's input (`mlp_input_dim`: the

@@ -27,7 +27,7 @@ from .shipped import (  # noqa: F401  (re-exported: the names of the shipped pol
     default_table_path,
     default_weights_path,
 )
-from .network import QNetwork, closest_approach_inputs, normalize_states
+from .network import QNetwork, closest_approach_inputs, mirror_fold_rows, mirror_states, normalize_states
 from .vertical import policy_tau_one_s, policy_tau_s
 
 
@@ -67,6 +67,11 @@ class QNetworkPolicy:
         if self.output_space.n_outputs != network.n_policy_outputs:
             raise WeightsFileError(f"{name}: network has {network.n_policy_outputs} outputs per kind, a "
                                    f"{self.output_space.kind} policy needs {self.output_space.n_outputs}")
+        if network.mirror_fold is not None and list(network.output_mirror) != list(self.output_space.mirror):
+            raise WeightsFileError(f"{name}: the network's output mirror {list(network.output_mirror)} is not the "
+                                   f"mirror of a {self.output_space.kind} policy's outputs "
+                                   f"{list(self.output_space.mirror)}")
+        self._output_permutation = None if network.mirror_fold is None else network.output_permutation()
         self.default_reversal_margin = recorded_reversal_margin(self.metadata, self.output_space, name)
         """The decision rule's reversal margin chosen with this network (its weights file's
         decision_rule), or None: core.advisor.policy_reversal_margin."""
@@ -109,6 +114,11 @@ class QNetworkPolicy:
         (N,): a network of two kinds' belief per row that the intruder flies straight (None:
         the prior); other networks ignore it."""
         states = np.asarray(states).reshape(-1, STATE_DIM)
+        mirrored = None
+        if self._output_permutation is not None:  # the miss fold: the MLP answers one side
+            states = np.array(states, dtype=np.float64)
+            mirrored = mirror_fold_rows(states)
+            mirror_states(states, mirrored)
         if self.network.input_dim > STATE_DIM:
             x = np.empty((len(states), STATE_DIM + 1), dtype=np.float32)
             x[:, :STATE_DIM] = states
@@ -116,7 +126,7 @@ class QNetworkPolicy:
         else:
             x = states.astype(np.float32)
         if x.shape[0] <= SMALL_BATCH:
-            return self._mix(self._small_batch_values(x), kind_share)
+            return self._mix(self._unfold(self._small_batch_values(x), mirrored), kind_share)
         out = np.empty((x.shape[0], self.network.n_outputs))
         x = torch.as_tensor(x)
         with torch.inference_mode():
@@ -124,14 +134,26 @@ class QNetworkPolicy:
             # here, in slices of 4,096 59 ms, the same values (each row's sums do not depend
             # on the other rows)
             for lo in range(0, x.shape[0], LARGE_BATCH_SLICE):
-                out[lo:lo + LARGE_BATCH_SLICE] = self.network(x[lo:lo + LARGE_BATCH_SLICE]).numpy()
-        return self._mix(out, kind_share)
+                out[lo:lo + LARGE_BATCH_SLICE] = self.network.side_forward(x[lo:lo + LARGE_BATCH_SLICE]).numpy()
+        return self._mix(self._unfold(out, mirrored), kind_share)
+
+    def _unfold(self, outputs: np.ndarray, mirrored: np.ndarray | None) -> np.ndarray:
+        """A folded network's outputs on its side back on the states' own side: the mirrored
+        rows' outputs mirrored (in place)."""
+        if mirrored is not None and mirrored.any():
+            outputs[mirrored] = outputs[mirrored][:, self._output_permutation]
+        return outputs
 
     def values_of_rows(self, rows: list[list[float]], taus: list[float] | None = None,
                        kind_shares: list[float] | None = None) -> np.ndarray:
         """`values` of a few states given as Python rows [range, theta, psi, v_own, v_int] and
         their tau (None: co-altitude), the one array built straight from them (an advisory
         cycle's path); the same outputs."""
+        mirrored = None
+        if self._output_permutation is not None:
+            horizontal = np.array(rows, dtype=np.float64).reshape(-1, STATE_DIM)
+            mirrored = mirror_fold_rows(horizontal)
+            rows = mirror_states(horizontal, mirrored).tolist()
         if self.network.input_dim > STATE_DIM:
             tau_max = self.model_config.tau_max_s
             if taus is None:
@@ -140,8 +162,8 @@ class QNetworkPolicy:
                 x = [[*row, policy_tau_one_s(t, tau_max)] for row, t in zip(rows, taus)]
         else:
             x = rows
-        return self._mix(self._small_batch_values(np.array(x, dtype=np.float32).reshape(-1, self.network.input_dim)),
-                         kind_shares)
+        outputs = self._small_batch_values(np.array(x, dtype=np.float32).reshape(-1, self.network.input_dim))
+        return self._mix(self._unfold(outputs, mirrored), kind_shares)
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
         """The network's forward pass in numpy for the few states of an advisory cycle, in
@@ -151,7 +173,7 @@ class QNetworkPolicy:
         after an idle period reads back into the caches. The same values as the torch pass to
         float32 rounding (tested). A periodic encoding is the plain MLP's first layer here
         (QNetwork.relu_mlp_layers), the closest-approach inputs computed beside the normalized
-        ones; every kind's outputs come out."""
+        ones; every kind's outputs come out (a folded network's on its side)."""
         if self._numpy_layers is None:
             with torch.no_grad():
                 layers = self.network.relu_mlp_layers(keep_kinds=True)

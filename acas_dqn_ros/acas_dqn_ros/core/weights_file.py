@@ -17,7 +17,7 @@ import torch
 
 from .actions import ACTION_BANK_DEG, ACTION_NAMES, NUM_ACTIONS, STATE_DIM, STATE_NAMES, STATE_UNITS, action_table
 from .config import EncounterModelConfig
-from .network import CLOSEST_APPROACH_INPUTS, PERIODIC_INPUT_NAMES, QNetwork
+from .network import CLOSEST_APPROACH_INPUTS, MIRROR_FOLDS, PERIODIC_INPUT_NAMES, QNetwork
 
 FORMAT_NAME = "acas-dqn-weights"
 FORMAT_VERSION = 1
@@ -59,7 +59,9 @@ def weights_metadata(network: QNetwork, model_config: EncounterModelConfig, **ex
                          "periodic_inputs": [policy_input_names(model_config)[i] for i in network.periodic_inputs],
                          "n_kinds": int(network.n_kinds), "kind_prior": network.kind_prior,
                          "closest_approach_inputs": [dict(spec) for spec in CLOSEST_APPROACH_INPUTS]
-                         if network.closest_approach else []},
+                         if network.closest_approach else [],
+                         "mirror_fold": None if network.mirror_fold is None else {
+                             "by": network.mirror_fold, "output_mirror": list(network.output_mirror)}},
         "normalization": {
             "mean": [float(v) for v in network.state_mean],
             "range": [float(v) for v in network.state_range],
@@ -145,9 +147,15 @@ def load_weights(path: str | os.PathLike) -> tuple[QNetwork, dict]:
         if derived and [dict(d) for d in derived] != [dict(d) for d in CLOSEST_APPROACH_INPUTS]:
             raise WeightsFileError(f"{path}: closest-approach inputs {derived} differ from the ones this code "
                                    f"computes ({list(CLOSEST_APPROACH_INPUTS)})")
+        fold = arch.get("mirror_fold")
+        if fold is not None and (not isinstance(fold, dict) or fold.get("by") not in MIRROR_FOLDS):
+            raise WeightsFileError(f"{path}: mirror fold {fold!r} is not one this code answers through "
+                                   f"(by: one of {list(MIRROR_FOLDS)})")
         network = QNetwork(arch["hidden_sizes"], norm["mean"], norm["range"], int(arch.get("n_outputs", NUM_ACTIONS)),
                            int(arch.get("input_dim", STATE_DIM)), [names.index(n) for n in periodic],
-                           int(arch.get("n_kinds", 1)), arch.get("kind_prior"), closest_approach=bool(derived))
+                           int(arch.get("n_kinds", 1)), arch.get("kind_prior"), closest_approach=bool(derived),
+                           mirror_fold=None if fold is None else fold["by"],
+                           output_mirror=None if fold is None else fold.get("output_mirror"))
         network.load_state_dict(payload["state_dict"])
     except WeightsFileError:
         raise
