@@ -1,4 +1,5 @@
-# coherent_kinds: the shipped default network (acas_dqn_coherent.pt since 2026-12-22;
+# coherent_kinds: the shipped default network (acas_dqn_coherent.pt since 2026-12-22, folded by
+# the miss since 2026-12-25;
 # docs/results.md, "The network of both kinds as the default"; config/distill/coherent.yaml made
 # the one before). One network of the intruder's two kinds, distilled from the kind solve of
 # config/table/coherent.yaml (acas-solve-table with straight_intruder_share 0.3 writes
@@ -12,7 +13,13 @@ table: runs/table_coherent
 # the seam (docs/results.md, "A belief over the intruder's kind"), so the head-on seam draws of
 # the coherent preset are not needed.
 periodic_angles: true
-seed: 1
+# The miss fold (core.network, docs/results.md "The miss fold by a rule"): the network is fitted
+# on the states whose straight-line miss is >= 0 and answers the rest through the left/right
+# mirror, so the step of each turn's value directly behind (the mirror's fixed point) is the
+# fold, not a ridge the fit rounds off. Seed 2: the pick of docs/results/miss_fold/rule.md
+# among seeds 1-3 (the tuning sets), confirmed on a fresh draw (seed 6007).
+mirror_fold: miss
+seed: 2
 hidden_sizes: [128, 128, 128, 128]
 # 15,000 steps: each step looks up both kinds' tables and fits both kinds' decisions (62 ms
 # here, one thread, against 28 ms of the coherent preset), and acas-make-default must stay
