@@ -11,14 +11,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from acas_dqn_ros.core.actions import COC, STRAIGHT
+from acas_dqn_ros.core.actions import COC, PSI, STRAIGHT, THETA
 from acas_dqn_ros.core.advisor import Advisor
 from acas_dqn_ros.core.weights_file import save_weights
 from acas_dqn_ros.core.config import EncounterModelConfig
 from acas_dqn_ros.core.model import EncounterModel
 from acas_dqn_ros.core.network import QNetwork
 from acas_dqn_ros.core.policy import QNetworkPolicy, default_weights_path
-from acas_trainer.properties import Property, VerifiablePolicy, load_properties, policy_bounds
+from acas_trainer.properties import Property, VerifiablePolicy, load_properties, mirror_box, policy_bounds
 from acas_trainer.verify import Case, ReluNetwork, VerifyOptions, hidden_bounds, solve_case_milp
 from acas_trainer.verify_cli import verify_property
 
@@ -158,30 +158,47 @@ def test_vnnlib_export_reads_back_and_means_the_same_on_the_onnx(tmp_path):
     props = [p for p in props if "tau_s" in p.box or not p.has_vertical_box]  # a tau box, or co-altitude
     written = export_properties(props, policy, tmp_path, low, high)
     onnx_path = written[0]
-    session = ort.InferenceSession(str(onnx_path))
+    # a network folded by the miss (the shipped default since 2026-12-25): each file has its
+    # mirrored side's file, on the mirrored side's ONNX, which answers the mirror images of the
+    # states of negative miss
+    sides = [("", ort.InferenceSession(str(onnx_path)), False)]
+    if policy.mirror_fold is not None:
+        sides.append(("__mirrored", ort.InferenceSession(str(tmp_path / f"{onnx_path.name[:-len('.verify.onnx')]}"
+                                                                    ".verify.mirrored.onnx")), True))
     rng = np.random.default_rng(0)
     from acas_dqn_ros.core.advisor import MODE_NAMES
+    from acas_dqn_ros.core.network import mirror_fold_rows
     n_files = 0
     for p in props:
         for mode in p.mode_codes(policy.kind):
             for k, (lo, hi) in enumerate(p.raw_boxes(low, high)):
                 suffix = f"__{MODE_NAMES[mode].replace('/', '_')}" + (f"__box{k}" if len(p.raw_boxes(low, high)) > 1
                                                                        else "")
-                x_lo, x_hi, cases = parse_vnnlib((tmp_path / f"{p.name}{suffix}.vnnlib").read_text())
-                np.testing.assert_allclose(x_lo, lo, rtol=1e-12)
-                np.testing.assert_allclose(x_hi, hi, rtol=1e-12)
                 states = rng.uniform(lo, hi, size=(400, len(lo)))
-                y = np.vstack([session.run(None, {"state": s[None, :].astype(np.float32)})[0] for s in states])
-                vnn_violation = np.zeros(len(states), dtype=bool)
-                for case in cases:
-                    vnn_violation |= case_holds(case, y)
                 codes, q = policy.decide(states, mode)
                 truth = p.violated(codes, q)
-                q_onnx = y[:, 6 * mode: 6 * mode + 6]
-                clear = np.sort(q_onnx, axis=1)[:, -1] - np.sort(q_onnx, axis=1)[:, -2] > 1e-4  # no near-ties
-                assert (vnn_violation[clear] == truth[clear]).all(), p.name
+                negative = mirror_fold_rows(states) if policy.mirror_fold is not None else np.zeros(len(states), bool)
+                for side, session, mirrored in sides:
+                    x_lo, x_hi, cases = parse_vnnlib((tmp_path / f"{p.name}{suffix}{side}.vnnlib").read_text())
+                    box = mirror_box(lo, hi) if mirrored else (lo, hi)
+                    np.testing.assert_allclose(x_lo, box[0], rtol=1e-12)
+                    np.testing.assert_allclose(x_hi, box[1], rtol=1e-12)
+                    rows = negative if mirrored else ~negative
+                    if not rows.any():
+                        continue
+                    inputs = states[rows].copy()
+                    if mirrored:
+                        inputs[:, [THETA, PSI]] *= -1.0
+                    y = np.vstack([session.run(None, {"state": s[None, :].astype(np.float32)})[0] for s in inputs])
+                    vnn_violation = np.zeros(len(inputs), dtype=bool)
+                    for case in cases:
+                        vnn_violation |= case_holds(case, y)
+                    q_onnx = y[:, 6 * mode: 6 * mode + 6]
+                    np.testing.assert_allclose(q_onnx, q[rows], rtol=1e-6, atol=2e-5)
+                    clear = np.sort(q_onnx, axis=1)[:, -1] - np.sort(q_onnx, axis=1)[:, -2] > 1e-4  # no near-ties
+                    assert (vnn_violation[clear] == truth[rows][clear]).all(), p.name + side
                 n_files += 1
-    assert n_files == len(written) - 2
+    assert n_files * len(sides) == sum(w.suffix == ".vnnlib" for w in written)
 
 
 def test_the_cli_on_the_shipped_network_with_the_quick_set(tmp_path):
