@@ -16,6 +16,8 @@ from acas_trainer.properties import Property, VerifiablePolicy
 from acas_trainer.verify import VerifyOptions
 from acas_trainer.verify_cli import verify_property
 
+from .random_boxes import check_random_boxes
+
 NO_SAMPLING = VerifyOptions(time_limit_s=60.0, samples_per_box=0, root_samples=0, milp_max_unstable=50)
 LEFT, RIGHT = ACTION_NAMES.index("LEFT_20"), ACTION_NAMES.index("RIGHT_20")
 
@@ -67,38 +69,13 @@ def test_the_mirrored_side_is_proven_and_broken_where_it_answers():
 
 def test_no_box_a_dense_sample_breaks_is_called_proven_on_random_folded_networks():
     model = EncounterModel(EncounterModelConfig())
-    low, high = model.state_low, model.state_high
-    rng = np.random.default_rng(11)
-    degrees = np.array([1.0, 180.0 / np.pi, 180.0 / np.pi, 1.0, 1.0])
-    proven, counterexamples = 0, 0
+    policies = []
     for seed in range(5):
         torch.manual_seed(seed)
-        policy = _policy(QNetwork([10, 10], model.state_mean, model.state_range, n_outputs=NUM_ACTIONS,
-                                  mirror_fold="miss", output_mirror=MIRROR_ACTION))
-        for _ in range(2):
-            centre = model.random_states(1, rng)[0]
-            lo = np.maximum(low, centre - np.array([300.0, 0.5, 0.5, 2.0, 2.0]))
-            hi = np.minimum(high, centre + np.array([300.0, 0.5, 0.5, 2.0, 2.0]))
-            box = {name: [a, b] for name, a, b in
-                   zip(("range_m", "theta_deg", "psi_deg", "v_own_mps", "v_int_mps"), lo * degrees, hi * degrees)}
-            codes, _ = policy.decide(rng.uniform(lo, hi, (20_000, 5)), 0)
-            present, counts = np.unique(codes, return_counts=True)
-            shown = _prop(box, {"advisory_in": [ACTION_NAMES[c] for c in present]})
-            r = verify_property(policy, shown, VerifyOptions(time_limit_s=5.0), low, high)
-            if r["verdict"] == "proven":
-                check_codes, check_q = policy.decide(rng.uniform(lo, hi, (50_000, 5)), 0)
-                assert not shown.violated(check_codes, check_q).any(), box
-                proven += 1
-            if len(present) > 1:
-                fewer = _prop(box, {"advisory_in": [ACTION_NAMES[c] for c in present if c != present[np.argmin(counts)]]})
-                r = verify_property(policy, fewer, VerifyOptions(time_limit_s=5.0), low, high)
-                assert r["verdict"] != "proven", box
-                if r["verdict"] == "counterexample":
-                    state = np.array(r["counterexample"]["state_si"])
-                    assert (state >= lo - 1e-9).all() and (state <= hi + 1e-9).all()
-                    assert fewer.violated(*policy.decide(state, 0))[0]
-                    counterexamples += 1
-    assert proven >= 3 and counterexamples >= 3, (proven, counterexamples)
+        policies.append(_policy(QNetwork([10, 10], model.state_mean, model.state_range, n_outputs=NUM_ACTIONS,
+                                         mirror_fold="miss", output_mirror=MIRROR_ACTION)))
+    counts = check_random_boxes(policies, np.random.default_rng(11), np.array([300.0, 0.5, 0.5, 2.0, 2.0]))
+    assert counts["proven"] >= 3 and counts["counterexamples"] >= 3, counts
 
 
 def test_the_vnnlib_export_writes_each_side(tmp_path):

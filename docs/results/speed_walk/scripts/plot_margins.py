@@ -39,6 +39,11 @@ def main(out: str) -> None:
                "C3-", 1.5),
               ("miss fold, default's solve", folded_advisor("runs/missfold_kinds/weights.pt"), "C0-", 1.5),
               ("miss fold, taper solve", folded_advisor("runs/missfold_taper/weights.pt"), "C0:", 1.5)]
+    plot(psi, curves, out)
+
+
+def plot(psi: np.ndarray, curves: list, out: str) -> None:
+    """The margins of each (label, advisor, line style, line width) by the relative heading psi (deg)."""
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     for label, advisor, style, width in curves:
         ax.plot(psi, margins(advisor, psi), style, lw=width, label=label)
