@@ -40,7 +40,7 @@ And a fourth, on the outside of the MLP:
   heading is the mirror's fixed point, where the value of each turn steps (away from the side
   the intruder passes is good, toward it bad), and an MLP over both sides rounds the step off
   and holds STRAIGHT there. Folded, the MLP (`side_forward`) is fitted and asked only on states
-  whose straight-line miss is >= 0 (`fold_rows`): a state with a negative miss is answered as
+  whose straight-line miss is >= 0 (`fold_states`): a state with a negative miss is answered as
   the mirror of its mirror image, so the step is the fold itself, exact. `forward` is the
   folded function. The fold's side is decided in float64 from the raw state
   (`mirror_fold_rows`) by every numpy path (the policy, the verifier); the torch `forward`
@@ -396,7 +396,8 @@ class QNetwork(nn.Module):
         computes this network (float64, input first): the periodic encoding folded in front,
         and for a network of two kinds its last layer mixed at kind_share, the first kind's share
         (None: its prior), to n_policy_outputs outputs (keep_kinds: every kind's outputs, as
-        forward gives them)."""
+        forward gives them). A folded network's is the MLP of its side (`side_forward`): its
+        consumers fold the states and unfold the outputs around it."""
         layers = [(m.weight.detach().cpu().double().numpy(), m.bias.detach().cpu().double().numpy())
                   for m in self.linear_layers()]
         if self.periodic_inputs:
