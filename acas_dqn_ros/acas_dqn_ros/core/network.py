@@ -225,11 +225,17 @@ MIRROR_FOLDS = ("miss",)
 
 
 def mirror_fold_rows(states):
-    """The rows the miss fold mirrors (bool (N,)): those whose straight-line miss is negative
-    (numpy: decided in float64, whatever the states' dtype; torch: in the tensor's dtype)."""
-    if not isinstance(states, torch.Tensor):
-        states = np.asarray(states, dtype=np.float64)
-    return closest_approach_raw(states[:, :STATE_DIM])[1] < 0
+    """The rows the miss fold mirrors (bool (N,)): those whose straight-line miss
+    (closest_approach_raw) is negative (numpy: decided in float64, whatever the states' dtype;
+    torch: in the tensor's dtype). The miss is range x across / |v| with |v| > 0, so its sign is
+    that of range x across, computed here as closest_approach_raw computes it: the same rows,
+    for a third of the sines."""
+    if isinstance(states, torch.Tensor):
+        sin = torch.sin
+    else:
+        states, sin = np.asarray(states, dtype=np.float64), np.sin
+    r, theta, psi, v_own, v_int = (states[:, i] for i in range(5))
+    return r * (v_int * sin(psi - theta) + v_own * sin(theta)) < 0
 
 
 def mirror_states(states, rows):

@@ -71,7 +71,7 @@ class QNetworkPolicy:
             raise WeightsFileError(f"{name}: the network's output mirror {list(network.output_mirror)} is not the "
                                    f"mirror of a {self.output_space.kind} policy's outputs "
                                    f"{list(self.output_space.mirror)}")
-        self._output_permutation = None if network.mirror_fold is None else network.output_permutation()
+        self._output_permutation = None if network.mirror_fold is None else np.asarray(network.output_mirror)
         self.default_reversal_margin = recorded_reversal_margin(self.metadata, self.output_space, name)
         """The decision rule's reversal margin chosen with this network (its weights file's
         decision_rule), or None: core.advisor.policy_reversal_margin."""
@@ -114,19 +114,18 @@ class QNetworkPolicy:
         (N,): a network of two kinds' belief per row that the intruder flies straight (None:
         the prior); other networks ignore it."""
         states = np.asarray(states).reshape(-1, STATE_DIM)
-        mirrored = None
-        if self._output_permutation is not None:  # the miss fold: the MLP answers one side
-            states = np.array(states, dtype=np.float64)
-            mirrored = mirror_fold_rows(states)
-            mirror_states(states, mirrored)
         if self.network.input_dim > STATE_DIM:
             x = np.empty((len(states), STATE_DIM + 1), dtype=np.float32)
             x[:, :STATE_DIM] = states
             x[:, STATE_DIM] = policy_tau_s(0.0 if tau_s is None else tau_s, self.model_config.tau_max_s)
         else:
             x = states.astype(np.float32)
+        mirrored = None
+        if self._output_permutation is not None:  # the miss fold: the MLP answers one side
+            mirrored = mirror_fold_rows(states)  # (decided on the float64 states; negation is exact)
+            mirror_states(x, mirrored)
         if x.shape[0] <= SMALL_BATCH:
-            return self._mix(self._unfold(self._small_batch_values(x), mirrored), kind_share)
+            return self._unfold(self._mix(self._small_batch_values(x), kind_share), mirrored)
         out = np.empty((x.shape[0], self.network.n_outputs))
         x = torch.as_tensor(x)
         with torch.inference_mode():
@@ -135,11 +134,11 @@ class QNetworkPolicy:
             # on the other rows)
             for lo in range(0, x.shape[0], LARGE_BATCH_SLICE):
                 out[lo:lo + LARGE_BATCH_SLICE] = self.network.side_forward(x[lo:lo + LARGE_BATCH_SLICE]).numpy()
-        return self._mix(self._unfold(out, mirrored), kind_share)
+        return self._unfold(self._mix(out, kind_share), mirrored)
 
     def _unfold(self, outputs: np.ndarray, mirrored: np.ndarray | None) -> np.ndarray:
-        """A folded network's outputs on its side back on the states' own side: the mirrored
-        rows' outputs mirrored (in place)."""
+        """A folded network's outputs (one kind's, or mixed: the mirror commutes with the mix)
+        on its side back on the states' own side: the mirrored rows' outputs mirrored (in place)."""
         if mirrored is not None and mirrored.any():
             outputs[mirrored] = outputs[mirrored][:, self._output_permutation]
         return outputs
@@ -163,7 +162,7 @@ class QNetworkPolicy:
         else:
             x = rows
         outputs = self._small_batch_values(np.array(x, dtype=np.float32).reshape(-1, self.network.input_dim))
-        return self._mix(self._unfold(outputs, mirrored), kind_shares)
+        return self._unfold(self._mix(outputs, kind_shares), mirrored)
 
     def _small_batch_values(self, x: np.ndarray) -> np.ndarray:
         """The network's forward pass in numpy for the few states of an advisory cycle, in
