@@ -77,9 +77,9 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
         span = (hi - lo) / np.maximum(high - low, 1e-12) if table else policy.to_norm(hi) - policy.to_norm(lo)
         volume = float(np.prod(np.maximum(span, 1e-12)))
         total_volume += volume
-        q_matrix, q_offset = policy.q_map(mode)
-
         if table:
+            q_matrix, q_offset = policy.q_map(mode)
+
             def raw_violation(raw, mode=mode):
                 codes, q = policy.decide(np.atleast_2d(raw), mode)
                 return prop.violated(codes, q)
@@ -98,8 +98,7 @@ def verify_property(policy: VerifiablePolicy, prop: Property, options: VerifyOpt
 
                 r = verify_box(policy.network, prop.cases(branch.q_matrix, branch.q_offset),
                                policy.to_norm(branch.raw_lo), policy.to_norm(branch.raw_hi), is_violation, options,
-                               deadline, lift=policy.lift if policy.closest_approach else None,
-                               meets=branch.meets if policy.mirror_fold is not None else None)
+                               deadline, lift=policy.lift if policy.closest_approach else None, meets=branch.meets)
                 boxes, milps = boxes + r.boxes, milps + r.milps
                 side = " (the mirrored side)" if branch.mirrored else ""
                 if r.note:

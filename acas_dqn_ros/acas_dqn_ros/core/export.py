@@ -60,14 +60,13 @@ def tau_nodes(threshold_m: float, tau_max_s: float) -> tuple[list, list]:
     return nodes, inits
 
 
-def closest_approach_nodes(input_name: str, output: str = "closest_approach", prefix: str = "ca") -> tuple[list, list]:
+def closest_approach_nodes(input_name: str, output: str = "closest_approach") -> tuple[list, list]:
     """ONNX nodes of core.network.closest_approach_inputs on the raw states `input_name` [N, >=5]:
-    `output` [N, 3], the clipped and scaled time to CPA, miss and closing speed (and, unclipped,
-    `{prefix}_raw_0`, `_1`, `_2` [N, 1]); every other name they make starts with prefix."""
+    `output` [N, 3], the clipped and scaled time to CPA, miss and closing speed."""
     from onnx import helper, numpy_helper
 
     def const(name, value, dtype=np.float32):
-        return numpy_helper.from_array(np.asarray(value, dtype=dtype), name.replace("ca_", f"{prefix}_", 1))
+        return numpy_helper.from_array(np.asarray(value, dtype=dtype), name)
 
     inits = [const(f"ca_col_{name}", [i], np.int64) for i, name in enumerate(("r", "theta", "psi", "v_own", "v_int"))]
     inits.append(const("ca_speed_floor", RELATIVE_SPEED_FLOOR_SQ))
@@ -113,29 +112,34 @@ def closest_approach_nodes(input_name: str, output: str = "closest_approach", pr
         op("Div", [value, f"ca_scale_{k}"], f"ca_input_{k}")
         columns.append(f"ca_input_{k}")
     nodes.append(helper.make_node("Concat", columns, [output], axis=1))
-    if prefix != "ca":
-        for node in nodes:
-            for names in (node.input, node.output):
-                for i, name in enumerate(names):
-                    if name.startswith("ca_"):
-                        names[i] = f"{prefix}_" + name[3:]
     return nodes, inits
 
 
 def mirror_fold_nodes(input_name: str, n_inputs: int, output: str = "folded_input") -> tuple[list, list]:
     """ONNX nodes of the miss fold on the raw states `input_name` [N, n_inputs]: `output`, the
     states whose straight-line miss is negative mirrored (bearing and relative heading negated),
-    and `fold_mirrored` [N, 1] bool, which rows were (core.network.fold_states; the sign decided
-    in float32)."""
+    and `fold_mirrored` [N, 1] bool, which rows were: those where range x (v_int sin(psi - theta)
+    + v_own sin(theta)), the miss's sign, is negative (core.network.mirror_fold_rows; decided in
+    float32)."""
     from onnx import helper, numpy_helper
 
-    nodes, inits = closest_approach_nodes(input_name, "fold_closest_approach", prefix="fold")
+    names = ("r", "theta", "psi", "v_own", "v_int")
+    inits = [numpy_helper.from_array(np.array([i], dtype=np.int64), f"fold_col_{n}") for i, n in enumerate(names)]
     sign = np.ones(n_inputs, dtype=np.float32)
     sign[[THETA, PSI]] = -1.0
     inits += [numpy_helper.from_array(sign, "fold_sign"), numpy_helper.from_array(np.float32(0.0), "fold_zero")]
-    nodes += [helper.make_node("Less", ["fold_raw_1", "fold_zero"], ["fold_mirrored"]),
-              helper.make_node("Mul", [input_name, "fold_sign"], ["fold_mirror_image"]),
-              helper.make_node("Where", ["fold_mirrored", "fold_mirror_image", input_name], [output])]
+    nodes = [helper.make_node("Gather", [input_name, f"fold_col_{n}"], [f"fold_{n}"], axis=1) for n in names]
+    for kind, inputs, out in (("Sub", ["fold_psi", "fold_theta"], "fold_dpsi"),
+                              ("Sin", ["fold_dpsi"], "fold_sin_dpsi"),
+                              ("Sin", ["fold_theta"], "fold_sin_theta"),
+                              ("Mul", ["fold_v_int", "fold_sin_dpsi"], "fold_c1"),
+                              ("Mul", ["fold_v_own", "fold_sin_theta"], "fold_c2"),
+                              ("Add", ["fold_c1", "fold_c2"], "fold_across"),
+                              ("Mul", ["fold_r", "fold_across"], "fold_r_across"),
+                              ("Less", ["fold_r_across", "fold_zero"], "fold_mirrored"),
+                              ("Mul", [input_name, "fold_sign"], "fold_mirror_image"),
+                              ("Where", ["fold_mirrored", "fold_mirror_image", input_name], output)):
+        nodes.append(helper.make_node(kind, inputs, [out]))
     return nodes, inits
 
 

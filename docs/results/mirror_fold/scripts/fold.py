@@ -23,10 +23,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from acas_dqn_ros.core.actions import PSI, THETA
-from acas_dqn_ros.core.advisor import Advisor
+from acas_dqn_ros.core.actions import THETA
+from acas_dqn_ros.core.advisor import MIRROR_MODE, Advisor
+from acas_dqn_ros.core.network import kind_major_permutation, mirror_states
 from acas_trainer import distill as distill_module
-from acas_trainer.verify_cli import MIRROR_MODE
 
 
 def negative_bearing(states: np.ndarray) -> np.ndarray:
@@ -35,11 +35,8 @@ def negative_bearing(states: np.ndarray) -> np.ndarray:
 
 
 def fold_states(states: np.ndarray, mirrored=negative_bearing) -> np.ndarray:
-    """The rows that mirrored(states) marks mirrored (in place)."""
-    neg = mirrored(states)
-    states[neg, THETA] *= -1.0
-    states[neg, PSI] *= -1.0
-    return states
+    """The rows that mirrored(states) marks mirrored (in place; core.network.mirror_states)."""
+    return mirror_states(states, mirrored(states))
 
 
 class Folded:
@@ -58,9 +55,7 @@ class Folded:
         states = np.array(states, dtype=np.float64, copy=True)
         neg = self.mirrored(states)
         q = self.inner.values(fold_states(states, self.mirrored), tau_s, kind_share)
-        n_modes = len(MIRROR_MODE)
-        perm = np.concatenate([MIRROR_MODE + k * n_modes for k in range(q.shape[1] // n_modes)])
-        q[neg] = q[neg][:, perm]
+        q[neg] = q[neg][:, kind_major_permutation(MIRROR_MODE, q.shape[1] // len(MIRROR_MODE))]
         return q
 
     def values_of_rows(self, rows, tau_s=None, kind_share=None):

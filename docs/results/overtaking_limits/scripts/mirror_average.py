@@ -17,7 +17,7 @@ from acas_dqn_ros.core.encounter_sets import default_sets
 from acas_dqn_ros.core.evaluate import evaluate_policies, format_report
 from acas_dqn_ros.core.model import EncounterModel
 from acas_trainer.evaluate_cli import intruder_models, load_advisor
-from acas_trainer.verify_cli import MIRROR_MODE
+from acas_dqn_ros.core.advisor import MIRROR_MODE
 
 
 class MirrorAveraged:

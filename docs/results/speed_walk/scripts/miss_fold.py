@@ -25,9 +25,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from acas_dqn_ros.core.actions import STATE_DIM
 from acas_dqn_ros.core.advisor import Advisor
-from acas_dqn_ros.core.network import closest_approach_raw
+from acas_dqn_ros.core.network import mirror_fold_rows
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "mirror_fold" / "scripts"))
@@ -35,8 +34,9 @@ import fold as bearing_fold  # noqa: E402  (the bearing fold's wrapper, with thi
 
 
 def passes_right(states: np.ndarray) -> np.ndarray:
-    """Rows whose straight-line miss is negative (the mirror of a miss >= 0)."""
-    return closest_approach_raw(np.asarray(states, dtype=np.float64)[:, :STATE_DIM])[1] < 0
+    """Rows whose straight-line miss is negative (the mirror of a miss >= 0): the core's
+    mirror_fold_rows, which acas-distill's `mirror_fold: miss` now uses itself."""
+    return mirror_fold_rows(states)
 
 
 def fold_states(states: np.ndarray) -> np.ndarray:
